@@ -1,0 +1,19 @@
+"""monolayer: physics of spreading epithelial monolayers.
+
+The continuum active-polar-fluid model of a cell sheet spreading on a substrate
+(Trenado, Bonilla & Martinez-Calvo): flat-front base flow, critical contractility,
+time-dependent linear stability and free-boundary simulations of edge fingering.
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+from monolayer.parameters import ParameterRangeWarning, Parameters, PhysicalParameters
+
+__all__ = [
+    "__version__",
+    "Parameters",
+    "PhysicalParameters",
+    "ParameterRangeWarning",
+]

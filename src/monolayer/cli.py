@@ -1,0 +1,77 @@
+"""Command-line interface: ``monolayer SUBCOMMAND ...``.
+
+Thin by design: each subcommand lives in a module of :mod:`monolayer.commands` that exposes
+``register(subparsers)``; the module parses, calls the library and prints. Bad input prints
+one line on stderr and exits with code 2 (no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+import warnings
+
+# Subcommand modules, in the order shown by ``monolayer --help``. A module that is missing
+# (a feature not installed yet) is skipped silently so the rest of the CLI keeps working.
+COMMAND_MODULES = (
+    "monolayer.commands.baseflow",
+    "monolayer.commands.linear",
+    "monolayer.commands.simulate",
+    "monolayer.commands.sweep",
+    "monolayer.commands.figures",
+)
+
+
+class UsageError(ValueError):
+    """Bad command-line input: reported as one line on stderr, exit code 2."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from monolayer import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="monolayer",
+        description="Spreading epithelial monolayers: base flow, linear stability, simulations.",
+    )
+    parser.add_argument("--version", action="version", version=f"monolayer {__version__}")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMAND_MODULES:
+        try:
+            module = importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            if exc.name == name:
+                continue
+            raise
+        module.register(subparsers)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``monolayer`` console script; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        with warnings.catch_warnings():
+            # Range warnings are advice: show them as one line each, not as tracebacks.
+            warnings.simplefilter("always")
+            warnings.showwarning = _one_line_warning
+            result = args.func(args)
+    except (ValueError, UsageError, FileNotFoundError) as exc:
+        print(f"monolayer {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"monolayer {args.command}: interrupted", file=sys.stderr)
+        return 130
+    return int(result or 0)
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):  # noqa: ANN001
+    print(f"warning: {message}", file=sys.stderr)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

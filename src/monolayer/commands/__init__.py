@@ -1,0 +1,1 @@
+"""Subcommands of the ``monolayer`` CLI, one module each (see :mod:`monolayer.cli`)."""

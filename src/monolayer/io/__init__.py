@@ -1,0 +1,1 @@
+"""File formats: TOML configs, NetCDF datasets, VTK snapshots, checkpoints."""

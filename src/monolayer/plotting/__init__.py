@@ -1,0 +1,1 @@
+"""Plots that read results; they never recompute physics."""
