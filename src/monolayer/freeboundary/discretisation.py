@@ -1,0 +1,133 @@
+"""The spatially discrete free-boundary problem on one reference mesh.
+
+:class:`Discretisation` ties a mesh to its :class:`~monolayer.freeboundary.equations.FieldSolver`
+and :class:`~monolayer.freeboundary.motion.ALEMotion` and exposes the edge ODE
+
+.. math::
+
+    \\dot{\\mathbf d} = F(\\mathbf d) = \\Pi_{\\text{edge}}\\big[(\\mathbf u\\cdot\\mathbf n)
+    \\mathbf n\\big],
+
+where :math:`\\mathbf u` solves the force balance on the domain whose edge is displaced by
+:math:`\\mathbf d` (polarity first, then velocity) and :math:`\\Pi_{\\text{edge}}` is the
+interpolation into the trace of the displacement space.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from numpy.typing import NDArray
+
+from monolayer.freeboundary.edge import EdgeCurve
+from monolayer.freeboundary.equations import FieldSolver
+from monolayer.freeboundary.mesh import MeshSpec, build_mesh
+from monolayer.freeboundary.motion import ALEMotion
+from monolayer.freeboundary.stepping import StageFailure
+from monolayer.parameters import Parameters
+
+__all__ = ["Discretisation", "InvalidMeshError"]
+
+
+class InvalidMeshError(StageFailure):
+    """The displaced mesh has inverted (or degenerate) elements."""
+
+
+class Discretisation:
+    """Fields, ALE motion and the edge ODE right-hand side on one reference mesh.
+
+    Parameters
+    ----------
+    edge : EdgeCurve
+        Edge of the reference domain (the state ``d = 0``).
+    params : Parameters
+        Dimensionless groups.
+    spec : MeshSpec
+        Mesh sizes and element order.
+    tangential : {"normal", "lagrangian"}
+        Edge nodes move with :math:`(u\\cdot n)n` (default) or with :math:`u`.
+    """
+
+    def __init__(
+        self, edge: EdgeCurve, params: Parameters, spec: MeshSpec, tangential: str = "normal"
+    ) -> None:
+        t0 = time.perf_counter()
+        self.edge0 = edge
+        self.params = params
+        self.spec = spec
+        self.width = edge.width
+        self.mesh = build_mesh(edge, spec)
+        t1 = time.perf_counter()
+        self.motion = ALEMotion(self.mesh, spec.order)
+        self.fields = FieldSolver(self.mesh, params, spec.order)
+        self.tangential = tangential
+        n = self.fields.normal
+        u = self.fields.u
+        self._un = u * n
+        self._velocity = self._un * n if tangential == "normal" else u
+        self.timings = {"mesh": t1 - t0, "motion": time.perf_counter() - t1, "evaluations": 0}
+        self.capillary_dt = 0.0
+        self._current: NDArray[np.float64] | None = None
+
+    @property
+    def size(self) -> int:
+        return self.motion.size
+
+    @property
+    def n_nodes(self) -> int:
+        return self.mesh.nv
+
+    def set_state(self, y: NDArray[np.float64], check: bool = True) -> None:
+        """Move the mesh to state ``y``; raise :class:`InvalidMeshError` if it tangles."""
+        t0 = time.perf_counter()
+        self.motion.set_state(y)
+        self.timings["motion"] += time.perf_counter() - t0
+        if check:
+            q = self.motion.quality()
+            if not (np.all(np.isfinite(q)) and q.min() > 0.0):
+                self._current = None
+                raise InvalidMeshError("displaced mesh has inverted elements")
+        self._current = np.array(y, copy=True)
+
+    def solve(self) -> None:
+        """Polarity and velocity on the current geometry."""
+        self.fields.solve(self.capillary_dt)
+
+    def rhs(self, y: NDArray[np.float64]) -> NDArray[np.float64]:
+        """:math:`F(y)`: edge displacement rate at state ``y``."""
+        self.set_state(y)
+        self.solve()
+        t0 = time.perf_counter()
+        rate = self.motion.edge_rate(self._velocity)
+        self.timings["motion"] += time.perf_counter() - t0
+        self.timings["evaluations"] += 1
+        if not np.all(np.isfinite(rate)):
+            raise FloatingPointError("non-finite edge velocity")
+        return rate
+
+    # --- observations at the current state -------------------------------------------------
+    def edge_points(self) -> NDArray[np.float64]:
+        """Ordered edge points (vertices and midpoints) of the current domain."""
+        return self.motion.edge_points()
+
+    def edge_curve(self) -> EdgeCurve:
+        return EdgeCurve(self.edge_points(), self.width)
+
+    def normal_speed(self) -> NDArray[np.float64]:
+        """:math:`u\\cdot n` at the ordered edge points (fields must be solved)."""
+        return self.motion.edge_values(self._un)
+
+    def area(self) -> float:
+        import ngsolve as ngs
+
+        return float(ngs.Integrate(ngs.CoefficientFunction(1.0), self.mesh))
+
+    def min_quality(self) -> float:
+        return float(self.motion.quality().min())
+
+    def edge_spacing(self) -> tuple[float, float]:
+        """Smallest and largest edge segment (vertex-to-vertex) length."""
+        v = self.edge_points()[::2]
+        seg = np.linalg.norm(np.diff(v, axis=0), axis=1)
+        return float(seg.min()), float(seg.max())

@@ -1,0 +1,209 @@
+"""Edge curves: the free boundary of the half-cell :math:`0 \\le x \\le \\pi/k`.
+
+The state of a free-boundary simulation is the monolayer edge alone, an open curve from the
+mirror line :math:`x = 0` to the mirror line :math:`x = \\pi/k` that meets both at right angles.
+:class:`EdgeCurve` stores it as an ordered polyline of points (a value: every operation returns
+a new curve). The initial edge of the paper (eqn initial) is
+
+.. math::
+
+    L(x, 0) = 1 - L_{1,0} \\cos(k x), \\qquad 0 \\le x \\le \\pi/k,
+
+optionally plus further cosine modes :math:`\\sum_m a_m \\cos(m k x)` (``m`` integer keeps the
+mirror symmetry) or random modes drawn with a seed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["EdgeCurve"]
+
+
+@dataclass(frozen=True, eq=False)
+class EdgeCurve:
+    """An ordered polyline from the mirror :math:`x = 0` to the mirror :math:`x = W`.
+
+    Parameters
+    ----------
+    points : (N, 2) array
+        Points ``(x, y)``; the first has ``x = 0``, the last ``x = width``.
+    width : float
+        Half-wavelength :math:`W = \\pi/k` of the computational cell.
+    """
+
+    points: NDArray[np.float64]
+    width: float
+
+    def __post_init__(self) -> None:
+        pts = np.array(self.points, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 3:
+            raise ValueError("an edge curve needs an (N, 2) array of N >= 3 points")
+        if not np.all(np.isfinite(pts)):
+            raise ValueError("edge curve has non-finite coordinates")
+        if np.any(pts[:, 1] <= 0.0):
+            raise ValueError("edge curve must lie above the mirror line y = 0")
+        pts[0, 0] = 0.0
+        pts[-1, 0] = self.width
+        pts.setflags(write=False)
+        object.__setattr__(self, "points", pts)
+
+    # --- construction ------------------------------------------------------------------------
+    @classmethod
+    def from_function(
+        cls, height: Callable[[NDArray[np.float64]], ArrayLike], width: float, n: int = 201
+    ) -> EdgeCurve:
+        """Graph edge :math:`y = h(x)` sampled at ``n`` equally spaced points."""
+        x = np.linspace(0.0, width, n)
+        y = np.broadcast_to(np.asarray(height(x), dtype=float), x.shape)
+        return cls(np.column_stack([x, y]), width)
+
+    @classmethod
+    def cosine(
+        cls,
+        k: float,
+        amplitude: float,
+        modes: Mapping[int, float] | None = None,
+        mean: float = 1.0,
+        n: int = 201,
+    ) -> EdgeCurve:
+        """The paper's initial edge :math:`y = L_0 - L_{1,0}\\cos kx + \\sum_m a_m \\cos(m k x)`.
+
+        Parameters
+        ----------
+        k : float
+            Wavenumber; the cell is :math:`0 \\le x \\le \\pi/k`.
+        amplitude : float
+            :math:`L_{1,0}`; ``L1(0) = amplitude`` with ``L1 = (h(pi/k) - h(0))/2``.
+        modes : mapping of int to float, optional
+            Extra cosine modes ``{m: a_m}``, ``m >= 1`` integer (symmetric about the mirrors).
+        mean : float
+            Mean front position :math:`L_0(0)`.
+        """
+        if k <= 0:
+            raise ValueError(f"wavenumber k must be > 0, got {k!r}")
+        extra = dict(modes or {})
+        for m in extra:
+            if int(m) != m or m < 1:
+                raise ValueError(f"cosine mode numbers must be integers >= 1, got {m!r}")
+
+        def height(x: NDArray[np.float64]) -> NDArray[np.float64]:
+            y = mean - amplitude * np.cos(k * x)
+            for m, a in extra.items():
+                y = y + a * np.cos(int(m) * k * x)
+            return y
+
+        return cls.from_function(height, np.pi / k, n)
+
+    @classmethod
+    def random_modes(
+        cls, k: float, amplitude: float, n_modes: int, seed: int, mean: float = 1.0, n: int = 201
+    ) -> EdgeCurve:
+        """Mean front plus ``n_modes`` cosine modes ``m = 1..n_modes`` with random amplitudes.
+
+        The amplitudes are normal with standard deviation ``amplitude`` drawn from
+        ``numpy.random.default_rng(seed)``; mode ``m`` has wavenumber ``m k``.
+        """
+        rng = np.random.default_rng(seed)
+        amps = rng.normal(0.0, amplitude, size=n_modes)
+        return cls.cosine(k, 0.0, {m + 1: float(a) for m, a in enumerate(amps)}, mean, n)
+
+    # --- geometry ----------------------------------------------------------------------------
+    @property
+    def x(self) -> NDArray[np.float64]:
+        return self.points[:, 0]
+
+    @property
+    def y(self) -> NDArray[np.float64]:
+        return self.points[:, 1]
+
+    def arclength(self) -> NDArray[np.float64]:
+        """Cumulative chord length :math:`s_i` of the polyline, ``s_0 = 0``."""
+        seg = np.linalg.norm(np.diff(self.points, axis=0), axis=1)
+        return np.concatenate([[0.0], np.cumsum(seg)])
+
+    def is_graph(self) -> bool:
+        """Whether the edge is a graph :math:`y = h(x)` (x strictly increasing)."""
+        return bool(np.all(np.diff(self.x) > 0.0))
+
+    def self_intersects(self) -> bool:
+        """Whether two non-adjacent segments of the polyline cross (an O(N^2) check)."""
+        p = self.points
+        a, b = p[:-1], p[1:]
+        n = len(a)
+        for i in range(n - 2):
+            c, d = a[i + 2 :], b[i + 2 :]
+            d1 = _cross(b[i] - a[i], c - a[i])
+            d2 = _cross(b[i] - a[i], d - a[i])
+            d3 = _cross(d - c, a[i] - c)
+            d4 = _cross(d - c, b[i] - c)
+            if np.any((d1 * d2 < 0) & (d3 * d4 < 0)):
+                return True
+        return False
+
+    def curvature(self) -> NDArray[np.float64]:
+        """Curvature :math:`\\kappa = \\nabla_s \\cdot n` at the points (positive at a crest).
+
+        Finite differences on the mirror-extended polyline (three-point circle formula).
+        """
+        p = self._mirror_extended(1)
+        a, b, c = p[:-2], p[1:-1], p[2:]
+        ab, bc, ca = b - a, c - b, a - c
+        num = 2.0 * _cross(ab, bc)
+        den = (
+            np.linalg.norm(ab, axis=1) * np.linalg.norm(bc, axis=1) * np.linalg.norm(ca, axis=1)
+        )
+        # Left-to-right with the fluid below: a crest turns clockwise (cross < 0).
+        return -num / den
+
+    def _mirror_extended(self, m: int) -> NDArray[np.float64]:
+        p = self.points
+        left = p[1 : m + 1][::-1] * np.array([-1.0, 1.0])
+        right = (p[-m - 1 : -1][::-1] - np.array([self.width, 0.0])) * np.array(
+            [-1.0, 1.0]
+        ) + np.array([self.width, 0.0])
+        return np.vstack([left, p, right])
+
+    def resampled(self, spacing: float | None = None, n: int | None = None) -> EdgeCurve:
+        """The same curve through points equally spaced in arclength.
+
+        A periodic-even cubic spline through the current points (mirror symmetry keeps the
+        right angle at both mirrors) is evaluated at ``n`` points, or at the number of points
+        that gives chord ``spacing``.
+        """
+        from scipy.interpolate import CubicSpline
+
+        m = min(3, len(self.points) - 1)
+        ext = self._mirror_extended(m)
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(ext, axis=0), axis=1))])
+        spline = CubicSpline(s, ext, axis=0)
+        s0, s1 = s[m], s[m + len(self.points) - 1]
+        if n is None:
+            if spacing is None:
+                raise ValueError("give spacing or n")
+            n = max(3, int(np.ceil((s1 - s0) / spacing)) + 1)
+        # two passes: equal spacing in the arclength of the spline itself
+        u = np.linspace(s0, s1, 4 * n)
+        q = spline(u)
+        su = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
+        target = np.linspace(0.0, su[-1], n)
+        new = spline(np.interp(target, su, u))
+        return EdgeCurve(new, self.width)
+
+    def length(self) -> float:
+        """Length of the polyline."""
+        return float(self.arclength()[-1])
+
+    def __repr__(self) -> str:
+        return (
+            f"EdgeCurve({len(self.points)} points, width={self.width:.6g}, "
+            f"y in [{self.y.min():.6g}, {self.y.max():.6g}])"
+        )
+
+
+def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]

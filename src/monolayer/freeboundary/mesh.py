@@ -1,0 +1,122 @@
+"""Meshing the half-cell below an edge curve, and element quality.
+
+The domain is :math:`\\{0 < x < \\pi/k,\\ 0 < y < \\text{edge}\\}` with four named boundaries:
+``bottom`` (mirror :math:`y = 0`), ``left`` (:math:`x = 0`), ``right`` (:math:`x = \\pi/k`) and
+``edge`` (the free boundary). Netgen meshes an OCC geometry whose edge is a spline through the
+edge points with end tangents normal to the mirrors; the mesh is graded from ``h_edge`` on the
+free edge (the polarity boundary layer of width :math:`1/\\Lambda` lives there) to ``h_bulk``,
+and curved to the element order (isoparametric). Each call returns a new mesh.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from monolayer.freeboundary.edge import EdgeCurve
+
+__all__ = ["MeshSpec", "build_mesh", "triangle_quality", "default_edge_h"]
+
+
+def default_edge_h(Lambda: float, h_min: float = 0.01, h_max: float = 0.05) -> float:
+    """Edge mesh size resolving the polarity layer: ``clip(0.25/Lambda, h_min, h_max)``."""
+    if Lambda <= 0:
+        return h_max
+    return float(np.clip(0.25 / Lambda, h_min, h_max))
+
+
+@dataclass(frozen=True)
+class MeshSpec:
+    """Mesh resolution.
+
+    Parameters
+    ----------
+    h_edge : float
+        Element size on the free edge.
+    h_bulk : float
+        Largest element size in the bulk.
+    grading : float
+        Netgen grading (0 < grading <= 1; smaller grades more slowly).
+    order : int
+        Polynomial order of the fields and of the curved geometry (2 = P2).
+    """
+
+    h_edge: float = 0.05
+    h_bulk: float = 0.25
+    grading: float = 0.3
+    order: int = 2
+
+    def __post_init__(self) -> None:
+        if not (self.h_edge > 0 and self.h_bulk > 0):
+            raise ValueError("mesh sizes h_edge and h_bulk must be > 0")
+        if self.h_bulk < self.h_edge:
+            raise ValueError(f"h_bulk ({self.h_bulk}) must be >= h_edge ({self.h_edge})")
+        if not (0 < self.grading <= 1):
+            raise ValueError(f"grading must be in (0, 1], got {self.grading}")
+        if int(self.order) != self.order or not (1 <= self.order <= 5):
+            raise ValueError(f"element order must be an integer 1..5, got {self.order}")
+
+    def refined(self, factor: float) -> MeshSpec:
+        """Both sizes divided by ``factor``."""
+        return MeshSpec(self.h_edge / factor, self.h_bulk / factor, self.grading, self.order)
+
+
+def build_mesh(edge: EdgeCurve, spec: MeshSpec):  # noqa: ANN201 (ngsolve.Mesh)
+    """Mesh the region below ``edge``; returns a curved :class:`ngsolve.Mesh`.
+
+    The edge spline interpolates ``edge.points`` (resampled to about ``h_edge/2`` spacing
+    when coarser), with horizontal end tangents so the edge meets the mirrors at right angles.
+    """
+    import ngsolve as ngs
+    from netgen.occ import Face, OCCGeometry, Segment, SplineInterpolation, Wire, gp_Pnt, gp_Vec
+
+    W = edge.width
+    pts = edge.points
+    if np.max(np.linalg.norm(np.diff(pts, axis=0), axis=1)) > spec.h_edge:
+        pts = edge.resampled(spacing=0.5 * spec.h_edge).points
+    top = [gp_Pnt(float(px), float(py), 0.0) for px, py in pts[::-1]]
+    bottom = Segment(gp_Pnt(0, 0, 0), gp_Pnt(W, 0, 0))
+    right = Segment(gp_Pnt(W, 0, 0), top[0])
+    spline = SplineInterpolation(
+        top, tangents={0: gp_Vec(-1, 0, 0), len(top) - 1: gp_Vec(-1, 0, 0)}
+    )
+    left = Segment(top[-1], gp_Pnt(0, 0, 0))
+    face = Face(Wire([bottom, right, spline, left]))
+    tol = 1e-9 * max(1.0, W)
+    # Names given before building the face are lost (NOTES.md): name its edges by position.
+    for e in face.edges:
+        c = e.center
+        if abs(c.y) < tol and abs(e.start.y) < tol and abs(e.end.y) < tol:
+            e.name = "bottom"
+        elif abs(e.start.x) < tol and abs(e.end.x) < tol:
+            e.name = "left"
+        elif abs(e.start.x - W) < tol and abs(e.end.x - W) < tol:
+            e.name = "right"
+        else:
+            e.name = "edge"
+            e.maxh = spec.h_edge
+    geo = OCCGeometry(face, dim=2)
+    ngmesh = geo.GenerateMesh(maxh=spec.h_bulk, grading=spec.grading)
+    mesh = ngs.Mesh(ngmesh)
+    names = set(mesh.GetBoundaries())
+    if names != {"bottom", "left", "right", "edge"}:
+        raise RuntimeError(f"meshing lost boundary names: {sorted(names)}")
+    mesh.Curve(int(spec.order))
+    return mesh
+
+
+def triangle_quality(
+    vertices: NDArray[np.float64], triangles: NDArray[np.int64], orientation: float = 1.0
+) -> NDArray[np.float64]:
+    """Shape quality :math:`q = 4\\sqrt3 A/(l_1^2+l_2^2+l_3^2)` of straight triangles.
+
+    ``q = 1`` for an equilateral triangle, ``q -> 0`` for a degenerate one and ``q < 0`` for
+    an inverted one (signed area times ``orientation``, the sign of the reference areas).
+    """
+    a, b, c = (vertices[triangles[:, i]] for i in range(3))
+    ab, ac, bc = b - a, c - a, c - b
+    area = 0.5 * (ab[:, 0] * ac[:, 1] - ab[:, 1] * ac[:, 0]) * orientation
+    s = (ab**2).sum(1) + (ac**2).sum(1) + (bc**2).sum(1)
+    return 4.0 * np.sqrt(3.0) * area / s

@@ -1,0 +1,498 @@
+"""Free-boundary simulation of the spreading monolayer (paper Secs. 2 and 4).
+
+:class:`Simulation` integrates the edge of the half-cell :math:`0\\le x\\le\\pi/k` in time:
+at every stage the polarity :math:`\\nabla^2 p = \\Lambda^2 p` (:math:`p = n` on the edge) and
+the force balance :math:`\\nabla\\cdot\\sigma + f = 0` (:math:`\\sigma n = -\\mathrm{Ca}\\,
+\\kappa n`) are solved on the current domain by P2 finite elements on a curved ALE mesh, and
+the edge moves with the kinematic condition :math:`(\\partial_t x_s - u)\\cdot n = 0`.
+Time stepping is an adaptive embedded Runge-Kutta pair on the edge coefficients; the mesh is
+rebuilt from the edge curve when its quality drops.
+
+The run loop owns stop criteria (end time, step count, wall time, amplitude, user stops),
+callbacks and writers on schedules, and a built-in validity check: a tangled mesh, a NaN or
+a collapsing step size stops the run with a diagnosis, keeping the last good state.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import xarray as xr
+from numpy.typing import ArrayLike, NDArray
+
+from monolayer.freeboundary import diagnostics as diag
+from monolayer.freeboundary.discretisation import Discretisation, InvalidMeshError
+from monolayer.freeboundary.edge import EdgeCurve
+from monolayer.freeboundary.mesh import MeshSpec, default_edge_h
+from monolayer.freeboundary.schedules import AtEnd, IterationInterval, Schedule
+from monolayer.freeboundary.stepping import get_stepper
+from monolayer.parameters import Parameters
+
+__all__ = ["Simulation", "SimulationResult", "SimulationError"]
+
+DIAGNOSTICS = {
+    "dt": "accepted step size",
+    "L1": "(h(pi/k) - h(0))/2",
+    "L1_cos": "-(2k/pi) int h cos(kx) dx (NaN when the edge is not a graph)",
+    "L_mean": "mean front position, area k/pi",
+    "area": "area of the half-cell domain",
+    "speed_min": "smallest edge normal speed u.n",
+    "speed_max": "largest edge normal speed u.n",
+    "fingers": "crests of the edge per wavelength 2 pi/k",
+    "min_quality": "smallest element shape quality (1 equilateral, <= 0 inverted)",
+    "n_nodes": "mesh vertices",
+    "remeshes": "remeshes so far",
+}
+
+
+class SimulationError(RuntimeError):
+    """A simulation could not continue (carries the diagnosis)."""
+
+
+@dataclass
+class SimulationResult:
+    """Outcome of :meth:`Simulation.run`.
+
+    Attributes
+    ----------
+    timeseries : xarray.Dataset
+        Diagnostics on coordinate ``t`` (every accepted step, or exactly ``output_times``).
+    steps : xarray.Dataset
+        Diagnostics at every accepted step.
+    edges : dict of float to (N, 2) array
+        Edge points at the output times (or at the start and end).
+    status : int
+        0 reached ``t_end``; 1 stopped by a criterion; -1 failed (see ``message``).
+    message : str
+        Why the run stopped.
+    edge : EdgeCurve
+        Last good edge.
+    stats : dict
+        Steps, rejected steps, right-hand-side evaluations, remeshes and timings.
+    """
+
+    timeseries: xr.Dataset
+    steps: xr.Dataset
+    edges: dict[float, NDArray[np.float64]]
+    status: int
+    message: str
+    edge: EdgeCurve
+    t: float
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        return self.status >= 0
+
+    def __repr__(self) -> str:
+        s = self.stats
+        return (
+            f"SimulationResult(status={self.status}, t={self.t:.6g}, "
+            f"steps={s.get('steps')}, rejected={s.get('rejected')}, "
+            f"remeshes={s.get('remeshes')}, message={self.message!r})"
+        )
+
+
+class Simulation:
+    """Free-boundary simulation of the monolayer edge.
+
+    Parameters
+    ----------
+    params : Parameters
+        Dimensionless groups :math:`(\\Lambda, \\beta, \\alpha, \\mathrm{Ca})`.
+    k : float
+        Wavenumber; the domain is :math:`0 \\le x \\le \\pi/k`.
+    amplitude : float
+        :math:`L_{1,0}` of the initial edge :math:`y = 1 - L_{1,0}\\cos kx` (0: flat front).
+    modes : mapping of int to float, optional
+        Extra initial cosine modes ``{m: a_m}`` added as :math:`a_m\\cos(mkx)`.
+    random_modes : int, optional
+        Add this many random modes (standard deviation ``random_amplitude``, seed ``seed``).
+    random_amplitude, seed : float, int
+        See ``random_modes``.
+    edge : EdgeCurve or (N, 2) array, optional
+        A user initial edge (overrides ``amplitude``/``modes``); must span ``x = 0..pi/k``.
+    mesh : MeshSpec, optional
+        Mesh sizes and order. Default: ``h_edge = clip(0.25/Lambda, 0.01, 0.05)``,
+        ``h_bulk = 5 h_edge`` (at most 0.25), P2.
+    order : int
+        Element order when ``mesh`` is not given.
+    stepper : str
+        Time integrator from :data:`monolayer.freeboundary.stepping.STEPPERS`.
+    rtol, atol : float
+        Tolerances of the local error estimate on the edge coefficients.
+    dt_initial, dt_max, dt_min : float, optional
+        Step-size limits (``dt_min`` defaults to ``1e-9 * max(1, t)``, below which the step
+        size has collapsed).
+    remesh_quality : float
+        Remesh when the smallest element quality drops below this.
+    tangential : {"normal", "lagrangian"}
+        Edge nodes move with :math:`(u\\cdot n)n` or with :math:`u`.
+    capillary_implicit : bool
+        Take surface tension at :math:`x + \\tau u` with :math:`\\tau` the stage offset
+        (semi-implicit); only meaningful with ``Ca > 0``.
+    max_steps, wall_time_limit, L1_max : optional
+        Stop criteria (accepted steps; seconds; stop when :math:`|L_1|` exceeds it).
+    """
+
+    def __init__(
+        self,
+        params: Parameters,
+        k: float,
+        amplitude: float = 0.01,
+        *,
+        modes: Mapping[int, float] | None = None,
+        random_modes: int = 0,
+        random_amplitude: float = 1e-3,
+        seed: int | None = None,
+        edge: EdgeCurve | ArrayLike | None = None,
+        mesh: MeshSpec | None = None,
+        order: int = 2,
+        stepper: str = "rk45",
+        rtol: float = 1e-5,
+        atol: float = 1e-8,
+        dt_initial: float | None = None,
+        dt_max: float | None = None,
+        dt_min: float | None = None,
+        remesh_quality: float = 0.3,
+        tangential: str = "normal",
+        max_steps: int | None = None,
+        wall_time_limit: float | None = None,
+        L1_max: float | None = None,
+    ) -> None:
+        if not isinstance(params, Parameters):
+            raise TypeError("params must be a monolayer.Parameters")
+        if not (isinstance(k, int | float) and k > 0 and math.isfinite(k)):
+            raise ValueError(f"wavenumber k must be a finite number > 0, got {k!r}")
+        if not (rtol > 0 and atol > 0):
+            raise ValueError("rtol and atol must be > 0")
+        if tangential not in ("normal", "lagrangian"):
+            raise ValueError("tangential must be 'normal' or 'lagrangian'")
+        if not (0 < remesh_quality < 1):
+            raise ValueError("remesh_quality must be in (0, 1)")
+        self.params = params
+        self.k = float(k)
+        self.width = math.pi / self.k
+        if mesh is None:
+            h = default_edge_h(params.Lambda)
+            mesh = MeshSpec(h_edge=h, h_bulk=min(0.25, 5 * h), order=order)
+        self.mesh_spec = mesh
+        self.stepper = get_stepper(stepper)
+        self.rtol, self.atol = float(rtol), float(atol)
+        self.dt_initial, self.dt_max, self.dt_min = dt_initial, dt_max, dt_min
+        self.remesh_quality = remesh_quality
+        self.tangential = tangential
+        self.max_steps, self.wall_time_limit, self.L1_max = max_steps, wall_time_limit, L1_max
+        if edge is None:
+            curve = EdgeCurve.cosine(self.k, amplitude, modes)
+            if random_modes:
+                rnd = EdgeCurve.random_modes(
+                    self.k, random_amplitude, random_modes, 0 if seed is None else seed
+                )
+                curve = EdgeCurve(
+                    np.column_stack([curve.x, curve.y + rnd.y - 1.0]), self.width
+                )
+        elif isinstance(edge, EdgeCurve):
+            curve = edge
+        else:
+            curve = EdgeCurve(np.asarray(edge, float), self.width)
+        if abs(curve.width - self.width) > 1e-12 * self.width:
+            raise ValueError(f"edge width {curve.width} differs from pi/k = {self.width}")
+        self.initial_edge = curve
+        self.callbacks: dict[str, tuple[Callable[[Simulation], Any], Schedule]] = {}
+        self.stop_conditions: dict[str, Callable[[Simulation], bool | str]] = {}
+        self.writers: dict[str, tuple[Any, Schedule]] = {}
+        # run state
+        self.t = 0.0
+        self.n_steps = 0
+        self.disc: Discretisation | None = None
+
+    # --- configuration --------------------------------------------------------------------
+    def add_callback(
+        self, name: str, func: Callable[[Simulation], Any], schedule: Schedule | None = None
+    ) -> None:
+        """Call ``func(sim)`` after accepted steps when ``schedule(sim)`` (default: every step)."""
+        self.callbacks[name] = (func, schedule or IterationInterval(1))
+
+    def add_writer(self, name: str, writer: Any, schedule: Schedule | None = None) -> None:
+        """Output writer with ``write(sim)`` and ``close(sim, result)`` methods on a schedule."""
+        self.writers[name] = (writer, schedule or AtEnd())
+
+    def add_stop_condition(self, name: str, func: Callable[[Simulation], bool | str]) -> None:
+        """Stop when ``func(sim)`` is truthy (a string is used as the message)."""
+        self.stop_conditions[name] = func
+
+    # --- observation ------------------------------------------------------------------------
+    @property
+    def edge(self) -> EdgeCurve:
+        """Current edge curve."""
+        if self.disc is None:
+            return self.initial_edge
+        return self.disc.edge_curve()
+
+    def diagnostics(self) -> dict[str, float]:
+        """Diagnostics of the current (solved) state."""
+        d = self.disc
+        assert d is not None
+        pts = d.edge_points()
+        un = d.normal_speed()
+        area = d.area()
+        return {
+            "L1": diag.amplitude_L1(pts),
+            "L1_cos": diag.cosine_amplitude(pts, self.k),
+            "L_mean": area / self.width,
+            "area": area,
+            "speed_min": float(np.min(un)),
+            "speed_max": float(np.max(un)),
+            "fingers": float(diag.finger_count(pts, prominence=1e-3 * self.mesh_spec.h_edge)),
+            "min_quality": d.min_quality(),
+            "n_nodes": float(d.n_nodes),
+            "remeshes": float(self._remeshes),
+        }
+
+    # --- the run --------------------------------------------------------------------------
+    def _build(self, edge: EdgeCurve) -> None:
+        self.disc = Discretisation(edge, self.params, self.mesh_spec, self.tangential)
+        self._y = np.zeros(self.disc.size)
+        self._f = self.disc.rhs(self._y)
+        self._mesh_time += self.disc.timings["mesh"]
+
+    def _needs_remesh(self) -> str | None:
+        d = self.disc
+        assert d is not None
+        q = d.min_quality()
+        if q < self.remesh_quality:
+            return f"quality {q:.3f} < {self.remesh_quality}"
+        smin, smax = d.edge_spacing()
+        h = self.mesh_spec.h_edge
+        if smax > 2.0 * h:
+            return f"edge segment {smax:.3g} > 2 h_edge"
+        if smin < 0.2 * h:
+            return f"edge segment {smin:.3g} < 0.2 h_edge"
+        return None
+
+    def _remesh(self) -> None:
+        assert self.disc is not None
+        old = self.disc
+        curve = old.edge_curve()
+        self._accumulate_timings(old)
+        self._build(curve)
+        self._remeshes += 1
+
+    def _accumulate_timings(self, d: Discretisation) -> None:
+        for key, val in d.fields.timings.items():
+            self._timings[key] = self._timings.get(key, 0.0) + val
+        self._timings["motion"] = self._timings.get("motion", 0.0) + d.timings["motion"]
+
+    def run(
+        self,
+        t_end: float,
+        output_times: Sequence[float] | NDArray[np.float64] | None = None,
+        progress: Callable[[float, float], Any] | None = None,
+    ) -> SimulationResult:
+        """Integrate from ``t = 0`` to ``t_end`` (or until a stop criterion).
+
+        Parameters
+        ----------
+        t_end : float
+            Final time.
+        output_times : array, optional
+            Times at which ``timeseries`` and ``edges`` are recorded; the integrator steps
+            onto them exactly. Default: every accepted step.
+        progress : callable, optional
+            ``progress(t, t_end)`` after every accepted step (e.g. a tqdm update).
+        """
+        if not (t_end > 0 and math.isfinite(t_end)):
+            raise ValueError(f"t_end must be a finite number > 0, got {t_end!r}")
+        outs = None
+        if output_times is not None:
+            outs = np.unique(np.asarray(output_times, float))
+            if outs.size and (outs[0] < 0 or outs[-1] > t_end * (1 + 1e-12)):
+                raise ValueError("output_times must lie in [0, t_end]")
+        if self.max_steps is None and self.wall_time_limit is None and not math.isfinite(t_end):
+            raise ValueError("nothing would stop this run")
+        wall0 = time.perf_counter()
+        self._timings: dict[str, float] = {}
+        self._mesh_time = 0.0
+        self._remeshes = 0
+        self.t, self.n_steps = 0.0, 0
+        rejected = evaluations = 0
+        status, message = 0, f"reached t_end = {t_end:g}"
+        try:
+            self._build(self.initial_edge)
+        except InvalidMeshError as exc:
+            raise SimulationError(f"initial mesh is invalid: {exc}") from None
+        evaluations += 1
+        rows: list[dict[str, float]] = []
+        out_rows: list[dict[str, float]] = []
+        edges: dict[float, NDArray[np.float64]] = {}
+
+        def record(dt: float) -> None:
+            row = {"t": self.t, "dt": dt, **self.diagnostics()}
+            rows.append(row)
+            if outs is None or np.any(np.abs(outs - self.t) <= 1e-12 * max(1.0, self.t)):
+                out_rows.append(row)
+                if outs is not None:
+                    edges[float(self.t)] = self.disc.edge_points()
+
+        record(0.0)
+        if outs is None:
+            edges[0.0] = self.disc.edge_points()
+        scale = float(np.max(np.abs(self.initial_edge.points)))
+        dt = self._initial_dt(scale)
+        good = (self.disc.edge_curve(), self.t)
+        while self.t < t_end * (1 - 1e-14):
+            t_target = t_end
+            if outs is not None:
+                ahead = outs[outs > self.t * (1 + 1e-13) + 1e-14]
+                if ahead.size:
+                    t_target = min(t_target, float(ahead[0]))
+            dt_try = min(dt, t_target - self.t)
+            if self.dt_max is not None:
+                dt_try = min(dt_try, self.dt_max)
+            clipped = dt_try < dt
+            # near the target, avoid a sliver step
+            if t_target - self.t - dt_try < 1e-3 * dt_try:
+                dt_try = t_target - self.t
+            dt_min = self.dt_min if self.dt_min is not None else 1e-9 * max(1.0, self.t)
+            if dt_try < dt_min:
+                status, message = -1, (
+                    f"step size collapsed to {dt_try:.3g} at t = {self.t:.6g} "
+                    "(stiffness, a singular edge or an invalid mesh); last good state kept"
+                )
+                break
+            y_old = self._y
+            out = self.stepper.step(
+                self.disc.rhs, y_old, self._f, dt_try, self.rtol, self.atol, scale
+            )
+            evaluations += out.evaluations
+            if not out.accepted:
+                rejected += 1
+                dt = out.dt_next
+                if not np.isfinite(out.error):
+                    # invalid stage: restore the mesh of the accepted state
+                    self.disc.set_state(y_old, check=False)
+                    if self.disc.min_quality() < 2 * self.remesh_quality:
+                        self._remesh()
+                        evaluations += 1
+                continue
+            self.t = self.t + dt_try if t_target - self.t - dt_try > 1e-12 else t_target
+            self._y = out.y
+            if out.f_new is None:
+                self._f = self.disc.rhs(self._y)
+                evaluations += 1
+            else:
+                self._f = out.f_new
+            self.n_steps += 1
+            dt = out.dt_next if not clipped else max(out.dt_next, dt)
+            if not np.all(np.isfinite(self._y)):
+                status, message = -1, f"NaN in the edge state at t = {self.t:.6g}"
+                break
+            record(dt_try)
+            good = (self.disc.edge_curve(), self.t)
+            if progress is not None:
+                progress(self.t, t_end)
+            stop = self._check_stops(rows[-1], wall0)
+            for func, sched in self.callbacks.values():
+                if sched(self):
+                    func(self)
+            for writer, sched in self.writers.values():
+                if sched(self):
+                    writer.write(self)
+            if stop:
+                status, message = 1, stop
+                break
+            reason = self._needs_remesh()
+            if reason is not None:
+                try:
+                    self._remesh()
+                except InvalidMeshError as exc:
+                    status, message = -1, f"remeshing failed at t = {self.t:.6g}: {exc}"
+                    break
+                evaluations += 1
+                scale = float(np.max(np.abs(self.disc.edge0.points)))
+        if outs is None and self.t not in edges:
+            edges[float(self.t)] = self.disc.edge_points()
+        self._accumulate_timings(self.disc)
+        wall = time.perf_counter() - wall0
+        stats = {
+            "steps": self.n_steps,
+            "rejected": rejected,
+            "evaluations": evaluations,
+            "remeshes": self._remeshes,
+            "wall_time": wall,
+            "n_nodes_final": self.disc.n_nodes,
+            "timings": {**self._timings, "meshing": self._mesh_time},
+            "stepper": self.stepper.name,
+        }
+        result = SimulationResult(
+            timeseries=self._dataset(out_rows),
+            steps=self._dataset(rows),
+            edges=edges,
+            status=status,
+            message=message,
+            edge=good[0],
+            t=good[1],
+            stats=stats,
+        )
+        for writer, _ in self.writers.values():
+            writer.close(self, result)
+        return result
+
+    def _initial_dt(self, scale: float) -> float:
+        if self.dt_initial is not None:
+            return float(self.dt_initial)
+        speed = float(np.max(np.abs(self._f))) or 1.0
+        sc = self.atol + self.rtol * scale
+        q = self.stepper.error_order
+        # the error of a step ~ (dt * speed / scale)^(q+1) * scale; aim at a tenth of sc
+        dt = 0.1 * (0.1 * sc / scale) ** (1.0 / (q + 1)) * scale / speed
+        if self.dt_max is not None:
+            dt = min(dt, self.dt_max)
+        return float(dt)
+
+    def _check_stops(self, row: Mapping[str, float], wall0: float) -> str | None:
+        if self.max_steps is not None and self.n_steps >= self.max_steps:
+            return f"reached max_steps = {self.max_steps}"
+        if self.wall_time_limit is not None and time.perf_counter() - wall0 > self.wall_time_limit:
+            return f"reached wall_time_limit = {self.wall_time_limit:g} s"
+        if self.L1_max is not None and abs(row["L1"]) > self.L1_max:
+            return f"|L1| = {abs(row['L1']):.4g} exceeded L1_max = {self.L1_max:g}"
+        for name, func in self.stop_conditions.items():
+            res = func(self)
+            if res:
+                return res if isinstance(res, str) else f"stop condition {name!r}"
+        return None
+
+    def _dataset(self, rows: list[dict[str, float]]) -> xr.Dataset:
+        from monolayer import __version__
+
+        t = np.array([r["t"] for r in rows])
+        data = {
+            key: ("t", np.array([r[key] for r in rows]), {"long_name": desc})
+            for key, desc in DIAGNOSTICS.items()
+        }
+        attrs = {
+            **{f"param_{k}": v for k, v in self.params.to_dict().items()},
+            "k": self.k,
+            "h_edge": self.mesh_spec.h_edge,
+            "h_bulk": self.mesh_spec.h_bulk,
+            "order": self.mesh_spec.order,
+            "stepper": self.stepper.name,
+            "rtol": self.rtol,
+            "atol": self.atol,
+            "monolayer_version": __version__,
+        }
+        return xr.Dataset(data, coords={"t": t}, attrs=attrs)
+
+    def __repr__(self) -> str:
+        m = self.mesh_spec
+        return (
+            f"Simulation({self.params}, k={self.k:g}, h_edge={m.h_edge:g}, "
+            f"h_bulk={m.h_bulk:g}, P{m.order}, {self.stepper.name}, rtol={self.rtol:g})"
+        )

@@ -1,0 +1,192 @@
+"""Adaptive, error-controlled time integrators for the edge ODE :math:`\\dot y = F(y)`.
+
+After discretisation in space the free-boundary problem is an autonomous ODE for the edge
+displacement coefficients :math:`y` (each evaluation of :math:`F` solves the polarity and
+force-balance problems on the domain bounded by :math:`y`). The integrators are explicit
+embedded Runge-Kutta pairs with the first-same-as-last property, with the standard
+controller on the weighted RMS norm of the local error estimate,
+
+.. math::
+
+    \\mathrm{err} = \\Big\\| \\frac{y_{n+1} - \\hat y_{n+1}}{\\mathrm{atol} + \\mathrm{rtol}\\,
+    s} \\Big\\|_{\\mathrm{RMS}}, \\qquad
+    \\Delta t_{\\text{new}} = \\Delta t\\,\\min\\big(f_{\\max}, \\max(f_{\\min},
+    0.9\\,\\mathrm{err}^{-1/(q+1)})\\big),
+
+where :math:`s` is the size of the domain (largest edge coordinate) and :math:`q` the lower
+order of the pair; a step is accepted when :math:`\\mathrm{err} \\le 1`.
+
+Which method to pick: ``"rk45"`` (Dormand-Prince 5(4), 6 new evaluations per step) is the
+default and the most efficient at ``rtol <= 1e-4``; ``"rk23"`` (Bogacki-Shampine 3(2), 3 per
+step) is cheaper at loose tolerances (``rtol >= 1e-3``). Compared with the paper's BDF 2-5,
+an explicit pair needs no Jacobian of the free-boundary map (which would cost one mesh
+derivative per Newton step), and its work per unit accuracy is lower for the smooth, non-stiff
+edge dynamics at Ca = 0; surface tension adds stiffness that error control handles by smaller
+steps (stability bound :math:`\\Delta t \\lesssim h/\\mathrm{Ca}`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["EmbeddedRK", "STEPPERS", "get_stepper", "StepOutcome"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass
+class StepOutcome:
+    """Result of one attempted step."""
+
+    y: Array
+    f_new: Array | None
+    error: float
+    accepted: bool
+    dt_next: float
+    evaluations: int
+
+
+class EmbeddedRK:
+    """Explicit embedded Runge-Kutta pair with FSAL and step-size control.
+
+    Parameters
+    ----------
+    name : str
+        Registry name.
+    A, b, b_hat, c : arrays
+        Butcher tableau; ``b`` is the propagated (higher-order) solution, ``b_hat`` the
+        embedded one.
+    order : int
+        Order of the propagated solution.
+    error_order : int
+        Order of the embedded solution (the exponent of the controller uses it).
+    """
+
+    def __init__(
+        self,
+        name: str,
+        A: Array,
+        b: Array,
+        b_hat: Array,
+        c: Array,
+        order: int,
+        error_order: int,
+    ) -> None:
+        self.name = name
+        self.A = np.asarray(A, float)
+        self.b = np.asarray(b, float)
+        self.e = self.b - np.asarray(b_hat, float)
+        self.c = np.asarray(c, float)
+        self.order = order
+        self.error_order = error_order
+        self.stages = len(self.b)
+        self.fsal = bool(np.allclose(self.A[-1], self.b) and self.c[-1] == 1.0)
+        self.safety = 0.9
+        self.min_factor = 0.2
+        self.max_factor = 5.0
+
+    def step(
+        self,
+        fun: Callable[[Array], Array],
+        y: Array,
+        f0: Array,
+        dt: float,
+        rtol: float,
+        atol: float,
+        scale: float,
+    ) -> StepOutcome:
+        """Attempt one step of size ``dt`` from ``y`` with ``f0 = F(y)``.
+
+        ``fun`` may raise :class:`FloatingPointError` or :class:`ArithmeticError` for an
+        invalid stage (tangled mesh, NaN); the step then counts as rejected with dt halved.
+        """
+        K = np.empty((self.stages, len(y)))
+        K[0] = f0
+        nev = 0
+        try:
+            for i in range(1, self.stages):
+                yi = y + dt * (self.A[i, :i] @ K[:i])
+                K[i] = fun(yi)
+                nev += 1
+                if not np.all(np.isfinite(K[i])):
+                    raise FloatingPointError("non-finite stage derivative")
+            if self.fsal:
+                y_new = yi
+                f_new = K[-1]
+            else:
+                y_new = y + dt * (self.b @ K)
+                f_new = None
+        except (ArithmeticError, _StageFailure):
+            return StepOutcome(y, None, np.inf, False, 0.5 * dt, nev)
+        err_vec = dt * (self.e @ K)
+        sc = atol + rtol * scale
+        err = float(np.sqrt(np.mean((err_vec / sc) ** 2))) if len(y) else 0.0
+        accepted = err <= 1.0
+        if err == 0.0:
+            factor = self.max_factor
+        else:
+            factor = self.safety * err ** (-1.0 / (self.error_order + 1))
+            factor = min(self.max_factor, max(self.min_factor, factor))
+        if not accepted:
+            factor = min(factor, 1.0)
+        return StepOutcome(y_new if accepted else y, f_new, err, accepted, dt * factor, nev)
+
+    def __repr__(self) -> str:
+        return f"EmbeddedRK({self.name!r}, order {self.order}({self.error_order}))"
+
+
+class _StageFailure(Exception):
+    """Raised by a right-hand side whose stage geometry is invalid."""
+
+
+StageFailure = _StageFailure
+
+_DP_A = np.array(
+    [
+        [0, 0, 0, 0, 0, 0, 0],
+        [1 / 5, 0, 0, 0, 0, 0, 0],
+        [3 / 40, 9 / 40, 0, 0, 0, 0, 0],
+        [44 / 45, -56 / 15, 32 / 9, 0, 0, 0, 0],
+        [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0, 0, 0],
+        [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0, 0],
+        [35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0],
+    ]
+)
+_DP_B = _DP_A[-1].copy()
+_DP_BHAT = np.array(
+    [5179 / 57600, 0, 7571 / 16695, 393 / 640, -92097 / 339200, 187 / 2100, 1 / 40]
+)
+_DP_C = np.array([0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1, 1])
+
+_BS_A = np.array(
+    [[0, 0, 0, 0], [1 / 2, 0, 0, 0], [0, 3 / 4, 0, 0], [2 / 9, 1 / 3, 4 / 9, 0]]
+)
+_BS_B = _BS_A[-1].copy()
+_BS_BHAT = np.array([7 / 24, 1 / 4, 1 / 3, 1 / 8])
+_BS_C = np.array([0, 1 / 2, 3 / 4, 1])
+
+# Heun-Euler 2(1): the cheapest pair, for tests and very loose tolerances.
+_HE_A = np.array([[0, 0], [1, 0]])
+_HE_B = np.array([1 / 2, 1 / 2])
+_HE_BHAT = np.array([1.0, 0.0])
+_HE_C = np.array([0, 1])
+
+STEPPERS: dict[str, Callable[[], EmbeddedRK]] = {
+    "rk45": lambda: EmbeddedRK("rk45", _DP_A, _DP_B, _DP_BHAT, _DP_C, 5, 4),
+    "rk23": lambda: EmbeddedRK("rk23", _BS_A, _BS_B, _BS_BHAT, _BS_C, 3, 2),
+    "heun21": lambda: EmbeddedRK("heun21", _HE_A, _HE_B, _HE_BHAT, _HE_C, 2, 1),
+}
+
+
+def get_stepper(name: str) -> EmbeddedRK:
+    """A new integrator by registry name (``"rk45"``, ``"rk23"``, ``"heun21"``)."""
+    try:
+        return STEPPERS[name]()
+    except KeyError:
+        raise ValueError(
+            f"unknown time stepper {name!r}; choose one of {', '.join(STEPPERS)}"
+        ) from None
