@@ -9,6 +9,17 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
+from monolayer.baseflow import (
+    FrontTrajectory,
+    base_flow,
+    critical_alpha,
+    edge_speed,
+    front_position,
+    long_time_speed,
+    polarity_profile,
+    wetting_state,
+)
+from monolayer.linear.exact import growth_rate
 from monolayer.parameters import ParameterRangeWarning, Parameters, PhysicalParameters
 
 __all__ = [
@@ -16,4 +27,13 @@ __all__ = [
     "Parameters",
     "PhysicalParameters",
     "ParameterRangeWarning",
+    "base_flow",
+    "polarity_profile",
+    "edge_speed",
+    "front_position",
+    "FrontTrajectory",
+    "long_time_speed",
+    "critical_alpha",
+    "wetting_state",
+    "growth_rate",
 ]
