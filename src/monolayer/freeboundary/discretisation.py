@@ -65,7 +65,18 @@ class Discretisation:
         n = self.fields.normal
         u = self.fields.u
         self._un = u * n
-        self._velocity = self._un * n if tangential == "normal" else u
+        if tangential == "normal":
+            # Normal motion, turned vertical next to the mirrors so that the corner nodes
+            # slide along them with the kinematic speed (u.n)/n_y (the edge meets the
+            # mirrors at right angles): V = (u.n)(n + w(x) (n_x/n_y) t), w = 1 at a mirror.
+            import ngsolve as ngs
+
+            t = ngs.CoefficientFunction((-n[1], n[0]))
+            delta = 2.0 * spec.h_edge
+            w = ngs.exp(-((ngs.x / delta) ** 2)) + ngs.exp(-(((self.width - ngs.x) / delta) ** 2))
+            self._velocity = self._un * (n + w * (n[0] / n[1]) * t)
+        else:
+            self._velocity = u
         self.timings = {"mesh": t1 - t0, "motion": time.perf_counter() - t1, "evaluations": 0}
         self.capillary_dt = 0.0
         self._current: NDArray[np.float64] | None = None

@@ -154,9 +154,7 @@ class EdgeCurve:
         a, b, c = p[:-2], p[1:-1], p[2:]
         ab, bc, ca = b - a, c - b, a - c
         num = 2.0 * _cross(ab, bc)
-        den = (
-            np.linalg.norm(ab, axis=1) * np.linalg.norm(bc, axis=1) * np.linalg.norm(ca, axis=1)
-        )
+        den = np.linalg.norm(ab, axis=1) * np.linalg.norm(bc, axis=1) * np.linalg.norm(ca, axis=1)
         # Left-to-right with the fluid below: a crest turns clockwise (cross < 0).
         return -num / den
 

@@ -194,9 +194,7 @@ class Simulation:
                 rnd = EdgeCurve.random_modes(
                     self.k, random_amplitude, random_modes, 0 if seed is None else seed
                 )
-                curve = EdgeCurve(
-                    np.column_stack([curve.x, curve.y + rnd.y - 1.0]), self.width
-                )
+                curve = EdgeCurve(np.column_stack([curve.x, curve.y + rnd.y - 1.0]), self.width)
         elif isinstance(edge, EdgeCurve):
             curve = edge
         else:
@@ -254,6 +252,10 @@ class Simulation:
             "n_nodes": float(d.n_nodes),
             "remeshes": float(self._remeshes),
         }
+
+    def timeseries_so_far(self) -> xr.Dataset:
+        """Diagnostics of every accepted step of the current run so far."""
+        return self._dataset(getattr(self, "_rows", []))
 
     # --- the run --------------------------------------------------------------------------
     def _build(self, edge: EdgeCurve) -> None:
@@ -329,6 +331,7 @@ class Simulation:
             raise SimulationError(f"initial mesh is invalid: {exc}") from None
         evaluations += 1
         rows: list[dict[str, float]] = []
+        self._rows = rows
         out_rows: list[dict[str, float]] = []
         edges: dict[float, NDArray[np.float64]] = {}
 
@@ -361,9 +364,12 @@ class Simulation:
                 dt_try = t_target - self.t
             dt_min = self.dt_min if self.dt_min is not None else 1e-9 * max(1.0, self.t)
             if dt_try < dt_min:
-                status, message = -1, (
-                    f"step size collapsed to {dt_try:.3g} at t = {self.t:.6g} "
-                    "(stiffness, a singular edge or an invalid mesh); last good state kept"
+                status, message = (
+                    -1,
+                    (
+                        f"step size collapsed to {dt_try:.3g} at t = {self.t:.6g} "
+                        "(stiffness, a singular edge or an invalid mesh); last good state kept"
+                    ),
                 )
                 break
             y_old = self._y
