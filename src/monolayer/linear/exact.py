@@ -57,7 +57,7 @@ __all__ = ["growth_rate", "edge_response"]
 # _RADIUS is the relative radius of the circles, _NCIRCLE the number of points on each.
 _FLAG_RES = 1e-3
 _FLAG_LAM = 0.05
-_RADIUS = 1e-3
+_RADIUS = 1e-2
 _NCIRCLE = 8
 _JIT = {"cache": True, "nogil": True}
 
