@@ -101,7 +101,7 @@ def solve_direct2d(
     Ca: float = 0.0,
     eps: float = 1e-4,
     nx: int = 8,
-    ny: int = 32,
+    ny: int = 24,
 ) -> Direct2DResult:
     r"""Solve the full 2D problem (module docstring) on :math:`y < L_0 + \varepsilon\cos kx`.
 
@@ -266,7 +266,7 @@ def growth_rate_2d(
     Ca: float = 0.0,
     eps: float = 1e-3,
     nx: int = 8,
-    ny: int = 32,
+    ny: int = 24,
     richardson: bool = True,
 ) -> GrowthRate2D:
     r"""Growth rate :math:`\omega(k; L_0)` and flat edge speed from direct 2D solves.
