@@ -281,9 +281,17 @@ class Simulation:
     def _remesh(self) -> None:
         assert self.disc is not None
         old = self.disc
-        curve = old.edge_curve()
+        y_old, f_old = self._y, self._f
+        # a smooth spline through the P2 edge points, equally spaced at h_edge/2
+        curve = old.edge_curve().resampled(spacing=0.5 * self.mesh_spec.h_edge)
         self._accumulate_timings(old)
-        self._build(curve)
+        try:
+            self._build(curve)
+        except Exception:
+            # keep the last good state on the old mesh
+            self.disc, self._y, self._f = old, y_old, f_old
+            old.set_state(y_old, check=False)
+            raise
         self._remeshes += 1
 
     def _accumulate_timings(self, d: Discretisation) -> None:
@@ -384,7 +392,17 @@ class Simulation:
                     # invalid stage: restore the mesh of the accepted state
                     self.disc.set_state(y_old, check=False)
                     if self.disc.min_quality() < 2 * self.remesh_quality:
-                        self._remesh()
+                        try:
+                            self._remesh()
+                        except (InvalidMeshError, ArithmeticError, RuntimeError) as exc:
+                            status, message = (
+                                -1,
+                                (
+                                    f"remeshing failed at t = {self.t:.6g}: {exc}; "
+                                    "last good state kept"
+                                ),
+                            )
+                            break
                         evaluations += 1
                 continue
             self.t = self.t + dt_try if t_target - self.t - dt_try > 1e-12 else t_target
@@ -417,8 +435,14 @@ class Simulation:
             if reason is not None:
                 try:
                     self._remesh()
-                except InvalidMeshError as exc:
-                    status, message = -1, f"remeshing failed at t = {self.t:.6g}: {exc}"
+                except (InvalidMeshError, ArithmeticError, RuntimeError) as exc:
+                    status, message = (
+                        -1,
+                        (
+                            f"remeshing ({reason}) failed at t = {self.t:.6g}: {exc}; "
+                            "last good state kept"
+                        ),
+                    )
                     break
                 evaluations += 1
                 scale = float(np.max(np.abs(self.disc.edge0.points)))

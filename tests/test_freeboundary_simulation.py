@@ -1,0 +1,149 @@
+"""Simulation API: output times, diagnostics, stop criteria, callbacks, failure handling,
+configuration files and the ``monolayer simulate`` command."""
+
+from __future__ import annotations
+
+import tomllib
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from monolayer import Parameters
+from monolayer.cli import main as cli_main
+from monolayer.freeboundary import IterationInterval, MeshSpec, Simulation, TimeInterval
+from monolayer.freeboundary.config import DEFAULT_CONFIG, load_config, parse_config
+
+pytestmark = pytest.mark.filterwarnings("ignore::monolayer.ParameterRangeWarning")
+
+COARSE = MeshSpec(0.15, 0.3)
+
+
+def _sim(**kw):
+    kw.setdefault("mesh", COARSE)
+    return Simulation(Parameters(1, 0.1, 0), k=1.0, amplitude=0.02, **kw)
+
+
+def test_output_times_exact_and_variables():
+    times = [0.0, 0.1, 0.25, 0.3]
+    res = _sim().run(0.3, output_times=times)
+    ts = res.timeseries
+    np.testing.assert_array_equal(ts.t.values, times)
+    for var in ("L1", "L_mean", "area", "dt", "min_quality", "L1_cos", "fingers"):
+        assert var in ts
+    assert res.status == 0 and res.success
+    assert len(res.steps.t) >= len(times) - 1
+    assert set(res.edges) == set(times)
+    # mean front and area are consistent, the one initial finger is seen
+    np.testing.assert_allclose(ts.L_mean.values, ts.area.values / np.pi)
+    assert np.all(ts.fingers.values == 1)
+    assert ts.attrs["param_Lambda"] == 1.0 and "monolayer_version" in ts.attrs
+
+
+def test_stop_criteria_and_callbacks():
+    seen = []
+    sim = _sim(max_steps=3)
+    sim.add_callback("every2", lambda s: seen.append(s.n_steps), IterationInterval(2))
+    res = sim.run(5.0)
+    assert res.status == 1 and "max_steps" in res.message
+    assert seen == [2]
+
+    sim = _sim(L1_max=0.0201)
+    res = sim.run(5.0)
+    assert res.status == 1 and "L1_max" in res.message
+    assert abs(res.timeseries.L1.values[-1]) > 0.0201
+
+    sim = _sim()
+    sim.add_stop_condition("late", lambda s: "custom stop" if s.t > 0.05 else False)
+    fired = []
+    sim.add_callback("dt", lambda s: fired.append(s.t), TimeInterval(0.02))
+    res = sim.run(5.0)
+    assert res.message == "custom stop" and res.t > 0.05
+    assert len(fired) >= 1
+
+
+def test_step_size_collapse_keeps_last_good_state():
+    sim = _sim(dt_initial=1e-3, dt_min=1.0)
+    res = sim.run(1.0)
+    assert res.status == -1 and "collapsed" in res.message
+    np.testing.assert_allclose(res.edge.points[:, 1], res.edges[0.0][:, 1])
+    assert res.t == 0.0
+
+
+def test_tangled_stage_is_rejected_not_fatal():
+    # a first step far too large (inaccurate, or tangling a stage mesh) is rejected, dt is
+    # reduced and the run continues
+    res = _sim(dt_initial=20.0, max_steps=2).run(30.0)
+    assert res.status == 1, res.message
+    assert res.stats["rejected"] >= 1
+    assert res.timeseries.min_quality.values.min() > 0
+
+
+def test_default_config_parses_and_matches_documentation():
+    data = tomllib.loads(DEFAULT_CONFIG)
+    cfg = parse_config(data)
+    assert cfg.params == Parameters(1.0, 0.1, 0.0)
+    assert cfg.time["stepper"] == "rk45"
+    assert len(cfg.output_times()) == 21
+
+
+@pytest.mark.parametrize(
+    "patch, match",
+    [
+        ({"initial": {"k": -1}}, "k must be > 0"),
+        ({"time": {"stepper": "bdf"}}, "stepper must be one of"),
+        ({"mesh": {"h_edge": 0.5, "h_bulk": 0.1}}, "h_bulk"),
+        ({"parameters": {"Lambda": -1, "beta": 0, "alpha": 0}}, "Lambda"),
+        ({"output": {"colour": "red"}}, "unknown key"),
+        ({"initial": {"modes": {"x": 0.1}}}, "integers"),
+        ({"time": {"rtol": "tight"}}, "rtol must be a number"),
+        ({"nonsense": {}}, "unknown table"),
+    ],
+)
+def test_bad_config_fails_before_meshing(tmp_path, monkeypatch, patch, match):
+    import monolayer.freeboundary.discretisation as disc
+
+    def boom(*a, **k):
+        raise AssertionError("a mesh was built for a bad config")
+
+    monkeypatch.setattr(disc, "build_mesh", boom)
+    data = tomllib.loads(DEFAULT_CONFIG)
+    for table, values in patch.items():
+        data.setdefault(table, {}).update(values)
+    with pytest.raises(ValueError, match=match):
+        parse_config(data)
+    # and through the CLI: one line on stderr, exit code 2
+    import tomli_w
+
+    path = tmp_path / "bad.toml"
+    path.write_text(tomli_w.dumps(data))
+    assert cli_main(["simulate", str(path)]) == 2
+
+
+def test_cli_print_config_and_tiny_run(tmp_path, capsys):
+    assert cli_main(["simulate", "--print-config"]) == 0
+    text = capsys.readouterr().out
+    assert text == DEFAULT_CONFIG
+    cfg = text.replace("t_end = 10.0 ", "t_end = 0.2 ").replace("n_outputs = 21", "n_outputs = 3")
+    cfg = cfg.replace('h_edge = "auto"', "h_edge = 0.15").replace('h_bulk = "auto"', "h_bulk = 0.3")
+    cfg = cfg.replace("k = 0.5 ", "k = 1.0 ")
+    path = tmp_path / "run.toml"
+    path.write_text(cfg)
+    out = tmp_path / "out"
+    assert cli_main(["simulate", str(path), "-o", str(out), "--no-progress"]) == 0
+    ts = xr.load_dataset(out / "timeseries.nc")
+    np.testing.assert_allclose(ts.t.values, [0.0, 0.1, 0.2])
+    assert ts.attrs["status"] == 0
+    edges = xr.load_dataset(out / "edges.nc")
+    assert edges.x.shape[0] == 3
+    assert load_config(path).t_end == 0.2
+
+
+def test_physical_parameters_config():
+    data = tomllib.loads(DEFAULT_CONFIG)
+    del data["parameters"]
+    data["physical"] = dict(ell=200.0, mu=1e5, h=5.0, T=0.2, Lc=50.0, zeta=-10.0, xi=1.0)
+    data["time"]["t_end_hours"] = 2.0
+    cfg = parse_config(data)
+    assert cfg.params.Lambda == pytest.approx(4.0)
+    assert cfg.t_end == pytest.approx(2.0 / cfg.physical.time_scale)

@@ -1,0 +1,89 @@
+"""Adaptive embedded Runge-Kutta pairs: observed orders and step-size control."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from monolayer.freeboundary.stepping import STEPPERS, get_stepper
+
+
+def _rhs(y):
+    # y1' = -y2, y2' = y1 (rotation) and y3' = y3^2 (blows up at t = 1/y3(0))
+    return np.array([-y[1], y[0], y[2] ** 2])
+
+
+def _exact(t, y0):
+    c, s = np.cos(t), np.sin(t)
+    return np.array([c * y0[0] - s * y0[1], s * y0[0] + c * y0[1], y0[2] / (1 - t * y0[2])])
+
+
+def _fixed_step_error(method, n):
+    y0 = np.array([1.0, 0.0, 0.5])
+    T = 1.0
+    dt = T / n
+    y, f = y0.copy(), _rhs(y0)
+    for _ in range(n):
+        out = method.step(_rhs, y, f, dt, rtol=1e6, atol=1e6, scale=1.0)
+        assert out.accepted
+        y = out.y
+        f = out.f_new if out.f_new is not None else _rhs(y)
+    return np.abs(y - _exact(T, y0)).max()
+
+
+@pytest.mark.parametrize("name", sorted(STEPPERS))
+def test_observed_order(name):
+    method = get_stepper(name)
+    ns = np.array([8, 16, 32, 64])
+    errs = np.array([_fixed_step_error(method, n) for n in ns])
+    slope = -np.polyfit(np.log(ns), np.log(errs), 1)[0]
+    assert abs(slope - method.order) < 0.25, (name, slope, errs)
+
+
+@pytest.mark.parametrize("name", sorted(STEPPERS))
+def test_error_estimate_has_embedded_order(name):
+    # the local error estimate of one step scales like dt^(error_order + 1)
+    method = get_stepper(name)
+    y0 = np.array([1.0, 0.0, 0.5])
+    dts = np.array([0.1, 0.05, 0.025])
+    est = [method.step(_rhs, y0, _rhs(y0), dt, 1.0, 1.0, 0.0).error for dt in dts]
+    slope = np.polyfit(np.log(dts), np.log(est), 1)[0]
+    assert abs(slope - (method.error_order + 1)) < 0.3, (name, slope)
+
+
+@pytest.mark.parametrize("name", sorted(STEPPERS))
+def test_adaptive_run_meets_tolerance(name):
+    method = get_stepper(name)
+    y0 = np.array([1.0, 0.0, 0.5])
+    errors = []
+    for rtol in (1e-4, 1e-6):
+        t, y, f, dt = 0.0, y0.copy(), _rhs(y0), 1e-3
+        while t < 1.0 - 1e-14:
+            dt = min(dt, 1.0 - t)
+            out = method.step(_rhs, y, f, dt, rtol, rtol, 1.0)
+            if out.accepted:
+                t += dt
+                y = out.y
+                f = out.f_new if out.f_new is not None else _rhs(y)
+            dt = out.dt_next
+        errors.append(np.abs(y - _exact(1.0, y0)).max())
+    # the global error follows the tolerance (within two orders of magnitude) and decreases
+    assert errors[1] < errors[0]
+    assert errors[1] < 100 * 1e-6
+
+
+def test_failed_stage_is_rejected_with_smaller_step():
+    method = get_stepper("rk45")
+
+    def bad(y):
+        raise FloatingPointError("tangled")
+
+    y0 = np.zeros(2)
+    out = method.step(bad, y0, np.ones(2), 0.4, 1e-6, 1e-6, 1.0)
+    assert not out.accepted and out.dt_next == pytest.approx(0.2)
+    np.testing.assert_array_equal(out.y, y0)
+
+
+def test_unknown_stepper():
+    with pytest.raises(ValueError, match="rk45"):
+        get_stepper("bdf9")
