@@ -95,7 +95,7 @@ def perturbation_amplitude(
     L0_initial: float = 1.0,
     rtol: float = 1e-10,
     atol: float = 1e-12,
-    L_max: float = 1e6,
+    L_max: float = 1e5,
     L_min: float = 1e-3,
 ) -> AmplitudeResult:
     """Amplitude ratio :math:`L_1(t)/L_1(0) = \\exp\\int_0^t \\omega(k, L_0(t'))\\,dt'`.
