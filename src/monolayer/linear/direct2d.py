@@ -48,7 +48,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from monolayer.numerics.mapped2d import MappedStrip
+from monolayer.numerics.mapped2d import MappedStrip, Parity
 
 __all__ = ["Direct2DResult", "GrowthRate2D", "solve_direct2d", "growth_rate_2d"]
 
@@ -89,7 +89,7 @@ class Direct2DResult:
 
 
 def _solve_rows(M: FloatArray, rhs: FloatArray) -> FloatArray:
-    return np.linalg.solve(M, rhs)
+    return np.asarray(np.linalg.solve(M, rhs), dtype=np.float64)
 
 
 def solve_direct2d(
@@ -142,7 +142,7 @@ def solve_direct2d(
     F = g.size
 
     # ---- polarity: two scalar Helmholtz problems ----------------------------------------
-    def helmholtz(parity: str, bottom_neumann: bool, top_value: FloatArray) -> FloatArray:
+    def helmholtz(parity: Parity, bottom_neumann: bool, top_value: FloatArray) -> FloatArray:
         unk = g.index(parity, "all")
         L = g.laplacian(parity) - Lambda**2 * np.eye(F)
         M = L[np.ix_(g.index(parity, "interior"), unk)]
@@ -187,8 +187,8 @@ def solve_direct2d(
     Sy_rhs = -Ca * kappa * ny_ + alpha * (nx_ * px * py + ny_ * py * py)
 
     ox, ey = g.index("odd", "all"), g.index("even", "all")
-    oi, ot, ob = (g.index("odd", r) for r in ("interior", "top", "bottom"))
-    ei, et, eb = (g.index("even", r) for r in ("interior", "top", "bottom"))
+    oi, ot, ob = g.index("odd", "interior"), g.index("odd", "top"), g.index("odd", "bottom")
+    ei, et, eb = g.index("even", "interior"), g.index("even", "top"), g.index("even", "bottom")
     blocks = [
         (Kxx[np.ix_(oi, ox)], Kxy[np.ix_(oi, ey)], fx[oi]),
         (Sx_ux[np.ix_(ot, ox)], Sx_uy[np.ix_(ot, ey)], Sx_rhs[ot]),

@@ -485,5 +485,5 @@ def solve_linear_bvp(
                 # value continuity with the next panel
                 M[r1, col(i, p)] = eye[-1]
                 M[r1, col(i, p + 1)] = -eye[0]
-    sol = np.linalg.solve(M, rhs)
+    sol: FloatArray = np.linalg.solve(M, rhs).astype(np.float64)
     return sol.reshape(m, P, N)
