@@ -1,0 +1,103 @@
+"""``monolayer sweep SWEEP.toml``: run a parameter sweep on Dask (see ``docs/sweeps.md``)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+DESCRIPTION = """\
+Run the jobs of a sweep file on a local Dask cluster (default), an existing Dask scheduler
+(--scheduler) or in this process (--serial). Each finished job is stored in DIR/jobs at
+once; re-running the same command skips finished jobs. The results go to DIR/results.nc,
+one dataset whose dimensions are the swept parameters."""
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``sweep`` subcommand to the CLI's subparsers."""
+    p = subparsers.add_parser(
+        "sweep",
+        help="run a parameter sweep (serial, local Dask cluster or existing scheduler)",
+        description=DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("sweep_file", nargs="?", metavar="SWEEP.toml", help="the sweep file")
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        help="sweep directory for job records and results.nc (default: out/<file stem>)",
+    )
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--serial", action="store_true", help="run in this process (debugging)")
+    where.add_argument(
+        "--scheduler", metavar="tcp://HOST:PORT", help="connect to a running Dask scheduler"
+    )
+    p.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="worker processes of the local cluster (default: one per core)",
+    )
+    p.add_argument("--retry-failed", action="store_true", help="run failed jobs again")
+    p.add_argument(
+        "--status", action="store_true", help="report done / failed / pending jobs, run nothing"
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--list-kinds", action="store_true", help="list the job kinds and exit")
+    p.set_defaults(func=run)
+
+
+def default_out(sweep_file: str | Path) -> Path:
+    """``out/<stem>`` for ``SWEEP.toml`` (in the current directory)."""
+    return Path("out") / Path(sweep_file).stem
+
+
+def run(args: argparse.Namespace) -> int:
+    """Handle ``monolayer sweep``; returns the exit code (1 if jobs failed)."""
+    from monolayer.sweep.kinds import available_kinds
+    from monolayer.sweep.spec import load_sweep
+
+    if args.list_kinds:
+        for kind in available_kinds():
+            params = ", ".join(
+                p.name if p.required else f"{p.name}={p.default!r}"
+                for p in kind.parameters.values()
+            )
+            print(f"{kind.name}({params}) -> {', '.join(kind.outputs)}")
+            if kind.description:
+                print(f"    {kind.description}")
+        return 0
+    if args.sweep_file is None:
+        raise ValueError("give a sweep file (SWEEP.toml), or --list-kinds")
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    path = Path(args.sweep_file)
+    if not path.is_file():
+        raise FileNotFoundError(f"sweep file {str(path)!r} does not exist")
+    spec = load_sweep(path)
+    out = Path(args.out) if args.out else default_out(path)
+
+    if args.status:
+        from monolayer.sweep.runner import sweep_status
+
+        status = sweep_status(spec, out)
+        print(f"{path} in {out}: {status}")
+        for rec in status.failed:
+            inputs = rec.get("inputs", {})
+            where = ", ".join(f"{k}={inputs.get(k)!r}" for k in spec.swept)
+            print(f"  failed: {where}: {rec.get('error', '?')}")
+        return 0
+
+    from monolayer.sweep.runner import run_sweep
+
+    result = run_sweep(
+        spec,
+        out,
+        serial=args.serial,
+        scheduler=args.scheduler,
+        n_workers=args.workers,
+        retry_failed=args.retry_failed,
+        progress=not args.no_progress,
+        echo=lambda msg: print(msg, file=sys.stderr),
+    )
+    return 0 if result.status.n_failed == 0 else 1

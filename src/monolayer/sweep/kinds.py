@@ -1,0 +1,385 @@
+"""Registry of sweep job kinds: pure functions of one parameter point.
+
+A *kind* is a function of keyword arguments (the parameters of one point) that returns a
+``dict`` of scalars (the outputs). It is registered by name with :func:`register_kind`;
+the parameters, their types and defaults are read from the function's signature, so
+adding a kind is one decorated function::
+
+    @register_kind(outputs={"u0": "edge speed u_0(L_0)"})
+    def edge_speed(*, Lambda: float, beta: float, alpha: float, L0: float = 1.0) -> dict:
+        from monolayer import edge_speed
+
+        return {"u0": edge_speed(L0, Lambda, beta, alpha)}
+
+The built-in kinds call the library lazily (inside the function), so importing this module
+costs nothing and a kind whose solver is missing fails only when it is used.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+import numbers
+import typing
+import warnings
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+__all__ = [
+    "Kind",
+    "KindParameter",
+    "KINDS",
+    "available_kinds",
+    "get_kind",
+    "register_kind",
+]
+
+Scalar = float | int | str | bool
+
+#: Marks a parameter without a default (it must be fixed or swept).
+REQUIRED: Any = inspect.Parameter.empty
+
+_TYPE_NAMES = {float: "a real number", int: "an integer", str: "a string", bool: "a boolean"}
+
+
+@dataclass(frozen=True)
+class KindParameter:
+    """One input of a kind: name, scalar type and default (``REQUIRED`` if none)."""
+
+    name: str
+    type: type | None = None
+    default: Any = REQUIRED
+
+    @property
+    def required(self) -> bool:
+        return self.default is REQUIRED
+
+    def coerce(self, value: Any) -> Scalar:
+        """Return ``value`` converted to this parameter's type or raise ``ValueError``.
+
+        ``float`` accepts integers (``Lambda = 1`` means 1.0) but not booleans or strings;
+        ``int`` accepts integral numbers only.
+        """
+        if not isinstance(value, str | bool | numbers.Real):
+            raise ValueError(f"must be a scalar, got {type(value).__name__} {value!r}")
+        if self.type is None:
+            return value
+        if self.type is float:
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise ValueError(f"must be a real number, got {type(value).__name__} {value!r}")
+            value = float(value)
+            if not math.isfinite(value):
+                raise ValueError(f"must be finite, got {value!r}")
+            return value
+        if self.type is int:
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise ValueError(f"must be an integer, got {type(value).__name__} {value!r}")
+            if float(value) != int(value):
+                raise ValueError(f"must be an integer, got {value!r}")
+            return int(value)
+        if not isinstance(value, self.type) or (self.type is not bool and isinstance(value, bool)):
+            raise ValueError(
+                f"must be {_TYPE_NAMES.get(self.type, self.type.__name__)}, "
+                f"got {type(value).__name__} {value!r}"
+            )
+        return value
+
+
+@dataclass(frozen=True)
+class Kind:
+    """A registered job kind.
+
+    Attributes
+    ----------
+    name : str
+        Name used in sweep files (``kind = "..."``).
+    func : callable
+        ``func(**point) -> dict[str, scalar]``; must be a pure function of its inputs.
+    parameters : dict of str to KindParameter
+        Inputs in signature order.
+    outputs : dict of str to str
+        Output names (dataset variables) and their descriptions (``long_name``).
+    check : callable or None
+        ``check(point)`` raises ``ValueError`` for a point that cannot run; called on every
+        point before any job starts.
+    description : str
+        First line of the function's docstring.
+    """
+
+    name: str
+    func: Callable[..., Mapping[str, Any]]
+    parameters: dict[str, KindParameter]
+    outputs: dict[str, str]
+    check: Callable[[dict[str, Any]], None] | None = None
+    description: str = ""
+    extra: bool = field(default=False)
+
+    def __repr__(self) -> str:
+        params = ", ".join(
+            p.name if p.required else f"{p.name}={p.default!r}" for p in self.parameters.values()
+        )
+        return f"Kind({self.name!r}: ({params}) -> {', '.join(self.outputs)})"
+
+    def complete(self, given: Mapping[str, Any]) -> dict[str, Any]:
+        """Return the full input of one point: ``given`` coerced, defaults filled in.
+
+        Raises
+        ------
+        ValueError
+            For an unknown or missing parameter, or a value of the wrong type.
+        """
+        unknown = [name for name in given if name not in self.parameters]
+        if unknown and not self.extra:
+            raise ValueError(
+                f"unknown parameter {unknown[0]!r} for kind {self.name!r}; "
+                f"it takes {', '.join(self.parameters)}"
+            )
+        missing = [p.name for p in self.parameters.values() if p.required and p.name not in given]
+        if missing:
+            raise ValueError(
+                f"kind {self.name!r} needs parameter(s) {', '.join(map(repr, missing))}, "
+                "fixed or swept"
+            )
+        point: dict[str, Any] = {}
+        for p in self.parameters.values():
+            if p.name in given:
+                try:
+                    point[p.name] = p.coerce(given[p.name])
+                except ValueError as exc:
+                    raise ValueError(f"parameter {p.name!r} {exc}") from None
+            else:
+                point[p.name] = p.default
+        for name in unknown:
+            point[name] = KindParameter(name).coerce(given[name])
+        return point
+
+    def validate_point(self, point: dict[str, Any]) -> None:
+        """Run the kind's own check (for example physical ranges) on a complete point."""
+        if self.check is not None:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                self.check(point)
+
+
+#: All registered kinds by name.
+KINDS: dict[str, Kind] = {}
+
+
+def register_kind(
+    name: str | None = None,
+    *,
+    outputs: Mapping[str, str] | typing.Sequence[str],
+    check: Callable[[dict[str, Any]], None] | None = None,
+    replace: bool = False,
+) -> Callable[[Callable[..., Mapping[str, Any]]], Callable[..., Mapping[str, Any]]]:
+    """Register a function of one point as a sweep kind (decorator).
+
+    Parameters
+    ----------
+    name : str, optional
+        Kind name; defaults to the function's name.
+    outputs : mapping or sequence of str
+        Names of the scalars the function returns (with descriptions if a mapping).
+    check : callable, optional
+        ``check(point)`` that raises ``ValueError`` for an invalid point; run before any job.
+    replace : bool, default False
+        Allow replacing an existing kind of the same name.
+
+    Returns
+    -------
+    callable
+        The decorator; it returns the function unchanged.
+    """
+    outs = dict(outputs) if isinstance(outputs, Mapping) else {o: o for o in outputs}
+
+    def decorate(func: Callable[..., Mapping[str, Any]]) -> Callable[..., Mapping[str, Any]]:
+        kind_name = name or func.__name__
+        if kind_name in KINDS and not replace and KINDS[kind_name].func is not func:
+            raise ValueError(f"sweep kind {kind_name!r} is already registered")
+        try:
+            hints = typing.get_type_hints(func)
+        except Exception:  # unresolvable annotations: no type checks
+            hints = {}
+        params: dict[str, KindParameter] = {}
+        extra = False
+        for p in inspect.signature(func).parameters.values():
+            if p.kind is inspect.Parameter.VAR_KEYWORD:
+                extra = True
+                continue
+            if p.kind in (inspect.Parameter.VAR_POSITIONAL, inspect.Parameter.POSITIONAL_ONLY):
+                raise TypeError(f"sweep kind {kind_name!r}: parameters must be keywords")
+            typ = hints.get(p.name)
+            params[p.name] = KindParameter(p.name, typ if typ in _TYPE_NAMES else None, p.default)
+        doc = inspect.getdoc(func) or ""
+        KINDS[kind_name] = Kind(
+            kind_name, func, params, outs, check, doc.splitlines()[0] if doc else "", extra
+        )
+        return func
+
+    return decorate
+
+
+def get_kind(name: str) -> Kind:
+    """Return the kind registered as ``name`` or raise ``ValueError`` listing the known ones."""
+    try:
+        return KINDS[name]
+    except KeyError:
+        raise ValueError(
+            f"unknown sweep kind {name!r}; available: {', '.join(sorted(KINDS))}"
+        ) from None
+
+
+def available_kinds() -> list[Kind]:
+    """All registered kinds, sorted by name."""
+    return [KINDS[name] for name in sorted(KINDS)]
+
+
+# ---------------------------------------------------------------------------------------
+# Built-in kinds. Each imports the library inside the function so that only the kinds used
+# need their solver, and so that a worker process imports what it needs.
+# ---------------------------------------------------------------------------------------
+
+
+def _check_parameters(point: dict[str, Any]) -> None:
+    from monolayer.parameters import Parameters
+
+    Parameters(point["Lambda"], point["beta"], point.get("alpha", 0.0), point.get("Ca", 0.0))
+
+
+def _check_parameters_L0(point: dict[str, Any]) -> None:
+    _check_parameters(point)
+    if point["L0"] <= 0:
+        raise ValueError(f"parameter 'L0' must be > 0, got {point['L0']!r}")
+
+
+def _scalar(value: Any) -> Scalar:
+    """A float from a float, a NumPy scalar or a 0-d/size-1 array."""
+    return float(getattr(value, "item", lambda: value)())
+
+
+@register_kind(
+    outputs={"alpha_c": "critical contractile number alpha_c (u_y^0(L_0) = 0)"},
+    check=_check_parameters,
+)
+def critical_alpha(*, Lambda: float, beta: float) -> dict[str, float]:
+    """Critical contractility alpha_c(Lambda, beta) of the flat front (paper Fig. 6)."""
+    import monolayer
+
+    return {"alpha_c": _scalar(monolayer.critical_alpha(Lambda, beta))}
+
+
+@register_kind(
+    outputs={
+        "k_max": "most amplified wavenumber k_S,m (short time)",
+        "omega_max": "maximum short-time growth rate omega_S,m",
+    },
+    check=_check_parameters,
+)
+def most_unstable(*, Lambda: float, beta: float, alpha: float, Ca: float = 0.0) -> dict[str, float]:
+    """Most unstable wavenumber k_S,m and growth rate omega_S,m (paper Figs. 4, 8)."""
+    import monolayer
+
+    result = monolayer.LinearStability(
+        monolayer.Parameters(Lambda, beta, alpha, Ca)
+    ).most_unstable()
+    return {"k_max": _scalar(result.k), "omega_max": _scalar(result.omega)}
+
+
+@register_kind(outputs={"omega": "growth rate omega(k) at L_0"}, check=_check_parameters_L0)
+def growth_rate(
+    *, k: float, Lambda: float, beta: float, alpha: float, L0: float = 1.0, Ca: float = 0.0
+) -> dict[str, float]:
+    """Exponential growth rate omega(k; L0) of an edge perturbation of wavenumber k."""
+    import monolayer
+
+    return {"omega": _scalar(monolayer.growth_rate(k, L0, Lambda, beta, alpha, Ca=Ca))}
+
+
+@register_kind(outputs={"u0": "flat-front edge speed u_y^0(L_0)"}, check=_check_parameters_L0)
+def edge_speed(*, Lambda: float, beta: float, alpha: float, L0: float = 1.0) -> dict[str, float]:
+    """Flat-front edge speed u_0 = dL_0/dt at front position L0."""
+    import monolayer
+
+    return {"u0": _scalar(monolayer.edge_speed(L0, Lambda, beta, alpha))}
+
+
+def _check_simulation(point: dict[str, Any]) -> None:
+    _check_parameters(point)
+    for name in ("k", "t_end"):
+        if not point[name] > 0:
+            raise ValueError(f"parameter {name!r} must be > 0, got {point[name]!r}")
+    for name in ("h_edge", "h_bulk", "max_steps", "wall_time_limit"):
+        if point[name] < 0:
+            raise ValueError(f"parameter {name!r} must be >= 0 (0: default), got {point[name]!r}")
+
+
+@register_kind(
+    outputs={
+        "t_final": "time reached",
+        "L1": "perturbation amplitude L_1 = (h(pi/k) - h(0))/2 at t_final",
+        "L_mean": "mean front position at t_final",
+        "area": "area of the half-cell domain at t_final",
+        "fingers": "crests of the edge per wavelength at t_final",
+        "run_status": "0 reached t_end, 1 stopped by a criterion",
+        "steps": "accepted time steps",
+        "remeshes": "remeshes",
+    },
+    check=_check_simulation,
+)
+def simulation(
+    *,
+    Lambda: float,
+    beta: float,
+    alpha: float,
+    k: float,
+    t_end: float,
+    Ca: float = 0.0,
+    amplitude: float = 0.01,
+    h_edge: float = 0.0,
+    h_bulk: float = 0.0,
+    order: int = 2,
+    stepper: str = "rk45",
+    rtol: float = 1e-5,
+    atol: float = 1e-8,
+    max_steps: int = 0,
+    wall_time_limit: float = 0.0,
+) -> dict[str, Any]:
+    """Free-boundary run to t_end; final L1, L_mean, area and finger count.
+
+    ``h_edge = 0`` (``h_bulk = 0``) takes the solver's default mesh size
+    (``h_bulk = min(0.25, 5 h_edge)``); ``max_steps = 0`` and ``wall_time_limit = 0`` mean
+    no limit. A run that fails (status -1) raises, so the job is recorded as failed.
+    """
+    from monolayer.freeboundary import MeshSpec, Simulation, SimulationError
+    from monolayer.freeboundary.mesh import default_edge_h
+    from monolayer.parameters import Parameters
+
+    params = Parameters(Lambda, beta, alpha, Ca)
+    h = h_edge or default_edge_h(Lambda)
+    mesh = MeshSpec(h_edge=h, h_bulk=h_bulk or min(0.25, 5 * h), order=order)
+    sim = Simulation(
+        params,
+        k=k,
+        amplitude=amplitude,
+        mesh=mesh,
+        stepper=stepper,
+        rtol=rtol,
+        atol=atol,
+        max_steps=max_steps or None,
+        wall_time_limit=wall_time_limit or None,
+    )
+    result = sim.run(t_end)
+    if result.status < 0:
+        raise SimulationError(result.message)
+    last = result.timeseries.isel(t=-1)
+    return {
+        "t_final": float(result.t),
+        "L1": float(last["L1"]),
+        "L_mean": float(last["L_mean"]),
+        "area": float(last["area"]),
+        "fingers": float(last["fingers"]) if "fingers" in last else float("nan"),
+        "run_status": int(result.status),
+        "steps": int(result.stats.get("steps", len(result.timeseries.t) - 1)),
+        "remeshes": int(result.stats.get("remeshes", 0)),
+    }
