@@ -49,6 +49,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from monolayer.numerics.mapped2d import MappedStrip, Parity
+from monolayer.numerics.threads import single_blas_thread
 
 __all__ = ["Direct2DResult", "GrowthRate2D", "solve_direct2d", "growth_rate_2d"]
 
@@ -123,6 +124,22 @@ def solve_direct2d(
     -------
     Direct2DResult
     """
+    with single_blas_thread():
+        return _solve_direct2d(k, L0, Lambda, beta, alpha, Ca, eps, nx, ny)
+
+
+def _solve_direct2d(
+    k: float,
+    L0: float,
+    Lambda: float,
+    beta: float,
+    alpha: float,
+    Ca: float = 0.0,
+    eps: float = 1e-4,
+    nx: int = 8,
+    ny: int = 24,
+) -> Direct2DResult:
+    """Body of :func:`solve_direct2d` (called with one BLAS thread)."""
     if not (k > 0 and L0 > 0 and math.isfinite(k) and math.isfinite(L0)):
         raise ValueError("k and L0 must be positive and finite")
     if not (0 < abs(eps) < L0):

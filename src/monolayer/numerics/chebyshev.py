@@ -29,6 +29,8 @@ import numpy as np
 import scipy.fft
 from numpy.typing import ArrayLike, NDArray
 
+from monolayer.numerics.threads import single_blas_thread
+
 __all__ = [
     "chebyshev_points",
     "differentiation_matrices",
@@ -485,5 +487,6 @@ def solve_linear_bvp(
                 # value continuity with the next panel
                 M[r1, col(i, p)] = eye[-1]
                 M[r1, col(i, p + 1)] = -eye[0]
-    sol: FloatArray = np.linalg.solve(M, rhs).astype(np.float64)
+    with single_blas_thread():
+        sol: FloatArray = np.linalg.solve(M, rhs).astype(np.float64)
     return sol.reshape(m, P, N)
