@@ -43,8 +43,12 @@ def test_direct_2d_growth_rate_matches_linear_theory(name):
     w_cheb = growth_rate_chebyshev(*point)
     tol = 1e-8 * max(abs(w_cheb), abs(point[4]) / 2)
     assert abs(res.omega - w_cheb) < tol
-    # the flat part is the base-flow edge speed
-    assert res.edge_speed == pytest.approx(edge_speed_chebyshev(*point[1:5]), rel=1e-9)
+    # the flat part is the base-flow edge speed u0 = E0 + alpha E1, to the same 1e-8 as omega
+    # (relative to the traction part E0: the two cancel near the critical contractility;
+    # the remainder after extrapolation is O((k eps)^4), measured <= 1.2e-9 of E0 at k = 10)
+    u0 = edge_speed_chebyshev(*point[1:5])
+    E0 = edge_speed_chebyshev(*point[1:4], 0.0)
+    assert abs(res.edge_speed - u0) < 1e-8 * max(abs(u0), abs(E0))
     assert res.harmonic_decay < 1e-4
     growth_rate = getattr(monolayer, "growth_rate", None)
     if growth_rate is None:
