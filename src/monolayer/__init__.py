@@ -19,7 +19,9 @@ from monolayer.baseflow import (
     polarity_profile,
     wetting_state,
 )
+from monolayer.linear.amplitude import AmplitudeResult, perturbation_amplitude
 from monolayer.linear.exact import growth_rate
+from monolayer.linear.stability import LinearStability, MostUnstable, most_unstable_map
 from monolayer.parameters import ParameterRangeWarning, Parameters, PhysicalParameters
 
 __all__ = [
@@ -36,4 +38,9 @@ __all__ = [
     "critical_alpha",
     "wetting_state",
     "growth_rate",
+    "perturbation_amplitude",
+    "AmplitudeResult",
+    "LinearStability",
+    "MostUnstable",
+    "most_unstable_map",
 ]

@@ -1,0 +1,105 @@
+"""Flagship demo (``make demo``): base flow, wetting transition and short-time dispersion.
+
+Writes to ``--out`` (default ``out/``):
+
+* ``baseflow.png``: L0(t) for the paper's cases, the flat-front velocity u0(y) below and
+  above the critical contractility, and the map of alpha_c(Lambda, beta) (Figs. 1a, 5a-c, 6a);
+* ``dispersion.png``: omega_S(k) for the cases of Fig. 3a and the (k_S,m, omega_S,m) points;
+* ``summary.json``: the numbers printed on screen.
+
+Runs in a few seconds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from monolayer import __version__
+from monolayer.baseflow import base_flow, critical_alpha, front_position
+from monolayer.linear.exact import growth_rate
+from monolayer.linear.stability import LinearStability
+from monolayer.parameters import Parameters
+from monolayer.plotting.style import figure, save
+
+
+def run(out: Path) -> dict:
+    out.mkdir(parents=True, exist_ok=True)
+    summary: dict = {"monolayer_version": __version__}
+
+    # Analysis: base flow
+    t = np.linspace(0, 20, 401)
+    cases = {r"$\Lambda=\beta=\alpha=0$": (0, 0, 0), r"$\Lambda=1$": (1, 0, 0),
+             r"$\Lambda=1,\beta=0.1$": (1, 0.1, 0), r"$\Lambda=1,\beta=1,\alpha=-0.9$": (1, 1, -0.9),
+             r"$\Lambda=1,\beta=1,\alpha=-1$": (1, 1, -1.0)}
+    fronts = {lab: front_position(t, *c, L_max=50.0) for lab, c in cases.items()}
+    ac = float(critical_alpha(1.0, 1.0))
+    summary["alpha_c(Lambda=1,beta=1)"] = ac
+    summary["blow_up_time(Lambda=beta=alpha=0)"] = front_position([0, 7], 0, 0, 0).t_singular
+    Lg = np.linspace(0.05, 8, 120)
+    Bg = np.linspace(0.0, 3.2, 120)
+    AC = critical_alpha(Lg[:, None], Bg[None, :])
+
+    fig, ax = figure(1, 3, figsize=(13, 3.8))
+    for lab, fr in fronts.items():
+        ax[0].plot(fr.t, fr.L0, label=lab)
+    ax[0].set_yscale("log")
+    ax[0].set_xlabel("$t$")
+    ax[0].set_ylabel("$L_0(t)$")
+    ax[0].legend(fontsize=7)
+    y = np.linspace(0, 1, 200)
+    for alpha in (-0.9, ac, -1.0):
+        ax[1].plot(y, base_flow(y, 1.0, 1.0, 1.0, alpha)[1], label=rf"$\alpha = {alpha:.3f}$")
+    ax[1].axhline(0, color="k", lw=0.6)
+    ax[1].set_xlabel("$y$")
+    ax[1].set_ylabel(r"$u_y^0(y)$ at $L_0 = 1$ ($\Lambda=\beta=1$)")
+    ax[1].legend(fontsize=8)
+    mesh = ax[2].contourf(Bg, Lg, AC, levels=20, cmap="viridis")
+    fig.colorbar(mesh, ax=ax[2], label=r"$\alpha_c$")
+    ax[2].set_xlabel(r"$\beta$")
+    ax[2].set_ylabel(r"$\Lambda$")
+    ax[2].set_title("critical contractility (retracts below)")
+    save(fig, out / "baseflow.png")
+
+    # Analysis: short-time dispersion (Fig. 3a style)
+    k = np.geomspace(1e-2, 30, 400)
+    fig, ax = figure(figsize=(5.5, 3.8))
+    summary["most_unstable"] = {}
+    for lam, beta, alpha in [(0, 0, 0), (1, 0, 0), (8, 0, 0), (1, 0.1, 0), (8, 0.1, 0),
+                             (1, 1, -0.9)]:
+        p = Parameters(lam, beta, alpha)
+        w = growth_rate(k, 1.0, lam, beta, alpha)
+        line, = ax.plot(k, w, label=rf"$\Lambda={lam},\beta={beta},\alpha={alpha}$")
+        mu = LinearStability(p).most_unstable()
+        ax.plot(mu.k, mu.omega, "o", color=line.get_color())
+        summary["most_unstable"][str(p)] = {"k_S_m": mu.k, "omega_S_m": mu.omega}
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_xscale("log")
+    ax.set_xlabel("$k$")
+    ax.set_ylabel(r"$\omega_S(k)$")
+    ax.legend(fontsize=7)
+    save(fig, out / "dispersion.png")
+
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    return summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="out", help="output folder (default out/)")
+    args = parser.parse_args(argv)
+    summary = run(Path(args.out))
+    print(f"alpha_c(Lambda=1, beta=1) = {summary['alpha_c(Lambda=1,beta=1)']:.6f}")
+    print(f"blow-up time (Lambda=beta=alpha=0) = "
+          f"{summary['blow_up_time(Lambda=beta=alpha=0)']:.6f}")
+    for name, v in summary["most_unstable"].items():
+        print(f"{name}: k_S,m = {v['k_S_m']:.4f}, omega_S,m = {v['omega_S_m']:.5f}")
+    print(f"figures and summary.json written to {args.out}/")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
