@@ -79,7 +79,8 @@ def _scale(a: NDArray, b: NDArray, L: NDArray) -> NDArray:
 
 
 def _coefficients(L: NDArray, Lambda: NDArray) -> tuple[NDArray, NDArray]:
-    """:math:`\\Lambda\\coth(\\Lambda L)` and :math:`\\Lambda^2\\cosh(2\\Lambda L)/\\sinh^2(\\Lambda L)`."""
+    """:math:`\\Lambda\\coth(\\Lambda L)` and
+    :math:`\\Lambda^2\\cosh(2\\Lambda L)/\\sinh^2(\\Lambda L)`."""
     x = Lambda * L
     lam_coth = xcoth(x) / L
     small = x < 1.0
@@ -107,7 +108,8 @@ def _check_domain(L0: NDArray, Lambda: NDArray, beta: NDArray, alpha: NDArray) -
 
 # --- public functions ----------------------------------------------------------------------
 def polarity_profile(y: ArrayLike, L0: ArrayLike, Lambda: ArrayLike) -> NDArray:
-    """Base-flow polarity :math:`p_0(y) = \\sinh(\\Lambda y)/\\sinh(\\Lambda L_0)` (eq. p_flat_complete).
+    """Base-flow polarity :math:`p_0(y) = \\sinh(\\Lambda y)/\\sinh(\\Lambda L_0)`
+    (eq. p_flat_complete).
 
     Overflow-free for large :math:`\\Lambda L_0`, and equal to :math:`y/L_0` at
     :math:`\\Lambda = 0`.
@@ -200,7 +202,8 @@ def edge_speed(L0: ArrayLike, Lambda: ArrayLike, beta: ArrayLike, alpha: ArrayLi
 
         u_0(L_0) = \\frac{\\alpha}{2} T(q^2)
           - \\frac{\\Lambda\\coth(\\Lambda L_0)}{2}\\,T[\\Lambda^2, q^2]
-          + \\alpha\\frac{\\Lambda^2\\cosh(2\\Lambda L_0)}{\\sinh^2(\\Lambda L_0)}\\,T[4\\Lambda^2, q^2],
+          + \\alpha\\frac{\\Lambda^2\\cosh(2\\Lambda L_0)}{\\sinh^2(\\Lambda L_0)}
+            \\,T[4\\Lambda^2, q^2],
         \\qquad T(s) = \\frac{\\tanh(\\sqrt{s} L_0)}{\\sqrt{s}},\\ q^2 = \\beta/2.
 
     Finite and smooth for all :math:`\\Lambda, \\beta \\ge 0` (including

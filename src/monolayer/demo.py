@@ -33,7 +33,8 @@ def run(out: Path) -> dict:
     # Analysis: base flow
     t = np.linspace(0, 20, 401)
     cases = {r"$\Lambda=\beta=\alpha=0$": (0, 0, 0), r"$\Lambda=1$": (1, 0, 0),
-             r"$\Lambda=1,\beta=0.1$": (1, 0.1, 0), r"$\Lambda=1,\beta=1,\alpha=-0.9$": (1, 1, -0.9),
+             r"$\Lambda=1,\beta=0.1$": (1, 0.1, 0),
+             r"$\Lambda=1,\beta=1,\alpha=-0.9$": (1, 1, -0.9),
              r"$\Lambda=1,\beta=1,\alpha=-1$": (1, 1, -1.0)}
     fronts = {lab: front_position(t, *c, L_max=50.0) for lab, c in cases.items()}
     ac = float(critical_alpha(1.0, 1.0))

@@ -11,8 +11,8 @@ from monolayer.plotting.style import CMAP_SPEED, figure, save
 
 def _title(ds) -> str:
     keys = [k for k in ("Lambda", "beta", "alpha", "Ca") if k in ds.attrs]
-    return ", ".join(f"{'Λ' if k == 'Lambda' else 'β' if k == 'beta' else 'α' if k == 'alpha' else k}"
-                     f" = {ds.attrs[k]:g}" for k in keys)
+    symbols = {"Lambda": "Λ", "beta": "β", "alpha": "α"}
+    return ", ".join(f"{symbols.get(k, k)} = {ds.attrs[k]:g}" for k in keys)
 
 
 def plot_dispersion(ds, path: str | Path, log: bool = True) -> None:
