@@ -222,3 +222,13 @@ def test_growth_rate_matches_closed_form_at_lambda_zero():
     """As above at Lambda = 0 (the closed form's small-Lambda branch)."""
     bad = _growth_rate_disagreements([0.0])
     assert not bad, f"{len(bad)} disagree, e.g. (k, L0, Λ, β, α, Ca, cheb, closed) = {bad[:4]}"
+
+
+def test_critical_alpha_matches_closed_form():
+    """alpha_c(Lambda, beta; L0) = -E0/E1 from two collocation edge speeds."""
+    critical_alpha = _closed_form("critical_alpha")
+    for L0, Lam in itertools.product([0.1, 1.0, 20.0], [0.0, 1.0, 8.0]):
+        for beta in [0.04, *_awkward_betas(Lam)[1:]]:
+            E0 = edge_speed_chebyshev(L0, Lam, beta, 0.0)
+            E1 = edge_speed_chebyshev(L0, Lam, beta, 1.0) - E0
+            assert float(critical_alpha(Lam, beta, L0)) == pytest.approx(-E0 / E1, rel=1e-10)
