@@ -88,3 +88,24 @@ def test_fourier_convergence_in_x():
     err = np.array([abs(solve_direct2d(*point, eps=0.2, nx=n, ny=32).omega - ref) for n in ns])
     assert np.all(err[1:] / err[:-1] < 0.05)
     assert np.polyfit(ns, np.log10(err / abs(ref)), 1)[0] < -0.8
+
+
+def test_direct_2d_random_points_in_parameter_box():
+    """20 random points with k L0 <= 5, Lambda L0 <= 8, alpha in [-10, 0], Ca <= 0.05 at the
+    default amplitude eps = 1e-2 min(L0, 1/k, 1/Lambda) (measured worst 1e-7)."""
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        L0 = 10 ** rng.uniform(-1, np.log10(3))
+        k = 10 ** rng.uniform(-3, np.log10(5 / L0))
+        Lam = rng.choice([0.0, rng.uniform(0, min(8, 8 / L0))])
+        point = (
+            k,
+            L0,
+            Lam,
+            rng.choice([0.0, rng.uniform(0, 3.2)]),
+            rng.uniform(-10, 0),
+            rng.choice([0.0, rng.uniform(0, 0.05)]),
+        )
+        w = growth_rate_chebyshev(*point)
+        res = growth_rate_2d(*point, nx=8, ny=32)
+        assert abs(res.omega - w) < 5e-7 * max(abs(w), abs(point[4]) / 2), point

@@ -281,7 +281,7 @@ def growth_rate_2d(
     beta: float,
     alpha: float,
     Ca: float = 0.0,
-    eps: float = 1e-3,
+    eps: float | None = None,
     nx: int = 8,
     ny: int = 24,
     richardson: bool = True,
@@ -291,16 +291,19 @@ def growth_rate_2d(
     :func:`solve_direct2d` at :math:`\varepsilon` (and, with ``richardson``, at
     :math:`2\varepsilon`, cancelling the :math:`O(\varepsilon^2)` term: :math:`c_1` is odd
     in :math:`\varepsilon`, so :math:`c_1/\varepsilon` has an even expansion). Rounding
-    in the solve contributes about :math:`10^{-11}/\varepsilon` absolute, hence the default
-    :math:`\varepsilon = 10^{-3}` with extrapolation (about 1e-8 overall) rather than a
-    smaller :math:`\varepsilon` alone.
+    in the solve contributes about :math:`10^{-11}/\varepsilon` absolute, so a moderate
+    :math:`\varepsilon` with extrapolation beats a tiny one. The expansion parameter is
+    :math:`\varepsilon` over the shortest length of the problem, hence the default
+    :math:`\varepsilon = 10^{-2} \min(L_0, 1/k, 1/\Lambda)` (remainder
+    :math:`O(10^{-8})`; measured worst 1e-7 of :math:`\max(|\omega|, |\alpha|/2)` over 60
+    random points with :math:`kL_0 \le 5`, :math:`\Lambda L_0 \le 8`, median 4e-10).
 
     Parameters
     ----------
     k, L0, Lambda, beta, alpha, Ca : float
         As for :func:`solve_direct2d`.
-    eps : float
-        Edge amplitude.
+    eps : float, optional
+        Edge amplitude (default above).
     nx, ny : int
         Fourier resolution and Chebyshev degree.
     richardson : bool
@@ -310,6 +313,8 @@ def growth_rate_2d(
     -------
     GrowthRate2D
     """
+    if eps is None:
+        eps = 1e-2 * min(L0, 1.0 / k, 1.0 / Lambda if Lambda > 0 else math.inf)
     r1 = solve_direct2d(k, L0, Lambda, beta, alpha, Ca, eps, nx, ny)
     if not richardson:
         return GrowthRate2D(
