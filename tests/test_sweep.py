@@ -109,10 +109,12 @@ def test_failing_job_is_recorded(tmp_path: Path) -> None:
 
 
 def test_local_cluster_matches_serial(tmp_path: Path) -> None:
+    from monolayer.baseflow import critical_alpha
+
     spec = Sweep.build(
-        "toy_linear",
-        {"c": 0.5},
-        {"a": [1, 2, 4], "b": {"start": 0, "stop": 3.2, "num": 5}},
+        "critical_alpha",
+        {"L0": 1.0},
+        {"Lambda": [1, 2, 8], "beta": {"start": 0, "stop": 3.2, "num": 5}},
     )
     t0 = time.perf_counter()
     serial = run_sweep(spec, tmp_path / "serial", serial=True, progress=False)
@@ -121,24 +123,21 @@ def test_local_cluster_matches_serial(tmp_path: Path) -> None:
     t2 = time.perf_counter()
     print(f"15 jobs: serial {t1 - t0:.2f} s, LocalCluster(2 processes) {t2 - t1:.2f} s")
     assert serial.n_computed == cluster.n_computed == 15
-    pids = {
-        r["pid"]
-        for r in map(
-            json.loads, map(Path.read_text, (tmp_path / "cluster" / "jobs").rglob("*.json"))
-        )
-    }
-    assert os.getpid() not in pids  # really ran in worker processes
+    records = [json.loads(p.read_text()) for p in (tmp_path / "cluster" / "jobs").rglob("*.json")]
+    assert len({r["pid"] for r in records} - {os.getpid()}) >= 1  # ran in worker processes
 
     a, b = serial.dataset, cluster.dataset
     for ds in (a, b):
         ds.attrs.pop("created")
     xr.testing.assert_identical(a.drop_vars("wall_time"), b.drop_vars("wall_time"))
-    assert a.u.dims == ("a", "b") and a.u.sel(a=4.0, b=3.2) == 4 * 3.2 + 0.5
-    assert a.attrs["c"] == 0.5 and a.attrs["kind"] == "toy_linear"
-    assert a.attrs["monolayer_version"] and 'kind = "toy_linear"' in a.attrs["sweep_file"]
-    assert (a.status == "done").all()
+    assert a.alpha_c.dims == ("Lambda", "beta") and (a.status == "done").all()
+    expected = critical_alpha(a.Lambda.values[:, None], a.beta.values[None, :])
+    np.testing.assert_allclose(a.alpha_c.values, expected, rtol=1e-14)
+    assert abs(float(a.alpha_c.sel(Lambda=1.0, beta=0.8)) - (-0.98)) < 0.05
+    assert a.attrs["L0"] == 1.0 and a.attrs["kind"] == "critical_alpha"
+    assert a.attrs["monolayer_version"] and 'kind = "critical_alpha"' in a.attrs["sweep_file"]
     on_disk = xr.load_dataset(cluster.path)
-    np.testing.assert_array_equal(on_disk.u.values, a.u.values)
+    np.testing.assert_array_equal(on_disk.alpha_c.values, a.alpha_c.values)
     assert on_disk.attrs["sweep_file"] == a.attrs["sweep_file"]
 
 

@@ -7,7 +7,7 @@ adding a kind is one decorated function::
 
     @register_kind(outputs={"u0": "edge speed u_0(L_0)"})
     def edge_speed(*, Lambda: float, beta: float, alpha: float, L0: float = 1.0) -> dict:
-        from monolayer import edge_speed
+        from monolayer.baseflow import edge_speed
 
         return {"u0": edge_speed(L0, Lambda, beta, alpha)}
 
@@ -249,7 +249,7 @@ def _check_parameters(point: dict[str, Any]) -> None:
 
 def _check_parameters_L0(point: dict[str, Any]) -> None:
     _check_parameters(point)
-    if point["L0"] <= 0:
+    if point.get("L0", 1.0) <= 0:
         raise ValueError(f"parameter 'L0' must be > 0, got {point['L0']!r}")
 
 
@@ -260,30 +260,36 @@ def _scalar(value: Any) -> Scalar:
 
 @register_kind(
     outputs={"alpha_c": "critical contractile number alpha_c (u_y^0(L_0) = 0)"},
-    check=_check_parameters,
+    check=_check_parameters_L0,
 )
-def critical_alpha(*, Lambda: float, beta: float) -> dict[str, float]:
+def critical_alpha(*, Lambda: float, beta: float, L0: float = 1.0) -> dict[str, float]:
     """Critical contractility alpha_c(Lambda, beta) of the flat front (paper Fig. 6)."""
-    import monolayer
+    from monolayer.baseflow import critical_alpha
 
-    return {"alpha_c": _scalar(monolayer.critical_alpha(Lambda, beta))}
+    return {"alpha_c": _scalar(critical_alpha(Lambda, beta, L0))}
 
 
 @register_kind(
     outputs={
-        "k_max": "most amplified wavenumber k_S,m (short time)",
+        "k_max": "most amplified short-time wavenumber k_S,m",
         "omega_max": "maximum short-time growth rate omega_S,m",
+        "at_boundary": "1 where the maximum is at the smallest k searched (k_S,m -> 0)",
     },
-    check=_check_parameters,
+    check=_check_parameters_L0,
 )
-def most_unstable(*, Lambda: float, beta: float, alpha: float, Ca: float = 0.0) -> dict[str, float]:
+def most_unstable(
+    *, Lambda: float, beta: float, alpha: float, Ca: float = 0.0, L0: float = 1.0
+) -> dict[str, float]:
     """Most unstable wavenumber k_S,m and growth rate omega_S,m (paper Figs. 4, 8)."""
-    import monolayer
+    from monolayer.linear.stability import LinearStability
+    from monolayer.parameters import Parameters
 
-    result = monolayer.LinearStability(
-        monolayer.Parameters(Lambda, beta, alpha, Ca)
-    ).most_unstable()
-    return {"k_max": _scalar(result.k), "omega_max": _scalar(result.omega)}
+    result = LinearStability(Parameters(Lambda, beta, alpha, Ca), L0_initial=L0).most_unstable()
+    return {
+        "k_max": _scalar(result.k),
+        "omega_max": _scalar(result.omega),
+        "at_boundary": int(bool(getattr(result, "at_boundary", False))),
+    }
 
 
 @register_kind(outputs={"omega": "growth rate omega(k) at L_0"}, check=_check_parameters_L0)
@@ -291,17 +297,17 @@ def growth_rate(
     *, k: float, Lambda: float, beta: float, alpha: float, L0: float = 1.0, Ca: float = 0.0
 ) -> dict[str, float]:
     """Exponential growth rate omega(k; L0) of an edge perturbation of wavenumber k."""
-    import monolayer
+    from monolayer.linear.exact import growth_rate
 
-    return {"omega": _scalar(monolayer.growth_rate(k, L0, Lambda, beta, alpha, Ca=Ca))}
+    return {"omega": _scalar(growth_rate(k, L0, Lambda, beta, alpha, Ca))}
 
 
 @register_kind(outputs={"u0": "flat-front edge speed u_y^0(L_0)"}, check=_check_parameters_L0)
 def edge_speed(*, Lambda: float, beta: float, alpha: float, L0: float = 1.0) -> dict[str, float]:
     """Flat-front edge speed u_0 = dL_0/dt at front position L0."""
-    import monolayer
+    from monolayer.baseflow import edge_speed
 
-    return {"u0": _scalar(monolayer.edge_speed(L0, Lambda, beta, alpha))}
+    return {"u0": _scalar(edge_speed(L0, Lambda, beta, alpha))}
 
 
 def _check_simulation(point: dict[str, Any]) -> None:
