@@ -23,9 +23,13 @@ pytestmark = pytest.mark.filterwarnings("ignore::monolayer.ParameterRangeWarning
 
 def linear_amplitude(k, t, p: Parameters):
     """L1(t)/L1(0) of the linear theory (paper eqn L1_sol)."""
-    if hasattr(monolayer, "perturbation_amplitude"):
-        res = monolayer.perturbation_amplitude(k, t, p.Lambda, p.beta, p.alpha, Ca=p.Ca)
-        return np.asarray(res.amplitude)
+    try:
+        from monolayer.linear.amplitude import perturbation_amplitude
+    except ImportError:  # pragma: no cover - before the linear package landed
+        perturbation_amplitude = None
+    if perturbation_amplitude is not None:
+        res = perturbation_amplitude(k, t, p.Lambda, p.beta, p.alpha, Ca=p.Ca)
+        return np.asarray(res.amplitude).reshape(len(t), -1)[:, 0]
     from scipy.integrate import solve_ivp
 
     def rhs(_, z):

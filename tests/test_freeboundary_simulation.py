@@ -147,3 +147,20 @@ def test_physical_parameters_config():
     cfg = parse_config(data)
     assert cfg.params.Lambda == pytest.approx(4.0)
     assert cfg.t_end == pytest.approx(2.0 / cfg.physical.time_scale)
+
+
+EXAMPLES = sorted((__import__("pathlib").Path(__file__).parents[1] / "examples").glob("sim_*.toml"))
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
+def test_example_configs_are_valid(path):
+    cfg = load_config(path)
+    assert cfg.t_end > 0
+
+
+def test_tiny_example_runs_end_to_end(tmp_path):
+    path = next(p for p in EXAMPLES if p.name == "sim_tiny.toml")
+    assert cli_main(["simulate", str(path), "-o", str(tmp_path), "--no-progress"]) == 0
+    ts = xr.load_dataset(tmp_path / "timeseries.nc")
+    assert ts.attrs["param_Ca"] == pytest.approx(0.01)
+    assert len(ts.t) == 6

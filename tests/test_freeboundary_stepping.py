@@ -8,7 +8,7 @@ import pytest
 from monolayer.freeboundary.stepping import STEPPERS, get_stepper
 
 
-def _rhs(y):
+def _rhs(y, tau=0.0):
     # y1' = -y2, y2' = y1 (rotation) and y3' = y3^2 (blows up at t = 1/y3(0))
     return np.array([-y[1], y[0], y[2] ** 2])
 
@@ -52,11 +52,13 @@ def test_error_estimate_has_embedded_order(name):
 
 
 @pytest.mark.parametrize("name", sorted(STEPPERS))
-def test_adaptive_run_meets_tolerance(name):
+def test_adaptive_global_error_follows_tolerance(name):
+    """Per-step error control: global error ~ tol^(p/(q+1)) (p propagated, q embedded order)."""
     method = get_stepper(name)
     y0 = np.array([1.0, 0.0, 0.5])
+    tols = np.array([1e-4, 1e-5, 1e-6, 1e-7])
     errors = []
-    for rtol in (1e-4, 1e-6):
+    for rtol in tols:
         t, y, f, dt = 0.0, y0.copy(), _rhs(y0), 1e-3
         while t < 1.0 - 1e-14:
             dt = min(dt, 1.0 - t)
@@ -67,15 +69,15 @@ def test_adaptive_run_meets_tolerance(name):
                 f = out.f_new if out.f_new is not None else _rhs(y)
             dt = out.dt_next
         errors.append(np.abs(y - _exact(1.0, y0)).max())
-    # the global error follows the tolerance (within two orders of magnitude) and decreases
-    assert errors[1] < errors[0]
-    assert errors[1] < 100 * 1e-6
+    exponent = np.polyfit(np.log(tols), np.log(errors), 1)[0]
+    expected = method.order / (method.error_order + 1)
+    assert abs(exponent - expected) < 0.25, (name, exponent, errors)
 
 
 def test_failed_stage_is_rejected_with_smaller_step():
     method = get_stepper("rk45")
 
-    def bad(y):
+    def bad(y, *args):
         raise FloatingPointError("tangled")
 
     y0 = np.zeros(2)

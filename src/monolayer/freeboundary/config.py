@@ -53,7 +53,7 @@ seed = 0                # random seed
 
 [mesh]
 h_edge = "auto"         # element size on the edge; "auto" = clip(0.25/Lambda, 0.01, 0.05)
-h_bulk = "auto"         # largest element size; "auto" = min(0.25, 5 h_edge)
+h_bulk = "auto"         # largest element size; "auto" = min(0.25, (2 + 3 min(Lambda, 1)) h_edge)
 grading = 0.3           # netgen grading in (0, 1]
 order = 2               # polynomial order (P2)
 remesh_quality = 0.3    # remesh from the edge curve when element quality drops below this
@@ -299,7 +299,8 @@ def parse_config(
     if isinstance(h_bulk, str):
         if h_bulk != "auto":
             raise _err(where, f'[mesh] h_bulk must be a number or "auto", got {h_bulk!r}')
-        h_bulk = min(0.25, 5 * h_edge)
+        g = 2.0 + 3.0 * min(params.Lambda, 1.0)  # as in mesh.default_mesh
+        h_bulk = max(float(h_edge), min(0.25, g * float(h_edge)))
     try:
         spec = MeshSpec(float(h_edge), float(h_bulk), float(msh["grading"]), int(msh["order"]))
     except ValueError as exc:

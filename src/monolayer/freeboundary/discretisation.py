@@ -45,12 +45,14 @@ class Discretisation:
         Dimensionless groups.
     spec : MeshSpec
         Mesh sizes and element order.
-    tangential : {"normal", "lagrangian"}
-        Edge nodes move with :math:`(u\\cdot n)n` (default) or with :math:`u`.
+    tangential : {"vertical", "normal", "lagrangian"}
+        Tangential motion of the edge nodes: ``"vertical"`` (default) moves them vertically
+        where the edge is a moderate graph (node spacing kept) and normally where it is
+        steep; ``"normal"`` with :math:`(u\\cdot n)n`; ``"lagrangian"`` with :math:`u`.
     """
 
     def __init__(
-        self, edge: EdgeCurve, params: Parameters, spec: MeshSpec, tangential: str = "normal"
+        self, edge: EdgeCurve, params: Parameters, spec: MeshSpec, tangential: str = "vertical"
     ) -> None:
         t0 = time.perf_counter()
         self.edge0 = edge
@@ -65,18 +67,29 @@ class Discretisation:
         n = self.fields.normal
         u = self.fields.u
         self._un = u * n
-        if tangential == "normal":
-            # Normal motion, turned vertical next to the mirrors so that the corner nodes
-            # slide along them with the kinematic speed (u.n)/n_y (the edge meets the
-            # mirrors at right angles): V = (u.n)(n + w(x) (n_x/n_y) t), w = 1 at a mirror.
-            import ngsolve as ngs
+        import ngsolve as ngs
 
-            t = ngs.CoefficientFunction((-n[1], n[0]))
-            delta = 2.0 * spec.h_edge
-            w = ngs.exp(-((ngs.x / delta) ** 2)) + ngs.exp(-(((self.width - ngs.x) / delta) ** 2))
-            self._velocity = self._un * (n + w * (n[0] / n[1]) * t)
-        else:
+        t = ngs.CoefficientFunction((-n[1], n[0]))
+        if tangential == "lagrangian":
             self._velocity = u
+        else:
+            # V = (u.n)(n + w (n_x/n_y) t): the normal speed is always u.n (kinematic
+            # condition); the tangential part is free. w = 1 moves the node vertically
+            # (x fixed, so a graph keeps its node spacing and the corner nodes slide along
+            # the mirrors); w = 0 is pure normal motion.
+            if tangential == "vertical":
+                # vertical where the edge is a moderate graph (n_y > 0.7), blending to
+                # normal motion where it is steep (n_y < 0.3) or overhangs
+                ny = n[1]
+                w = ngs.IfPos(ny - 0.7, 1.0, ngs.IfPos(ny - 0.3, (ny - 0.3) / 0.4, 0.0))
+            else:
+                # normal motion, vertical only next to the mirrors
+                delta = 2.0 * spec.h_edge
+                w = ngs.exp(-((ngs.x / delta) ** 2)) + ngs.exp(
+                    -(((self.width - ngs.x) / delta) ** 2)
+                )
+            gamma = ngs.IfPos(n[1] - 0.1, w * n[0] / n[1], 0.0)
+            self._velocity = self._un * (n + gamma * t)
         self.timings = {"mesh": t1 - t0, "motion": time.perf_counter() - t1, "evaluations": 0}
         self.capillary_dt = 0.0
         self._current: NDArray[np.float64] | None = None
@@ -105,10 +118,14 @@ class Discretisation:
         """Polarity and velocity on the current geometry."""
         self.fields.solve(self.capillary_dt)
 
-    def rhs(self, y: NDArray[np.float64]) -> NDArray[np.float64]:
-        """:math:`F(y)`: edge displacement rate at state ``y``."""
+    def rhs(self, y: NDArray[np.float64], capillary_dt: float = 0.0) -> NDArray[np.float64]:
+        """:math:`F(y)`: edge displacement rate at state ``y``.
+
+        ``capillary_dt = tau > 0`` takes the edge tension at :math:`x + \\tau u`
+        (semi-implicit; used by the ``si-euler`` stepper).
+        """
         self.set_state(y)
-        self.solve()
+        self.fields.solve(capillary_dt)
         t0 = time.perf_counter()
         rate = self.motion.edge_rate(self._velocity)
         self.timings["motion"] += time.perf_counter() - t0

@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from monolayer.freeboundary.edge import EdgeCurve
 
-__all__ = ["MeshSpec", "build_mesh", "triangle_quality", "default_edge_h"]
+__all__ = ["MeshSpec", "build_mesh", "triangle_quality", "default_edge_h", "default_mesh"]
 
 
 def default_edge_h(Lambda: float, h_min: float = 0.01, h_max: float = 0.05) -> float:
@@ -25,6 +25,17 @@ def default_edge_h(Lambda: float, h_min: float = 0.01, h_max: float = 0.05) -> f
     if Lambda <= 0:
         return h_max
     return float(np.clip(0.25 / Lambda, h_min, h_max))
+
+
+def default_mesh(Lambda: float, order: int = 2) -> MeshSpec:
+    """Default resolution: ``h_edge`` from :func:`default_edge_h`, ``h_bulk = min(0.25, g h)``.
+
+    The grading factor ``g = 2 + 3 min(Lambda, 1)`` is 2 without a polarity boundary layer
+    (``Lambda = 0``: polarity and velocity vary across the whole layer) and 5 with one.
+    """
+    h = default_edge_h(Lambda)
+    g = 2.0 + 3.0 * min(max(Lambda, 0.0), 1.0)
+    return MeshSpec(h_edge=h, h_bulk=max(h, min(0.25, g * h)), order=order)
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from monolayer.freeboundary import diagnostics as diag
 from monolayer.freeboundary.discretisation import Discretisation, InvalidMeshError
 from monolayer.freeboundary.edge import EdgeCurve
-from monolayer.freeboundary.mesh import MeshSpec, default_edge_h
+from monolayer.freeboundary.mesh import MeshSpec, default_mesh
 from monolayer.freeboundary.schedules import AtEnd, IterationInterval, Schedule
 from monolayer.freeboundary.stepping import get_stepper
 from monolayer.parameters import Parameters
@@ -118,8 +118,10 @@ class Simulation:
     edge : EdgeCurve or (N, 2) array, optional
         A user initial edge (overrides ``amplitude``/``modes``); must span ``x = 0..pi/k``.
     mesh : MeshSpec, optional
-        Mesh sizes and order. Default: ``h_edge = clip(0.25/Lambda, 0.01, 0.05)``,
-        ``h_bulk = 5 h_edge`` (at most 0.25), P2.
+        Mesh sizes and order. Default :func:`~monolayer.freeboundary.mesh.default_mesh`:
+        ``h_edge = clip(0.25/Lambda, 0.01, 0.05)``, ``h_bulk = min(0.25, g h_edge)`` with
+        ``g = 2`` at ``Lambda = 0`` (fields vary across the whole layer) rising to 5 at
+        ``Lambda >= 1`` (a polarity boundary layer), P2.
     order : int
         Element order when ``mesh`` is not given.
     stepper : str
@@ -131,8 +133,10 @@ class Simulation:
         size has collapsed).
     remesh_quality : float
         Remesh when the smallest element quality drops below this.
-    tangential : {"normal", "lagrangian"}
-        Edge nodes move with :math:`(u\\cdot n)n` or with :math:`u`.
+    tangential : {"vertical", "normal", "lagrangian"}
+        Tangential motion of the edge nodes (the normal speed is always :math:`u\\cdot n`):
+        vertical where the edge is a moderate graph, blending to normal where steep
+        (default); pure normal; or with the material velocity.
     capillary_implicit : bool
         Take surface tension at :math:`x + \\tau u` with :math:`\\tau` the stage offset
         (semi-implicit); only meaningful with ``Ca > 0``.
@@ -160,7 +164,7 @@ class Simulation:
         dt_max: float | None = None,
         dt_min: float | None = None,
         remesh_quality: float = 0.3,
-        tangential: str = "normal",
+        tangential: str = "vertical",
         max_steps: int | None = None,
         wall_time_limit: float | None = None,
         L1_max: float | None = None,
@@ -171,16 +175,15 @@ class Simulation:
             raise ValueError(f"wavenumber k must be a finite number > 0, got {k!r}")
         if not (rtol > 0 and atol > 0):
             raise ValueError("rtol and atol must be > 0")
-        if tangential not in ("normal", "lagrangian"):
-            raise ValueError("tangential must be 'normal' or 'lagrangian'")
+        if tangential not in ("vertical", "normal", "lagrangian"):
+            raise ValueError("tangential must be 'vertical', 'normal' or 'lagrangian'")
         if not (0 < remesh_quality < 1):
             raise ValueError("remesh_quality must be in (0, 1)")
         self.params = params
         self.k = float(k)
         self.width = math.pi / self.k
         if mesh is None:
-            h = default_edge_h(params.Lambda)
-            mesh = MeshSpec(h_edge=h, h_bulk=min(0.25, 5 * h), order=order)
+            mesh = default_mesh(params.Lambda, order)
         self.mesh_spec = mesh
         self.stepper = get_stepper(stepper)
         self.rtol, self.atol = float(rtol), float(atol)
@@ -284,7 +287,6 @@ class Simulation:
         y_old, f_old = self._y, self._f
         # a smooth spline through the P2 edge points, equally spaced at h_edge/2
         curve = old.edge_curve().resampled(spacing=0.5 * self.mesh_spec.h_edge)
-        self._accumulate_timings(old)
         try:
             self._build(curve)
         except Exception:
@@ -292,6 +294,7 @@ class Simulation:
             self.disc, self._y, self._f = old, y_old, f_old
             old.set_state(y_old, check=False)
             raise
+        self._accumulate_timings(old)
         self._remeshes += 1
 
     def _accumulate_timings(self, d: Discretisation) -> None:

@@ -18,7 +18,9 @@ order of the pair; a step is accepted when :math:`\\mathrm{err} \\le 1`.
 
 Which method to pick: ``"rk45"`` (Dormand-Prince 5(4), 6 new evaluations per step) is the
 default and the most efficient at ``rtol <= 1e-4``; ``"rk23"`` (Bogacki-Shampine 3(2), 3 per
-step) is cheaper at loose tolerances (``rtol >= 1e-3``). Compared with the paper's BDF 2-5,
+step) is cheaper at loose tolerances (``rtol >= 1e-3``). ``"si-euler"`` (semi-implicit
+surface tension, first order) is for large ``Ca`` on fine meshes, where the explicit pairs
+are limited by the capillary time step. Compared with the paper's BDF 2-5,
 an explicit pair needs no Jacobian of the free-boundary map (which would cost one mesh
 derivative per Newton step), and its work per unit accuracy is lower for the smooth, non-stiff
 edge dynamics at Ca = 0; surface tension adds stiffness that error control handles by smaller
@@ -33,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["EmbeddedRK", "STEPPERS", "get_stepper", "StepOutcome"]
+__all__ = ["EmbeddedRK", "SemiImplicitEuler", "STEPPERS", "get_stepper", "StepOutcome"]
 
 Array = NDArray[np.float64]
 
@@ -171,15 +173,64 @@ _HE_B = np.array([1 / 2, 1 / 2])
 _HE_BHAT = np.array([1.0, 0.0])
 _HE_C = np.array([0, 1])
 
-STEPPERS: dict[str, Callable[[], EmbeddedRK]] = {
+
+class SemiImplicitEuler:
+    """Semi-implicit Euler for stiff surface tension, with step-doubling error control.
+
+    One step is :math:`y_{n+1} = y_n + \Delta t\,F_{\Delta t}(y_n)`, where
+    :math:`F_\tau` solves the force balance with the edge-tension term taken at the new
+    position :math:`x + \tau u` (``fun(y, tau)``; see
+    :class:`~monolayer.freeboundary.equations.FieldSolver`), so that the step is not bound
+    by the capillary stability limit. The error is estimated by comparing one step of
+    :math:`\Delta t` with two of :math:`\Delta t/2` (the latter is kept): first order, three
+    evaluations per step. Use it only when surface tension makes ``rk45`` take tiny steps.
+    """
+
+    def __init__(self) -> None:
+        self.name = "si-euler"
+        self.order = 1
+        self.error_order = 1
+        self.stages = 3
+        self.fsal = False
+        self.safety = 0.9
+        self.min_factor = 0.2
+        self.max_factor = 5.0
+
+    def step(self, fun, y, f0, dt, rtol, atol, scale):  # noqa: ANN001, ANN201
+        """Attempt one step (``f0`` is unused: the stage operator depends on ``dt``)."""
+        nev = 0
+        try:
+            full = y + dt * fun(y, dt)
+            half = y + 0.5 * dt * fun(y, 0.5 * dt)
+            two = half + 0.5 * dt * fun(half, 0.5 * dt)
+            nev = 3
+            if not (np.all(np.isfinite(full)) and np.all(np.isfinite(two))):
+                raise FloatingPointError("non-finite stage")
+        except (ArithmeticError, _StageFailure):
+            return StepOutcome(y, None, np.inf, False, 0.5 * dt, nev)
+        sc = atol + rtol * scale
+        err = float(np.sqrt(np.mean(((two - full) / sc) ** 2))) if len(y) else 0.0
+        accepted = err <= 1.0
+        factor = self.max_factor if err == 0 else self.safety * err ** (-1.0 / 2.0)
+        factor = min(self.max_factor, max(self.min_factor, factor))
+        if not accepted:
+            factor = min(factor, 1.0)
+        return StepOutcome(two if accepted else y, None, err, accepted, dt * factor, nev)
+
+    def __repr__(self) -> str:
+        return "SemiImplicitEuler('si-euler', order 1, step doubling)"
+
+
+STEPPERS: dict[str, Callable[[], EmbeddedRK | SemiImplicitEuler]] = {
     "rk45": lambda: EmbeddedRK("rk45", _DP_A, _DP_B, _DP_BHAT, _DP_C, 5, 4),
     "rk23": lambda: EmbeddedRK("rk23", _BS_A, _BS_B, _BS_BHAT, _BS_C, 3, 2),
     "heun21": lambda: EmbeddedRK("heun21", _HE_A, _HE_B, _HE_BHAT, _HE_C, 2, 1),
+    "si-euler": SemiImplicitEuler,
 }
 
 
-def get_stepper(name: str) -> EmbeddedRK:
-    """A new integrator by registry name (``"rk45"``, ``"rk23"``, ``"heun21"``)."""
+def get_stepper(name: str) -> EmbeddedRK | SemiImplicitEuler:
+    """A new integrator by registry name (``"rk45"``, ``"rk23"``, ``"heun21"``, ``"si-euler"``)."""
     try:
         return STEPPERS[name]()
     except KeyError:
