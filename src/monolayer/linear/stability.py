@@ -28,7 +28,8 @@ _GOLDEN = (np.sqrt(5.0) - 1.0) / 2.0
 class MostUnstable:
     """Maximum of the short-time growth rate: ``k`` (:math:`k_{S,m}`), ``omega``
     (:math:`\\omega_{S,m}`). ``at_boundary`` is True when the maximum sits at the smallest
-    wavenumber searched (the curve decreases monotonically: :math:`k_{S,m} \\to 0`)."""
+    wavenumber searched (the curve decreases monotonically: :math:`k_{S,m} \\to 0`) or at
+    the largest (widen ``k_range``)."""
 
     k: float
     omega: float
@@ -62,7 +63,7 @@ def _maximise_log_k(params_arrays: tuple, k_lo: float, k_hi: float, n_grid: int,
     grid = growth_rate(np.exp(logk)[None, :], L0, Lambda[:, None], beta[:, None],
                        alpha[:, None], Ca[:, None])
     i = np.argmax(grid, axis=1)
-    at_boundary = i == 0
+    at_boundary = (i == 0) | (i == n_grid - 1)
     lo = logk[np.clip(i - 1, 0, n_grid - 1)]
     hi = logk[np.clip(i + 1, 0, n_grid - 1)]
 
@@ -200,14 +201,17 @@ def most_unstable_map(
     Ca: float = 0.0,
     *,
     L0: float = 1.0,
-    k_range: tuple[float, float] = (1e-3, 1e3),
-    n_grid: int = 49,
+    k_range: tuple[float, float] = (1e-2, 30.0),
+    n_grid: int = 41,
     n_iter: int = 40,
 ):
     """Map of :math:`k_{S,m}` and :math:`\\omega_{S,m}` over :math:`(\\Lambda, \\beta)`.
 
     Returns an ``xarray.Dataset`` with variables ``k_max``, ``omega_max`` and
     ``at_boundary`` on dimensions ``(Lambda, beta)`` (paper Figs. 3b,c and 8).
+    The default ``k_range`` covers the maxima over the paper's ranges (k_S,m between about
+    1.5 and 5); points whose maximum sits at either end of it are flagged in
+    ``at_boundary``.
     """
     from monolayer.io.netcdf import make_dataset
 
