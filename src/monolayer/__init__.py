@@ -20,6 +20,8 @@ from monolayer.baseflow import (
     wetting_state,
 )
 from monolayer.linear.amplitude import AmplitudeResult, perturbation_amplitude
+from monolayer.linear.chebyshev import growth_rate_chebyshev
+from monolayer.linear.direct2d import growth_rate_2d
 from monolayer.linear.exact import growth_rate
 from monolayer.linear.stability import LinearStability, MostUnstable, most_unstable_map
 from monolayer.parameters import ParameterRangeWarning, Parameters, PhysicalParameters
@@ -38,6 +40,8 @@ __all__ = [
     "critical_alpha",
     "wetting_state",
     "growth_rate",
+    "growth_rate_chebyshev",
+    "growth_rate_2d",
     "perturbation_amplitude",
     "AmplitudeResult",
     "LinearStability",

@@ -182,6 +182,11 @@ class LinearStability:
                                        k_range[0], k_range[1], 121, 60, self.L0_initial)
         return MostUnstable(float(km[0]), float(wm[0]), bool(edge[0]))
 
+    def most_unstable_map(self, Lambda: ArrayLike, beta: ArrayLike, **kwargs):
+        """:func:`most_unstable_map` over ``(Lambda, beta)`` at this ``alpha`` and ``Ca``."""
+        return most_unstable_map(Lambda, beta, self.params.alpha, self.params.Ca,
+                                 L0=self.L0_initial, **kwargs)
+
     def dispersion(self, k: ArrayLike, L0: ArrayLike | None = None):
         """``xarray.Dataset`` of :math:`\\omega(k, L_0)` with dimensions ``(k, L0)``."""
         from monolayer.io.netcdf import make_dataset
