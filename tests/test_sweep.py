@@ -321,6 +321,8 @@ def test_cli_existing_scheduler_and_api(tmp_path: Path, capsys) -> None:
                 "--out",
                 str(tmp_path / "out"),
                 "--no-progress",
+                "--batch",
+                "2",  # 3 jobs in 2 Dask tasks
             ]
         )
     assert code == 0

@@ -41,9 +41,9 @@ def test_good_file(tmp_path: Path) -> None:
     assert sweep.swept["beta"][:3] == (0.0, 0.4, 0.8)  # no 0.4000000000000001
     assert sweep.swept["beta"][-1] == 3.2
     assert sweep.fixed == {"alpha": -1.0}
-    assert sweep.inputs == {"alpha": -1.0, "Ca": 0.0}  # the default is an input too
+    assert sweep.inputs == {"alpha": -1.0, "Ca": 0.0, "L0": 1.0}  # the default is an input too
     points = list(sweep.points())
-    assert points[0] == {"Lambda": 1.0, "beta": 0.0, "alpha": -1.0, "Ca": 0.0}
+    assert points[0] == {"Lambda": 1.0, "beta": 0.0, "alpha": -1.0, "Ca": 0.0, "L0": 1.0}
     assert points[9]["Lambda"] == 8.0 and points[9]["beta"] == 0.0  # C order
     assert sweep.source.startswith("# alpha_c over")
 
@@ -197,9 +197,9 @@ def test_api_errors_name_the_argument() -> None:
 
 def test_kind_signature_gives_parameters() -> None:
     kind = get_kind("most_unstable")
-    assert list(kind.parameters) == ["Lambda", "beta", "alpha", "Ca"]
+    assert list(kind.parameters) == ["Lambda", "beta", "alpha", "Ca", "L0"]
     assert kind.parameters["Ca"].default == 0.0 and kind.parameters["Lambda"].required
-    assert list(kind.outputs) == ["k_max", "omega_max"]
+    assert list(kind.outputs) == ["k_max", "omega_max", "at_boundary"]
     assert get_kind("critical_alpha").outputs == {
         "alpha_c": get_kind("critical_alpha").outputs["alpha_c"]
     }

@@ -38,6 +38,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="N",
         help="worker processes of the local cluster (default: one per core)",
     )
+    p.add_argument(
+        "--batch",
+        type=int,
+        metavar="N",
+        help="jobs per Dask task (default: automatic; tiny jobs are grouped)",
+    )
     p.add_argument("--retry-failed", action="store_true", help="run failed jobs again")
     p.add_argument(
         "--status", action="store_true", help="report done / failed / pending jobs, run nothing"
@@ -69,8 +75,9 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.sweep_file is None:
         raise ValueError("give a sweep file (SWEEP.toml), or --list-kinds")
-    if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    for flag, value in (("--workers", args.workers), ("--batch", args.batch)):
+        if value is not None and value < 1:
+            raise ValueError(f"{flag} must be >= 1, got {value}")
     path = Path(args.sweep_file)
     if not path.is_file():
         raise FileNotFoundError(f"sweep file {str(path)!r} does not exist")
@@ -96,6 +103,7 @@ def run(args: argparse.Namespace) -> int:
         serial=args.serial,
         scheduler=args.scheduler,
         n_workers=args.workers,
+        batch_size=args.batch,
         retry_failed=args.retry_failed,
         progress=not args.no_progress,
         echo=lambda msg: print(msg, file=sys.stderr),

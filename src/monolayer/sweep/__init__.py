@@ -54,6 +54,7 @@ def sweep(
     scheduler: str | None = None,
     client: Client | None = None,
     n_workers: int | None = None,
+    batch_size: int | None = None,
     retry_failed: bool = False,
     progress: bool = True,
     format: str = "netcdf",
@@ -88,6 +89,8 @@ def sweep(
         Use this client (e.g. connected to a ``dask_jobqueue.SLURMCluster``).
     n_workers : int, optional
         Processes of the default ``LocalCluster`` (default: one per core).
+    batch_size : int, optional
+        Jobs per Dask task (default: automatic, grouping tiny jobs).
     retry_failed : bool, default False
         Run again the jobs recorded as failed.
     progress : bool, default True
@@ -121,6 +124,7 @@ def sweep(
         scheduler=scheduler,
         client=client,
         n_workers=n_workers,
+        batch_size=batch_size,
         retry_failed=retry_failed,
         progress=progress,
     )

@@ -40,7 +40,15 @@ if TYPE_CHECKING:
     import xarray as xr
     from distributed import Client
 
-__all__ = ["SweepRun", "SweepStatus", "execute_job", "run_sweep", "sweep_status"]
+__all__ = [
+    "SweepRun",
+    "SweepStatus",
+    "auto_batch_size",
+    "execute_batch",
+    "execute_job",
+    "run_sweep",
+    "sweep_status",
+]
 
 Callback = Callable[[dict[str, Any]], None]
 
@@ -179,6 +187,34 @@ def execute_job(
     return record
 
 
+def execute_batch(
+    jobs: list[tuple[str, dict[str, Any]]],
+    *,
+    kind_func: Callable[..., Any],
+    kind: str,
+    outputs: tuple[str, ...],
+    version: str,
+    store_root: str | None,
+    run_id: str,
+) -> list[dict[str, Any]]:
+    """:func:`execute_job` for each ``(key, inputs)`` in turn; the list of records."""
+    return [
+        execute_job(kind_func, kind, outputs, inputs, key, version, store_root, run_id)
+        for key, inputs in jobs
+    ]
+
+
+def auto_batch_size(n_jobs: int, n_workers: int) -> int:
+    """Jobs per Dask task: about 20 tasks per worker, at most 100 jobs per task.
+
+    Returns 1 when no worker is connected yet (an adaptive or queued cluster), since the
+    final number of workers is unknown then; pass ``batch_size`` for such clusters.
+    """
+    if n_workers < 1:
+        return 1
+    return max(1, min(100, n_jobs // (20 * n_workers)))
+
+
 def _lost_record(
     key: str, kind: str, inputs: dict[str, Any], version: str, run_id: str, exc: BaseException
 ) -> dict[str, Any]:
@@ -249,6 +285,7 @@ def run_sweep(
     scheduler: str | None = None,
     client: Client | None = None,
     n_workers: int | None = None,
+    batch_size: int | None = None,
     retry_failed: bool = False,
     progress: bool = True,
     echo: Callable[[str], None] | None = None,
@@ -271,6 +308,10 @@ def run_sweep(
         An existing client (e.g. of a ``dask_jobqueue.SLURMCluster``); left open.
     n_workers : int, optional
         Worker processes of the local cluster (default: one per core).
+    batch_size : int, optional
+        Jobs per Dask task (each job's record is still written as soon as it finishes).
+        Default: :func:`auto_batch_size`, which groups tiny jobs so that Dask's per-task
+        overhead does not dominate; 1 when no worker is connected yet.
     retry_failed : bool, default False
         Also run the jobs recorded as failed.
     progress : bool, default True
@@ -350,6 +391,7 @@ def run_sweep(
                     scheduler=scheduler,
                     client=client,
                     n_workers=n_workers,
+                    batch_size=batch_size,
                     echo=echo,
                 )
         except KeyboardInterrupt:
@@ -424,6 +466,7 @@ def _run_dask(
     scheduler: str | None,
     client: Client | None,
     n_workers: int | None,
+    batch_size: int | None,
     echo: Callable[[str], None],
 ) -> None:
     import logging
@@ -459,34 +502,41 @@ def _run_dask(
             echo(f"Dask dashboard: {client.dashboard_link}")
         else:
             echo("Dask dashboard: off (install bokeh to get it)")
-        futures = {}
-        for key, point in todo:
-            fut = client.submit(
-                execute_job,
-                *args,
-                point,
-                key,
-                version,
-                store_root,
-                run_id,
-                key=f"monolayer-{args[1]}-{key}-{run_id[:8]}",
-                pure=False,
-            )
-            futures[fut.key] = (fut, key, point)
+        size = batch_size or auto_batch_size(len(todo), n)
+        batches = [todo[i : i + size] for i in range(0, len(todo), size)]
+        fut_list = client.map(
+            execute_batch,
+            batches,
+            kind_func=args[0],
+            kind=args[1],
+            outputs=args[2],
+            version=version,
+            store_root=store_root,
+            run_id=run_id,
+            key=[f"monolayer-{args[1]}-{batch[0][0]}-{run_id[:8]}" for batch in batches],
+            pure=False,
+        )
+        futures = {f.key: (f, batch) for f, batch in zip(fut_list, batches, strict=True)}
+        del fut_list
         bar = new_bar()
         try:
-            for fut in as_completed([f for f, _, _ in futures.values()]):
-                _, key, point = futures.pop(fut.key)
+            for fut in as_completed([f for f, _ in futures.values()]):
+                _, batch = futures.pop(fut.key)
                 try:
-                    record = fut.result()
-                except Exception as exc:  # e.g. KilledWorker: the job crashed its workers
-                    record = _lost_record(key, args[1], point, version, run_id, exc)
+                    batch_records = fut.result()
+                except Exception as exc:  # e.g. KilledWorker: a job crashed its workers
+                    store = ResultStore(store_root)
+                    batch_records = [
+                        store.read(key) or _lost_record(key, args[1], point, version, run_id, exc)
+                        for key, point in batch
+                    ]
                 fut.release()
-                accept(record)
-                _advance(bar, record)
+                for record in batch_records:
+                    accept(record)
+                    _advance(bar, record)
         finally:
             if futures:
-                client.cancel([f for f, _, _ in futures.values()])
+                client.cancel([f for f, _ in futures.values()])
     finally:
         if own_client:
             client.close()
