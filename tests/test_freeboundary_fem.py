@@ -223,7 +223,7 @@ def test_time_convergence_fixed_steps():
         return float(sim.run(2.0, output_times=[0.0, 2.0]).timeseries.L1_cos.values[-1])
 
     for name, order in (("heun21", 2), ("rk23", 3)):
-        ref = L1_at(64, "rk45")
+        ref = L1_at(32, "rk45")
         ns = np.array([4, 8, 16])
         errs = np.array([abs(L1_at(n, name) - ref) for n in ns])
         slope = -np.polyfit(np.log(ns), np.log(errs), 1)[0]

@@ -53,10 +53,10 @@ seed = 0                # random seed
 
 [mesh]
 h_edge = "auto"         # element size on the edge; "auto" = clip(0.25/Lambda, 0.01, 0.05)
-h_bulk = "auto"         # largest element size; "auto" = min(0.25, (2 + 3 min(Lambda, 1)) h_edge)
+h_bulk = "auto"         # largest element size; "auto" = min(0.1, 5 h_edge)
 grading = 0.3           # netgen grading in (0, 1]
 order = 2               # polynomial order (P2)
-remesh_quality = 0.3    # remesh from the edge curve when element quality drops below this
+remesh_quality = 0.45   # remesh from the edge curve when element quality drops below this
 
 [time]
 t_end = 10.0            # final time (dimensionless); or t_end_hours with [physical]
@@ -95,7 +95,7 @@ _SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any]]] = {
         "h_bulk": ((int, float, str), "auto"),
         "grading": ((int, float), 0.3),
         "order": (int, 2),
-        "remesh_quality": ((int, float), 0.3),
+        "remesh_quality": ((int, float), 0.45),
     },
     "time": {
         "t_end": ((int, float), 10.0),
@@ -299,8 +299,7 @@ def parse_config(
     if isinstance(h_bulk, str):
         if h_bulk != "auto":
             raise _err(where, f'[mesh] h_bulk must be a number or "auto", got {h_bulk!r}')
-        g = 2.0 + 3.0 * min(params.Lambda, 1.0)  # as in mesh.default_mesh
-        h_bulk = max(float(h_edge), min(0.25, g * float(h_edge)))
+        h_bulk = max(float(h_edge), min(0.1, 5.0 * float(h_edge)))  # as mesh.default_mesh
     try:
         spec = MeshSpec(float(h_edge), float(h_bulk), float(msh["grading"]), int(msh["order"]))
     except ValueError as exc:

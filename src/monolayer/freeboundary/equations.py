@@ -41,7 +41,21 @@ from numpy.typing import NDArray
 
 from monolayer.parameters import Parameters
 
-__all__ = ["FieldSolver", "bitarray_to_numpy"]
+__all__ = ["FieldSolver", "bitarray_to_numpy", "LINEAR_SOLVERS", "choose_inverse"]
+
+# Direct solvers of NGSolve by name. Measured here (P2 vector Laplacian, one refactorisation
+# with the symbolic analysis reused): sparsecholesky has a fixed ~25 ms overhead but scales
+# well (40 ms at 4k dofs, 0.19 s at 15k); umfpack takes 1.5 ms at 260 dofs, 0.34 s at 4k.
+LINEAR_SOLVERS = ("auto", "sparsecholesky", "umfpack")
+
+
+def choose_inverse(name: str, ndof: int) -> str:
+    """Resolve ``"auto"`` to umfpack below 1500 unknowns and sparsecholesky above."""
+    if name not in LINEAR_SOLVERS:
+        raise ValueError(f"unknown linear solver {name!r}; choose one of {LINEAR_SOLVERS}")
+    if name == "auto":
+        return "umfpack" if ndof < 1500 else "sparsecholesky"
+    return name
 
 
 class FieldSolver:
@@ -55,14 +69,20 @@ class FieldSolver:
         Dimensionless groups (Lambda, beta, alpha, Ca).
     order : int
         Polynomial order of ``p`` and ``u``.
+    inverse : str
+        Direct solver from :data:`LINEAR_SOLVERS` (``"auto"`` picks by size).
     """
 
-    def __init__(self, mesh, params: Parameters, order: int = 2) -> None:  # noqa: ANN001
+    def __init__(  # noqa: ANN001
+        self, mesh, params: Parameters, order: int = 2, inverse: str = "auto"
+    ) -> None:
         import ngsolve as ngs
 
         self.mesh = mesh
         self.params = params
         self.order = int(order)
+        self.inverse = inverse
+        choose_inverse(inverse, 0)
         self.timings = {"assemble": 0.0, "factorise": 0.0, "solve": 0.0}
         self.Vp = ngs.VectorH1(
             mesh, order=order, dirichletx="left|right|edge", dirichlety="bottom|edge"
@@ -112,8 +132,9 @@ class FieldSolver:
         self.au.Assemble()
         t1 = time.perf_counter()
         if self._inv_p is None:
-            self._inv_p = self.ap.mat.Inverse(self.Vp.FreeDofs(), "sparsecholesky")
-            self._inv_u = self.au.mat.Inverse(self.Vu.FreeDofs(), "sparsecholesky")
+            kind = choose_inverse(self.inverse, self.Vu.ndof)
+            self._inv_p = self.ap.mat.Inverse(self.Vp.FreeDofs(), kind)
+            self._inv_u = self.au.mat.Inverse(self.Vu.FreeDofs(), kind)
         else:
             self._inv_p.Update()
             self._inv_u.Update()

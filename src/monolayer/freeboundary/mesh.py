@@ -28,14 +28,14 @@ def default_edge_h(Lambda: float, h_min: float = 0.01, h_max: float = 0.05) -> f
 
 
 def default_mesh(Lambda: float, order: int = 2) -> MeshSpec:
-    """Default resolution: ``h_edge`` from :func:`default_edge_h`, ``h_bulk = min(0.25, g h)``.
+    """Default resolution: ``h_edge`` from :func:`default_edge_h`, ``h_bulk = min(0.1, 5 h)``.
 
-    The grading factor ``g = 2 + 3 min(Lambda, 1)`` is 2 without a polarity boundary layer
-    (``Lambda = 0``: polarity and velocity vary across the whole layer) and 5 with one.
+    Measured (validation/freeboundary_perturbation.py, Lambda = 1, beta = 0.1, k = 0.5): the
+    error of L1 is set by the bulk size (the polarity decays over 1/Lambda, comparable to
+    the layer at Lambda ~ 1): h_bulk = 0.25 gave 1% at t = 6, h_bulk = 0.1 gave 0.2%.
     """
     h = default_edge_h(Lambda)
-    g = 2.0 + 3.0 * min(max(Lambda, 0.0), 1.0)
-    return MeshSpec(h_edge=h, h_bulk=max(h, min(0.25, g * h)), order=order)
+    return MeshSpec(h_edge=h, h_bulk=max(h, min(0.1, 5.0 * h)), order=order)
 
 
 @dataclass(frozen=True)

@@ -65,7 +65,10 @@ class ALEMotion:
         c = 1.0 / ngs.specialcf.mesh_size
         self._aext = ngs.BilinearForm(c * ngs.InnerProduct(ngs.grad(d), ngs.grad(w)) * ngs.dx)
         self._aext.Assemble()
-        self._inv_ext = self._aext.mat.Inverse(self.V.FreeDofs(), "sparsecholesky")
+        from monolayer.freeboundary.equations import choose_inverse
+
+        kind = choose_inverse("auto", self.V.ndof)
+        self._inv_ext = self._aext.mat.Inverse(self.V.FreeDofs(), kind)
         self._edge = mesh.Boundaries("edge")
         self._init_edge_sampling()
         self._init_vertices()

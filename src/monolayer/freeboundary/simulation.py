@@ -119,9 +119,7 @@ class Simulation:
         A user initial edge (overrides ``amplitude``/``modes``); must span ``x = 0..pi/k``.
     mesh : MeshSpec, optional
         Mesh sizes and order. Default :func:`~monolayer.freeboundary.mesh.default_mesh`:
-        ``h_edge = clip(0.25/Lambda, 0.01, 0.05)``, ``h_bulk = min(0.25, g h_edge)`` with
-        ``g = 2`` at ``Lambda = 0`` (fields vary across the whole layer) rising to 5 at
-        ``Lambda >= 1`` (a polarity boundary layer), P2.
+        ``h_edge = clip(0.25/Lambda, 0.01, 0.05)``, ``h_bulk = min(0.1, 5 h_edge)``, P2.
     order : int
         Element order when ``mesh`` is not given.
     stepper : str
@@ -163,7 +161,7 @@ class Simulation:
         dt_initial: float | None = None,
         dt_max: float | None = None,
         dt_min: float | None = None,
-        remesh_quality: float = 0.3,
+        remesh_quality: float = 0.45,
         tangential: str = "vertical",
         max_steps: int | None = None,
         wall_time_limit: float | None = None,
@@ -265,13 +263,15 @@ class Simulation:
         self.disc = Discretisation(edge, self.params, self.mesh_spec, self.tangential)
         self._y = np.zeros(self.disc.size)
         self._f = self.disc.rhs(self._y)
+        self._q_fresh = self.disc.min_quality()
         self._mesh_time += self.disc.timings["mesh"]
 
     def _needs_remesh(self) -> str | None:
         d = self.disc
         assert d is not None
         q = d.min_quality()
-        if q < self.remesh_quality:
+        # never chase a threshold a fresh mesh does not meet: also require a real drop
+        if q < min(self.remesh_quality, 0.8 * self._q_fresh):
             return f"quality {q:.3f} < {self.remesh_quality}"
         smin, smax = d.edge_spacing()
         h = self.mesh_spec.h_edge
