@@ -38,6 +38,7 @@ __all__ = [
     "save_checkpoint",
     "load_checkpoint",
     "atomic_write",
+    "make_temp",
 ]
 
 #: Format name stored in every checkpoint header.
@@ -51,6 +52,20 @@ _SEP = "/"
 
 class CheckpointError(RuntimeError):
     """A checkpoint could not be written or read (the message names the file and cause)."""
+
+
+def make_temp(path: Path, suffix: str = ".tmp") -> Path:
+    """A new empty temporary file next to ``path``, with the permissions of a normal file.
+
+    (``tempfile.mkstemp`` creates files readable only by the owner; the final output should
+    honour the umask like any file the user writes.)
+    """
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
+    os.close(fd)
+    mask = os.umask(0)
+    os.umask(mask)
+    os.chmod(tmp, 0o666 & ~mask)
+    return Path(tmp)
 
 
 def atomic_write(path: str | Path, write: Callable[[Any], None], binary: bool = True) -> Path:
@@ -73,9 +88,9 @@ def atomic_write(path: str | Path, write: Callable[[Any], None], binary: bool = 
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    tmp = make_temp(path)
     try:
-        with os.fdopen(fd, "wb" if binary else "w") as fh:
+        with open(tmp, "wb" if binary else "w") as fh:
             write(fh)
             fh.flush()
             os.fsync(fh.fileno())

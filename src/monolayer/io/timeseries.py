@@ -18,7 +18,6 @@ written so far and is readable. On resume it is reloaded and truncated to the ch
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -26,6 +25,8 @@ from typing import Any
 import numpy as np
 import xarray as xr
 from numpy.typing import ArrayLike, NDArray
+
+from monolayer.io.checkpoint import make_temp
 
 __all__ = [
     "timeseries_dataset",
@@ -116,8 +117,7 @@ def write_netcdf_atomic(ds: xr.Dataset, path: str | Path) -> Path:
     """Write ``ds`` to NetCDF-4 atomically: temp file in the same directory, fsync, rename."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".nc")
-    os.close(fd)
+    tmp = make_temp(path, suffix=".nc")
     try:
         ds.to_netcdf(tmp, engine="h5netcdf")
         with open(tmp, "rb") as fh:

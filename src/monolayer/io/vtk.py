@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import os
 import re
-import tempfile
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -31,7 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from monolayer.io.checkpoint import atomic_write
+from monolayer.io.checkpoint import atomic_write, make_temp
 
 __all__ = ["FieldSnapshot", "extract_fields", "PVDWriter", "read_pvd"]
 
@@ -185,8 +184,7 @@ def write_vtu(path: str | Path, snap: FieldSnapshot) -> Path:
         point_data=dict(snap.point_data),
         field_data={"TimeValue": np.array([snap.time])},
     )
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".vtu")
-    os.close(fd)
+    tmp = make_temp(path, suffix=".vtu")
     try:
         meshio.write(tmp, mesh, file_format="vtu")
         with open(tmp, "rb") as fh:

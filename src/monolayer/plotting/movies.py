@@ -9,7 +9,6 @@ requested path instead (Pillow, always installed with Matplotlib) and says so wi
 from __future__ import annotations
 
 import os
-import tempfile
 import warnings
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
@@ -150,9 +149,9 @@ def write_movie(
 
 
 def _tmp(path: Path) -> Path:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
-    os.close(fd)
-    return Path(tmp)
+    from monolayer.io.checkpoint import make_temp
+
+    return make_temp(path, suffix=path.suffix)
 
 
 def _write_mp4(

@@ -118,6 +118,7 @@ def snapshot_figure(
     title: str | None = None,
     speed_label: str = "$|u|$",
     vmax: Mapping[str, float] | None = None,
+    ylim: tuple[float, float] | None = None,
 ) -> Figure:
     """Figure with colour maps of :math:`|u|` (top) and :math:`|p|` (bottom) and the edge.
 
@@ -143,6 +144,8 @@ def snapshot_figure(
         Colour-bar label of the speed.
     vmax : mapping, optional
         Fixed colour limits ``{"speed": ..., "polarity": ...}`` (for movies).
+    ylim : (float, float), optional
+        Fixed vertical range in the plotted unit (for movies); default ``0 .. 1.05 max y``.
 
     Returns
     -------
@@ -164,7 +167,7 @@ def snapshot_figure(
     height = max(float(pts[:, 1].max()), float(edge[:, 1].max())) * scale
     vmax = dict(vmax or {})
     with _rc():
-        figsize, aspect = _layout(width, height, 2)
+        figsize, aspect = _layout(width, ylim[1] if ylim else height, 2)
         fig = Figure(figsize=figsize, layout="constrained")
         axes = fig.subplots(2, 1, sharex=True)
         panels = [
@@ -177,7 +180,7 @@ def snapshot_figure(
             )
             ax.plot(line[:, 0], line[:, 1], color="k", lw=1.0)
             ax.set_xlim(-width / 2, width / 2)
-            ax.set_ylim(0.0, 1.05 * height)
+            ax.set_ylim(*(ylim or (0.0, 1.05 * height)))
             ax.set_aspect(aspect)
             ax.grid(False)
             fig.colorbar(im, ax=ax, label=label, fraction=0.03, pad=0.01)
@@ -245,6 +248,8 @@ def edges_figure(
     periods: int = 3,
     time_label: str = "$t$",
     cmap: str = "viridis",
+    tlim: tuple[float, float] | None = None,
+    ylim: tuple[float, float] | None = None,
 ) -> Figure:
     """Figure of the edge curves at several times, coloured by time, mirrored.
 
@@ -262,6 +267,8 @@ def edges_figure(
         Colour-bar label.
     cmap : str
         Colour map of the times.
+    tlim, ylim : (float, float), optional
+        Fixed time range of the colours and vertical range of the axes (for movies).
     """
     import matplotlib as mpl
 
@@ -272,16 +279,17 @@ def edges_figure(
     lines = [_mirrored_edge(np.asarray(edges_by_time[t], float), k, periods) * scale for t in times]
     width = 2 * periods * np.pi / k * scale
     height = max(float(line[:, 1].max()) for line in lines)
-    norm = mpl.colors.Normalize(times[0], times[-1] if times[-1] > times[0] else times[0] + 1)
+    t0, t1 = tlim or (times[0], times[-1])
+    norm = mpl.colors.Normalize(t0, t1 if t1 > t0 else t0 + 1)
     cm = mpl.colormaps[cmap]
     with _rc():
-        figsize, aspect = _layout(width, height, 1)
+        figsize, aspect = _layout(width, ylim[1] if ylim else height, 1)
         fig = Figure(figsize=figsize, layout="constrained")
         ax = fig.subplots()
         for t, line in zip(times, lines, strict=True):
             ax.plot(line[:, 0], line[:, 1], color=cm(norm(t)), lw=1.0)
         ax.set_xlim(-width / 2, width / 2)
-        ax.set_ylim(0.0, 1.05 * height)
+        ax.set_ylim(*(ylim or (0.0, 1.05 * height)))
         ax.set_aspect(aspect)
         fig.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap=cm), ax=ax, label=time_label)
         _axes_labels(ax, length_scale)
