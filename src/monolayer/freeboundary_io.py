@@ -1,0 +1,651 @@
+"""Outputs, checkpoints and pictures of a free-boundary run (``monolayer simulate``).
+
+``run_config(CONFIG.toml, out_dir)`` runs a :class:`~monolayer.freeboundary.Simulation`
+with, in ``out_dir``:
+
+* ``timeseries.nc``: every solver diagnostic and the edge curve at each output time
+  (:mod:`monolayer.io.timeseries`), rewritten atomically at each output time, with the
+  parameters, numerics, package version and finally ``status``/``message`` as attributes;
+* ``fields.pvd`` and ``fields_NNNNNN.vtu``: ``u``, ``|u|``, ``p``, ``|p|`` and the stress on
+  the moving, remeshed mesh at each output time (:mod:`monolayer.io.vtk`);
+* ``checkpoint.npz``: an atomic checkpoint every ``N`` steps and every ``M`` wall seconds
+  (:mod:`monolayer.io.checkpoint`), and once more when the run stops;
+* ``edges.png``, ``snapshot_final.png`` (mirrored over ``periods`` wavelengths, in um when
+  the run has physical parameters), ``edges.mp4`` and ``fields.mp4`` (GIF without ffmpeg),
+  drawn from the files above after the run (:func:`make_pictures`).
+
+``run_config(..., resume=True)`` continues from ``checkpoint.npz``. Exact continuation needs
+two methods of the simulation (see :data:`RESTART_PROTOCOL`); without them checkpoints are
+written with ``resumable = False`` and resuming stops with a message saying so.
+
+Any failure stops the run with a specific message and a non-zero exit code: the timeseries
+file then carries ``status = "failed"`` and the last good edge, and every file written so
+far stays readable (all writes are atomic).
+
+Run as ``python -m monolayer.freeboundary_io CONFIG.toml --out DIR [--resume]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+import traceback
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from monolayer.io.checkpoint import (
+    CheckpointError,
+    CheckpointSchedule,
+    load_checkpoint,
+    save_checkpoint,
+)
+from monolayer.io.timeseries import TimeseriesRecorder, edges_from_dataset
+from monolayer.io.vtk import PVDWriter, extract_fields, read_pvd
+
+__all__ = [
+    "RESTART_PROTOCOL",
+    "AtOutputTimes",
+    "TimeseriesOutput",
+    "FieldsOutput",
+    "CheckpointOutput",
+    "Outputs",
+    "attach_outputs",
+    "supports_restart",
+    "make_pictures",
+    "run_config",
+    "main",
+]
+
+TIMESERIES = "timeseries.nc"
+FIELDS = "fields"
+CHECKPOINT = "checkpoint.npz"
+
+#: What :func:`run_config` needs from the simulation to resume exactly.
+RESTART_PROTOCOL = """\
+sim.checkpoint_state() -> dict
+    Called by a writer after an accepted step. Everything needed to continue exactly as the
+    uninterrupted run continues from this point: t, n_steps, the controller's next trial
+    step dt, the reference edge of the current mesh (the curve it was built from) and the
+    displacement state y on it, the FSAL derivative f = F(y), the error scale, counters
+    (rejected, evaluations, remeshes), the diagnostic rows so far and the output edges.
+    Arrays, scalars, strings, lists and dicts only (io.checkpoint stores them bit-exactly).
+sim.run(t_end, output_times=None, progress=None, restart=state)
+    Rebuild the mesh from the reference edge (netgen is deterministic), set_state(y), take
+    f, dt and the counters and histories from ``state``, and enter the loop where the
+    writers returned (stop checks, then the remesh check, then the next step).
+"""
+
+
+def supports_restart(sim: Any) -> bool:
+    """Whether ``sim`` implements :data:`RESTART_PROTOCOL`."""
+    import inspect
+
+    if not callable(getattr(sim, "checkpoint_state", None)):
+        return False
+    try:
+        return "restart" in inspect.signature(sim.run).parameters
+    except (TypeError, ValueError):
+        return False
+
+
+@dataclass
+class AtOutputTimes:
+    """Schedule firing when the simulation time is one of ``times`` (the solver steps onto them).
+
+    Parameters
+    ----------
+    times : array
+        Output times.
+    """
+
+    times: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        self.times = np.unique(np.asarray(self.times, dtype=float))
+
+    def matches(self, t: float) -> bool:
+        return bool(np.any(np.abs(self.times - t) <= 1e-12 * max(1.0, abs(t))))
+
+    def __call__(self, sim: Any) -> bool:
+        return self.matches(float(sim.t))
+
+
+def _attrs(sim: Any, extra: dict[str, Any]) -> dict[str, Any]:
+    """Dataset attributes of the solver (parameters, numerics, version) plus ``extra``."""
+    attrs = dict(sim.timeseries_so_far().attrs) if hasattr(sim, "timeseries_so_far") else {}
+    if not attrs:
+        from monolayer import __version__
+
+        attrs = {"monolayer_version": __version__}
+    attrs.update(extra)
+    return attrs
+
+
+def _last_row(sim: Any) -> dict[str, float]:
+    ds = sim.timeseries_so_far()
+    return {k: float(ds[k].values[-1]) for k in ds.data_vars}
+
+
+class TimeseriesOutput:
+    """Writer of ``timeseries.nc``: diagnostics and edge at each output time, then the result.
+
+    The file is rewritten atomically at each output time; ``close`` replaces it by the
+    solver's final time series (same output times) and stores ``status``, ``message``,
+    statistics and the last good edge (``last_edge_x``, ``last_edge_y`` at ``last_t``).
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        outputs: AtOutputTimes,
+        attrs: dict[str, Any] | None = None,
+        recorder: TimeseriesRecorder | None = None,
+    ) -> None:
+        self.path = Path(path)
+        self.outputs = outputs
+        self.extra = dict(attrs or {})
+        self.recorder = recorder
+
+    def _ensure(self, sim: Any) -> TimeseriesRecorder:
+        if self.recorder is None:
+            from monolayer.freeboundary.simulation import DIAGNOSTICS
+
+            self.recorder = TimeseriesRecorder(self.path, _attrs(sim, self.extra), DIAGNOSTICS)
+        return self.recorder
+
+    def write(self, sim: Any) -> None:
+        rec = self._ensure(sim)
+        if not rec.times and self.outputs.matches(0.0) and sim.t > 0:
+            # writers first run after the first step: record t = 0 from the solver's rows
+            ds = sim.timeseries_so_far()
+            row0 = {k: float(ds[k].values[0]) for k in ds.data_vars}
+            rec.append(0.0, row0, sim.initial_edge.points, write=False)
+        if rec.times and not sim.t > rec.times[-1]:
+            return
+        rec.append(float(sim.t), _last_row(sim), sim.disc.edge_points())
+
+    def close(self, sim: Any, result: Any) -> None:
+        rec = self._ensure(sim)
+        ds = result.timeseries
+        diag = [k for k in ds.data_vars]
+        edges = result.edges
+        done = {t for t in rec.times}
+        for i, t in enumerate(ds["t"].values):
+            t = float(t)
+            if t in done or t not in edges:
+                continue
+            if rec.times and t < rec.times[-1]:
+                continue
+            rec.append(t, {k: float(ds[k].values[i]) for k in diag}, edges[t], write=False)
+        # authoritative edges of the solver at the output times it recorded
+        for i, t in enumerate(rec.times):
+            if t in edges:
+                rec.edges[i] = np.asarray(edges[t], dtype=float)
+        stats = getattr(result, "stats", {}) or {}
+        status = "ok" if result.status == 0 else ("stopped" if result.status > 0 else "failed")
+        rec.attrs.update(
+            status=status,
+            message=str(result.message),
+            steps=int(stats.get("steps", -1)),
+            rejected=int(stats.get("rejected", -1)),
+            remeshes=int(stats.get("remeshes", -1)),
+            wall_time=float(stats.get("wall_time", math.nan)),
+        )
+        ds_out = rec.dataset()
+        last = np.asarray(result.edge.points, dtype=float)
+        ds_out["last_edge_x"] = ("last_point", last[:, 0], {"long_name": "last good edge x"})
+        ds_out["last_edge_y"] = ("last_point", last[:, 1], {"long_name": "last good edge y"})
+        ds_out.attrs["last_t"] = float(result.t)
+        from monolayer.io.timeseries import write_netcdf_atomic
+
+        write_netcdf_atomic(ds_out, self.path)
+
+
+class FieldsOutput:
+    """Writer of the ParaView series ``fields.pvd`` (a ``.vtu`` per call) on the current mesh."""
+
+    def __init__(self, directory: str | Path, name: str = FIELDS, **kwargs: Any) -> None:
+        self.pvd = PVDWriter(directory, name, **kwargs)
+        self.last_t: float | None = None
+
+    @staticmethod
+    def snapshot(sim: Any) -> Any:
+        """Extract the fields of the simulation's current state (see :func:`extract_fields`)."""
+        d = sim.disc
+        return extract_fields(d.mesh, d.fields.p, d.fields.u, sim.params.alpha, time=sim.t)
+
+    def write(self, sim: Any) -> None:
+        if self.last_t is not None and not sim.t > self.last_t:
+            return
+        self.pvd.write(self.snapshot(sim))
+        self.last_t = float(sim.t)
+
+    def close(self, sim: Any, result: Any) -> None:
+        return None
+
+
+class CheckpointOutput:
+    """Writer of ``checkpoint.npz`` (atomic) on a :class:`CheckpointSchedule`, and at the end.
+
+    Uses ``sim.checkpoint_state()`` when the simulation implements
+    :data:`RESTART_PROTOCOL`; otherwise stores what it can see (time, step count, current
+    and reference edge) with ``resumable = False``.
+    """
+
+    def __init__(self, path: str | Path, metadata: dict[str, Any] | None = None) -> None:
+        self.path = Path(path)
+        self.metadata = dict(metadata or {})
+        self.count = 0
+
+    def state(self, sim: Any) -> dict[str, Any]:
+        if supports_restart(sim):
+            state = dict(sim.checkpoint_state())
+            state.setdefault("resumable", True)
+        else:
+            d = sim.disc
+            state = {
+                "t": float(sim.t),
+                "n_steps": int(sim.n_steps),
+                "edge": np.asarray(d.edge_points(), dtype=float),
+                "edge_ref": np.asarray(d.edge0.points, dtype=float),
+                "resumable": False,
+            }
+        return state
+
+    def write(self, sim: Any) -> None:
+        save_checkpoint(self.path, self.state(sim), metadata=self.metadata)
+        self.count += 1
+
+    def close(self, sim: Any, result: Any) -> None:
+        if sim.disc is None:
+            return
+        state = self.state(sim)
+        state["final_status"] = int(result.status)
+        state["final_message"] = str(result.message)
+        save_checkpoint(self.path, state, metadata=self.metadata)
+        self.count += 1
+
+
+@dataclass
+class Outputs:
+    """The writers attached by :func:`attach_outputs`."""
+
+    directory: Path
+    timeseries: TimeseriesOutput
+    fields: FieldsOutput | None
+    checkpoint: CheckpointOutput | None
+    schedule: CheckpointSchedule | None
+    info: dict[str, Any] = field(default_factory=dict)
+
+
+def attach_outputs(
+    sim: Any,
+    out_dir: str | Path,
+    output_times: Sequence[float] | NDArray[np.float64],
+    *,
+    fields: bool = True,
+    checkpoint_every_steps: int | None = 50,
+    checkpoint_every_seconds: float | None = 600.0,
+    attrs: dict[str, Any] | None = None,
+    metadata: dict[str, Any] | None = None,
+    resume_state: dict[str, Any] | None = None,
+) -> Outputs:
+    """Attach the time-series, field and checkpoint writers to ``sim``.
+
+    Parameters
+    ----------
+    sim : Simulation
+        The simulation (writers are added with ``sim.add_writer``).
+    out_dir : str or Path
+        Output directory (created).
+    output_times : array
+        Times of the time series and field snapshots (pass the same to ``sim.run``).
+    fields : bool
+        Write the ParaView series.
+    checkpoint_every_steps, checkpoint_every_seconds : optional
+        Checkpoint schedule (both ``None``: only the final checkpoint).
+    attrs : dict, optional
+        Extra attributes of ``timeseries.nc`` (e.g. physical parameters).
+    metadata : dict, optional
+        JSON header entries of the checkpoints (e.g. the configuration text).
+    resume_state : dict, optional
+        The checkpoint being resumed: earlier outputs up to its time are kept.
+
+    Returns
+    -------
+    Outputs
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    times = AtOutputTimes(np.asarray(output_times, dtype=float))
+    recorder = None
+    t_resume = None if resume_state is None else float(resume_state["t"])
+    if t_resume is not None and (out / TIMESERIES).is_file():
+        recorder = TimeseriesRecorder.load(out / TIMESERIES)
+        recorder.truncate(t_resume)
+        recorder.attrs.update(status="running", message=f"resumed at t = {t_resume:.6g}")
+    ts = TimeseriesOutput(out / TIMESERIES, times, attrs, recorder)
+    sim.add_writer("timeseries", ts, times)
+    fw = None
+    if fields:
+        fw = FieldsOutput(out, FIELDS, resume_time=t_resume, attrs=attrs)
+        if t_resume is not None:
+            fw.last_t = t_resume if fw.pvd.entries else None
+        sim.add_writer("fields", fw, times)
+    ck = sched = None
+    ck = CheckpointOutput(out / CHECKPOINT, metadata)
+    if checkpoint_every_steps is not None or checkpoint_every_seconds is not None:
+        sched = CheckpointSchedule(checkpoint_every_steps, checkpoint_every_seconds)
+        sim.add_writer("checkpoint", ck, sched)
+    else:
+        from monolayer.freeboundary.schedules import AtEnd
+
+        sim.add_writer("checkpoint", ck, AtEnd())
+    return Outputs(out, ts, fw, ck, sched, {"resumed_from": t_resume})
+
+
+# --- pictures ---------------------------------------------------------------------------------
+def make_pictures(
+    out_dir: str | Path,
+    k: float | None = None,
+    length_scale: float | None = None,
+    periods: int = 3,
+    movies: bool = True,
+    force_gif: bool = False,
+    dpi: float = 80.0,
+) -> list[Path]:
+    """Pictures and movies of a run, read from ``timeseries.nc`` and ``fields.pvd``.
+
+    Writes ``edges.png`` (all output times), ``snapshot_final.png`` (|u| and |p| at the last
+    field snapshot) and, with ``movies``, ``edges.mp4`` and ``fields.mp4`` (GIF if ffmpeg is
+    missing or ``force_gif``). ``k`` and ``length_scale`` default to the file attributes
+    (``k``; ``length_scale_um`` of a run from physical parameters).
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    import xarray as xr
+
+    from monolayer.plotting.movies import write_movie
+    from monolayer.plotting.snapshots import edges_figure, plot_edges, plot_snapshot_file
+
+    out = Path(out_dir)
+    with xr.open_dataset(out / TIMESERIES, engine="h5netcdf") as ds:
+        ds = ds.load()
+    k = float(ds.attrs["k"]) if k is None else float(k)
+    if length_scale is None and "length_scale_um" in ds.attrs:
+        length_scale = float(ds.attrs["length_scale_um"])
+    edges = edges_from_dataset(ds)
+    written = []
+    if not edges:
+        return written
+    unit = "" if length_scale is None else " (um)"
+    scale = length_scale or 1.0
+    ymax = 1.05 * scale * max(float(e[:, 1].max()) for e in edges.values())
+    times = sorted(edges)
+    tlim = (times[0], times[-1])
+    written.append(plot_edges(edges, k, out / "edges.png", length_scale, periods, tlim=tlim))
+    pvd = out / f"{FIELDS}.pvd"
+    entries = read_pvd(pvd) if pvd.is_file() else []
+
+    def edge_at(t: float) -> NDArray[np.float64]:
+        near = min(times, key=lambda s: abs(s - t))
+        return edges[near]
+
+    if entries:
+        t_last, vtu = entries[-1]
+        written.append(
+            plot_snapshot_file(
+                vtu,
+                edge_at(t_last),
+                k,
+                out / "snapshot_final.png",
+                length_scale,
+                periods,
+                title=f"t = {t_last:.4g}{unit and ''}",
+            )
+        )
+    if movies:
+        frames = [
+            (
+                lambda i=i: edges_figure(
+                    {t: edges[t] for t in times[: i + 1]},
+                    k,
+                    length_scale,
+                    periods,
+                    tlim=tlim,
+                    ylim=(0.0, ymax),
+                )
+            )
+            for i in range(len(times))
+        ]
+        written.append(write_movie(frames, out / "edges.mp4", fps=5, force_gif=force_gif, dpi=dpi))
+        if entries:
+            import meshio
+
+            umax = max(float(np.max(meshio.read(f).point_data["|u|"])) for _, f in entries)
+            from monolayer.plotting.snapshots import snapshot_figure
+
+            def field_frame(t: float, f: Path) -> Any:
+                m = meshio.read(f)
+                return snapshot_figure(
+                    m.points[:, :2],
+                    m.cells[0].data,
+                    m.point_data["|u|"],
+                    m.point_data["|p|"],
+                    edge_at(t),
+                    k,
+                    length_scale,
+                    periods,
+                    title=f"t = {t:.4g}",
+                    vmax={"speed": umax or 1.0, "polarity": 1.0},
+                    ylim=(0.0, ymax),
+                )
+
+            frames = [(lambda t=t, f=f: field_frame(t, f)) for t, f in entries]
+            written.append(
+                write_movie(frames, out / "fields.mp4", fps=5, force_gif=force_gif, dpi=dpi)
+            )
+    return written
+
+
+# --- running a configuration --------------------------------------------------------------------
+class RunFailed(RuntimeError):
+    """The run stopped on a failure (message says why); outputs so far are on disk."""
+
+
+def _config_attrs(cfg: Any, text: str) -> dict[str, Any]:
+    attrs: dict[str, Any] = {"config": text, "config_source": str(cfg.source)}
+    if cfg.physical is not None:
+        attrs.update({f"physical_{k}": v for k, v in cfg.physical.to_dict().items()})
+        attrs["length_scale_um"] = float(cfg.physical.length_scale)
+        attrs["time_scale_h"] = float(cfg.physical.time_scale)
+    return attrs
+
+
+def run_config(
+    config: str | Path,
+    out_dir: str | Path | None = None,
+    *,
+    resume: bool = False,
+    checkpoint_every_steps: int | None = 50,
+    checkpoint_every_seconds: float | None = 600.0,
+    pictures: bool = True,
+    movies: bool = True,
+    force_gif: bool = False,
+    progress: bool = False,
+    log: Any = None,
+) -> Any:
+    """Run ``monolayer simulate CONFIG.toml --out DIR [--resume]``.
+
+    Parameters
+    ----------
+    config : str or Path
+        TOML configuration (:mod:`monolayer.freeboundary.config`).
+    out_dir : str or Path, optional
+        Output directory (default: ``[output] directory`` of the config).
+    resume : bool
+        Continue from ``out_dir/checkpoint.npz``.
+    checkpoint_every_steps, checkpoint_every_seconds : optional
+        Checkpoint schedule.
+    pictures, movies, force_gif : bool
+        Draw pictures / movies after the run (GIF instead of mp4 with ``force_gif``).
+    progress : bool
+        Print the time after every output.
+    log : file, optional
+        Where messages go (default ``sys.stderr``).
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    ValueError
+        Bad configuration.
+    CheckpointError
+        Nothing (or something unusable) to resume from.
+    RunFailed
+        The simulation failed; outputs up to the last good state are written.
+    """
+    from monolayer.freeboundary import Simulation
+    from monolayer.freeboundary.config import load_config
+
+    log = log or sys.stderr
+    config = Path(config)
+    cfg = load_config(config)
+    text = config.read_text()
+    out = Path(out_dir) if out_dir is not None else config.parent / cfg.output["directory"]
+    times = cfg.output_times()
+    sim = Simulation(cfg.params, **cfg.simulation_kwargs())
+    state = None
+    if resume:
+        ckpt = out / CHECKPOINT
+        state, header = load_checkpoint(ckpt, with_metadata=True)
+        if not state.get("resumable", False):
+            raise CheckpointError(
+                f"checkpoint {str(ckpt)!r} cannot be resumed: this Simulation does not provide "
+                "checkpoint_state()/run(restart=...) (monolayer.freeboundary_io.RESTART_PROTOCOL)"
+            )
+        if header.get("metadata", {}).get("config") != text:
+            raise CheckpointError(
+                f"{str(config)!r} differs from the configuration of checkpoint {str(ckpt)!r}; "
+                "resume with the same file"
+            )
+        if "final_status" in state and int(state["final_status"]) >= 0:
+            print(f"monolayer simulate: {out} already finished; nothing to resume", file=log)
+            return None
+        if not supports_restart(sim):
+            raise CheckpointError("this Simulation cannot restart (RESTART_PROTOCOL)")
+    outputs = attach_outputs(
+        sim,
+        out,
+        times,
+        checkpoint_every_steps=checkpoint_every_steps,
+        checkpoint_every_seconds=checkpoint_every_seconds,
+        attrs=_config_attrs(cfg, text),
+        metadata={"config": text},
+        resume_state=state,
+    )
+    print(f"monolayer simulate: {sim} -> {out}" + (" (resumed)" if state else ""), file=log)
+
+    def show(t: float, t_end: float) -> None:
+        if progress:
+            print(f"t = {t:.6g} / {t_end:.6g}", file=log)
+
+    kwargs: dict[str, Any] = {"output_times": times, "progress": show}
+    if state is not None:
+        kwargs["restart"] = state
+    t0 = time.perf_counter()
+    try:
+        result = sim.run(cfg.t_end, **kwargs)
+    except Exception as exc:
+        _record_crash(sim, outputs, exc)
+        raise RunFailed(f"simulation aborted: {type(exc).__name__}: {exc}") from exc
+    s = result.stats
+    print(
+        f"monolayer simulate: {result.message}; {s.get('steps')} steps, "
+        f"{s.get('remeshes')} remeshes, {time.perf_counter() - t0:.1f} s",
+        file=log,
+    )
+    if pictures:
+        try:
+            length = cfg.physical.length_scale if cfg.physical is not None else None
+            make_pictures(out, sim.k, length, movies=movies, force_gif=force_gif)
+        except Exception as exc:  # noqa: BLE001 - pictures never lose the run's data
+            print(f"monolayer simulate: pictures failed: {exc}", file=log)
+    if result.status < 0:
+        raise RunFailed(result.message)
+    return result
+
+
+def _record_crash(sim: Any, outputs: Outputs, exc: BaseException) -> None:
+    """After an exception: mark ``timeseries.nc`` as failed and checkpoint the last state.
+
+    The time series keeps its output times; the checkpoint (``final_status = -1``) holds
+    the last accepted state, so the run can be inspected or resumed from it.
+    """
+    detail = "".join(traceback.format_exception_only(type(exc), exc)).strip()
+    message = f"aborted by an exception: {detail}"
+    rec = outputs.timeseries.recorder
+    try:
+        if rec is not None:
+            rec.close("failed", message)
+    except Exception:  # noqa: BLE001 - the original error matters more
+        pass
+    try:
+        if outputs.checkpoint is not None and sim.disc is not None:
+            state = outputs.checkpoint.state(sim)
+            state.update(final_status=-1, final_message=message)
+            save_checkpoint(outputs.checkpoint.path, state, metadata=outputs.checkpoint.metadata)
+    except Exception:  # noqa: BLE001
+        pass
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m monolayer.freeboundary_io CONFIG.toml --out DIR [--resume]``; exit code."""
+    p = argparse.ArgumentParser(
+        prog="monolayer-simulate", description="free-boundary run with outputs and checkpoints"
+    )
+    p.add_argument("config")
+    p.add_argument("--out", help="output directory (default: [output] directory)")
+    p.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.npz")
+    p.add_argument("--checkpoint-steps", type=int, default=50)
+    p.add_argument("--checkpoint-seconds", type=float, default=600.0)
+    p.add_argument("--no-pictures", action="store_true")
+    p.add_argument("--no-movies", action="store_true")
+    p.add_argument("--gif", action="store_true", help="GIF movies instead of mp4")
+    p.add_argument("--progress", action="store_true")
+    args = p.parse_args(argv)
+    try:
+        run_config(
+            args.config,
+            args.out,
+            resume=args.resume,
+            checkpoint_every_steps=args.checkpoint_steps or None,
+            checkpoint_every_seconds=args.checkpoint_seconds or None,
+            pictures=not args.no_pictures,
+            movies=not args.no_movies,
+            force_gif=args.gif,
+            progress=args.progress,
+        )
+    except (ValueError, CheckpointError) as exc:
+        print(f"monolayer simulate: error: {exc}", file=sys.stderr)
+        return 2
+    except RunFailed as exc:
+        print(f"monolayer simulate: failed: {exc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

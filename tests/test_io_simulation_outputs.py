@@ -1,0 +1,219 @@
+"""Outputs of a real (tiny) free-boundary run: time series, ParaView series, checkpoint,
+pictures; readable while the run goes on and after a failure; CLI exit codes."""
+
+from __future__ import annotations
+
+import textwrap
+
+import meshio
+import numpy as np
+import pytest
+import xarray as xr
+
+from monolayer import freeboundary_io as fio
+from monolayer.io.checkpoint import load_checkpoint
+from monolayer.io.timeseries import edges_from_dataset
+from monolayer.io.vtk import read_pvd
+
+pytest.importorskip("ngsolve")
+
+CONFIG = """\
+[parameters]
+Lambda = 0.0
+beta = 0.0
+alpha = -0.5
+Ca = 0.01
+
+[initial]
+k = 1.0
+amplitude = 0.05
+
+[mesh]
+h_edge = 0.15
+h_bulk = 0.3
+
+[time]
+t_end = 0.2
+
+[output]
+n_outputs = 3
+progress = false
+"""
+
+PHYSICAL = """\
+[physical]
+ell = 100.0
+mu = 1e4
+h = 5.0
+T = 0.5
+Lc = 50.0
+zeta = -5.0
+xi = 0.2
+gamma = 0.0
+"""
+
+
+def _read(path):
+    with xr.open_dataset(path, engine="h5netcdf") as ds:
+        return ds.load()
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    """One tiny run with all outputs; files are inspected while it runs."""
+    from monolayer.freeboundary import Simulation
+    from monolayer.freeboundary.config import load_config
+
+    tmp = tmp_path_factory.mktemp("run")
+    cfg_path = tmp / "sim.toml"
+    cfg_path.write_text(CONFIG)
+    cfg = load_config(cfg_path)
+    sim = Simulation(cfg.params, **cfg.simulation_kwargs())
+    out = tmp / "out"
+    outputs = fio.attach_outputs(
+        sim, out, cfg.output_times(), checkpoint_every_steps=1, attrs={"note": "test"}
+    )
+    seen = []
+
+    def peek(s):  # a reader looking at the files while the run goes on
+        if (out / "timeseries.nc").is_file():
+            ds = _read(out / "timeseries.nc")
+            entries = read_pvd(out / "fields.pvd")
+            assert all(f.is_file() for _, f in entries)
+            seen.append((s.n_steps, ds.sizes["t"], len(entries), ds.attrs["status"]))
+
+    sim.add_callback("peek", peek)
+    result = sim.run(cfg.t_end, output_times=cfg.output_times())
+    return sim, result, out, outputs, seen
+
+
+def test_timeseries_file(run):
+    sim, result, out, _, seen = run
+    ds = _read(out / "timeseries.nc")
+    np.testing.assert_array_equal(ds["t"].values, [0.0, 0.1, 0.2])
+    for name in result.timeseries.data_vars:  # every diagnostic of the solver core
+        np.testing.assert_array_equal(ds[name].values, result.timeseries[name].values)
+    for t, edge in edges_from_dataset(ds).items():
+        np.testing.assert_array_equal(edge, result.edges[t])
+    assert list(ds["edge_n"].values) == [len(result.edges[t]) for t in (0.0, 0.1, 0.2)]
+    assert ds.attrs["status"] == "ok" and ds.attrs["message"] == result.message
+    assert ds.attrs["param_alpha"] == -0.5 and ds.attrs["note"] == "test"
+    assert "monolayer_version" in ds.attrs and ds.attrs["stepper"] == "rk45"
+    np.testing.assert_array_equal(ds["last_edge_y"].values, result.edge.points[:, 1])
+    # while running: the file grew output by output and said "running"
+    assert seen and all(status == "running" for *_, status in seen)
+    assert [n for _, n, _, _ in seen] == sorted(n for _, n, _, _ in seen)
+
+
+def test_fields_series(run):
+    sim, result, out, _, _ = run
+    entries = read_pvd(out / "fields.pvd")
+    assert [t for t, _ in entries] == [0.1, 0.2]  # writers first run after a step
+    last = meshio.read(entries[-1][1])
+    assert {"u", "|u|", "p", "|p|", "stress"} <= set(last.point_data)
+    assert last.cells[0].type == "triangle6"
+    # the snapshot is on the moved mesh: its top nodes are the final edge
+    edge = result.edges[0.2]
+    top = last.points[np.isin(np.round(last.points[:, 0], 12), np.round(edge[:, 0], 12))]
+    assert top[:, 1].max() == pytest.approx(edge[:, 1].max(), rel=1e-10)
+    # |p| = 1 on the edge (p = n), |u| > 0 somewhere
+    assert last.point_data["|p|"].max() == pytest.approx(1.0, abs=1e-5)  # P2 interpolant of n
+    assert last.point_data["|u|"].max() > 0
+
+
+def test_checkpoint_written(run):
+    sim, result, out, outputs, _ = run
+    state, header = load_checkpoint(out / "checkpoint.npz", with_metadata=True)
+    assert state["t"] == result.t and state["n_steps"] == result.stats["steps"]
+    assert state["final_status"] == 0
+    assert outputs.checkpoint.count == result.stats["steps"] + 1  # every step, and the end
+    assert header["monolayer_version"]
+    if not fio.supports_restart(sim):
+        assert state["resumable"] is False
+        np.testing.assert_array_equal(state["edge"], result.edge.points)
+
+
+def test_pictures_from_files(run):
+    _, _, out, _, _ = run
+    import imageio.v3 as iio
+
+    files = fio.make_pictures(out, movies=True, force_gif=True, dpi=30)
+    names = sorted(p.name for p in files)
+    assert names == ["edges.gif", "edges.png", "fields.gif", "snapshot_final.png"]
+    img = np.asarray(iio.imread(out / "snapshot_final.png"))[..., :3]
+    assert np.mean(np.any(img < 245, axis=-1)) > 0.3  # not blank
+    assert len(np.unique(img.reshape(-1, 3), axis=0)) > 100
+    assert iio.imread(out / "fields.gif", index=None).shape[0] == 2
+
+
+def test_physical_run_failure_and_exit_codes(tmp_path, monkeypatch, capsys):
+    """A failure mid-run: specific message, exit code 1, files so far readable."""
+    cfg = tmp_path / "phys.toml"
+    text = (
+        CONFIG.replace(
+            "[parameters]\nLambda = 0.0\nbeta = 0.0\nalpha = -0.5\nCa = 0.01\n", PHYSICAL
+        )
+        .replace("t_end = 0.2", "t_end = 0.3")
+        .replace("n_outputs = 3", "n_outputs = 4")
+    )
+    text = text.replace("h_edge = 0.15", "h_edge = 0.1")
+    cfg.write_text(text)
+    calls = []
+    real = fio.extract_fields
+
+    def flaky(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise FloatingPointError("injected failure")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(fio, "extract_fields", flaky)
+    out = tmp_path / "out"
+    code = fio.main([str(cfg), "--out", str(out), "--no-movies"])
+    err = capsys.readouterr().err
+    assert code == 1
+    assert "failed: simulation aborted: FloatingPointError: injected failure" in err
+    ds = _read(out / "timeseries.nc")
+    assert ds.attrs["status"] == "failed" and "injected failure" in ds.attrs["message"]
+    # t = 0 and two outputs (the time series is written before the fields at an output)
+    assert ds.sizes["t"] == 3
+    assert ds.attrs["length_scale_um"] == 100.0
+    assert len(read_pvd(out / "fields.pvd")) == 1
+    assert load_checkpoint(out / "checkpoint.npz")["n_steps"] >= 1
+
+
+def test_cli_errors(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[time]\nt_end = -1\n")
+    assert fio.main([str(bad), "--out", str(tmp_path / "o")]) == 2
+    assert "t_end must be > 0" in capsys.readouterr().err
+    good = tmp_path / "good.toml"
+    good.write_text(CONFIG)
+    assert fio.main([str(good), "--out", str(tmp_path / "none"), "--resume"]) == 2
+    assert "no checkpoint at" in capsys.readouterr().err
+
+
+def test_resume_refuses_an_unresumable_or_foreign_checkpoint(tmp_path, capsys):
+    from monolayer.io.checkpoint import save_checkpoint
+
+    cfg = tmp_path / "sim.toml"
+    cfg.write_text(CONFIG)
+    out = tmp_path / "out"
+    save_checkpoint(out / "checkpoint.npz", {"t": 0.1, "resumable": False}, {"config": CONFIG})
+    assert fio.main([str(cfg), "--out", str(out), "--resume"]) == 2
+    assert "cannot be resumed" in capsys.readouterr().err
+    save_checkpoint(out / "checkpoint.npz", {"t": 0.1, "resumable": True}, {"config": "other"})
+    assert fio.main([str(cfg), "--out", str(out), "--resume"]) == 2
+    assert "differs from the configuration" in capsys.readouterr().err
+
+
+def test_output_time_schedule():
+    sched = fio.AtOutputTimes(np.array([0.0, 0.5, 1.0]))
+
+    class S:
+        t = 0.5 * (1 + 1e-14)
+
+    assert sched(S())
+    S.t = 0.75
+    assert not sched(S())
+    assert textwrap.dedent(fio.RESTART_PROTOCOL).startswith("sim.checkpoint_state()")
