@@ -228,3 +228,21 @@ def test_time_convergence_fixed_steps():
         errs = np.array([abs(L1_at(n, name) - ref) for n in ns])
         slope = -np.polyfit(np.log(ns), np.log(errs), 1)[0]
         assert abs(slope - order) < 0.35, (name, slope, errs)
+
+
+def test_semi_implicit_surface_tension_is_not_step_limited():
+    """Strong edge tension: explicit rk45 is held to the capillary step, si-euler is not,
+    and both give the same damped amplitude (si-euler to its first-order accuracy)."""
+    p = Parameters(1, 0, 0, Ca=2.0)
+    spec = MeshSpec(0.1, 0.2)
+    out = {}
+    for name, rtol in (("rk45", 1e-4), ("si-euler", 1e-4)):
+        sim = Simulation(
+            p, k=1.0, amplitude=0.01, modes={6: 0.002}, mesh=spec, stepper=name, rtol=rtol,
+            atol=rtol * 1e-3,
+        )
+        res = sim.run(0.5, output_times=[0.0, 0.5])
+        assert res.status == 0
+        out[name] = (res.stats["evaluations"], float(res.timeseries.L1_cos.values[-1]))
+    assert out["si-euler"][0] < out["rk45"][0] / 3
+    assert out["si-euler"][1] == pytest.approx(out["rk45"][1], rel=0.05)
