@@ -28,10 +28,13 @@ from monolayer.freeboundary import MeshSpec, Simulation
 PARAMS = Parameters(Lambda=1.0, beta=0.1, alpha=0.0)
 K, L10, T_END = 0.5, 0.01, 10.0
 CASES = {
-    "default_rtol1e-6": dict(mesh=MeshSpec(0.05, 0.25), rtol=1e-6, atol=1e-9),
-    "rk45_rtol1e-6_dtmax0.1": dict(mesh=MeshSpec(0.05, 0.25), rtol=1e-6, atol=1e-9, dt_max=0.1),
+    # the defaults: h_edge = 0.05, h_bulk = 0.1 (monolayer.freeboundary.mesh.default_mesh)
+    "rk45_rtol1e-5": dict(rtol=1e-5, atol=1e-8),
+    "rk45_rtol1e-6": dict(rtol=1e-6, atol=1e-9),
+    "rk23_rtol1e-4": dict(rtol=1e-4, atol=1e-7, stepper="rk23"),
+    "coarse_bulk_rk45_rtol1e-5": dict(mesh=MeshSpec(0.05, 0.25), rtol=1e-5, atol=1e-8),
 }
-REFERENCE = dict(mesh=MeshSpec(0.025, 0.125), rtol=1e-8, atol=1e-11)
+REFERENCE = dict(mesh=MeshSpec(0.03, 0.06), rtol=1e-8, atol=1e-11)
 
 
 def run(name: str, kw: dict) -> dict:
@@ -47,8 +50,8 @@ def run(name: str, kw: dict) -> dict:
         "case": name,
         "status": res.status,
         "message": res.message,
-        "h_edge": kw["mesh"].h_edge,
-        "h_bulk": kw["mesh"].h_bulk,
+        "h_edge": sim.mesh_spec.h_edge,
+        "h_bulk": sim.mesh_spec.h_bulk,
         "stepper": s["stepper"],
         "rtol": kw["rtol"],
         "dt_max": kw.get("dt_max"),

@@ -246,3 +246,19 @@ def test_semi_implicit_surface_tension_is_not_step_limited():
         out[name] = (res.stats["evaluations"], float(res.timeseries.L1_cos.values[-1]))
     assert out["si-euler"][0] < out["rk45"][0] / 3
     assert out["si-euler"][1] == pytest.approx(out["rk45"][1], rel=0.05)
+
+
+@pytest.mark.parametrize("solver", ["auto", "sparsecholesky", "umfpack"])
+def test_every_linear_solver_gives_the_same_fields(solver):
+    from monolayer.freeboundary.equations import LINEAR_SOLVERS, FieldSolver
+
+    assert solver in LINEAR_SOLVERS
+    p = Parameters(1, 0.1, -0.5)
+    d = Discretisation(EdgeCurve.cosine(1.0, 0.05), p, MeshSpec(0.1, 0.2))
+    d.set_state(np.zeros(d.size))
+    d.solve()
+    ref = d.normal_speed().copy()
+    fs = FieldSolver(d.mesh, p, 2, inverse=solver)
+    fs.solve()
+    un = d.motion.edge_values(fs.u * fs.normal)
+    np.testing.assert_allclose(un, ref, rtol=1e-10, atol=1e-12)

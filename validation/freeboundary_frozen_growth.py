@@ -51,7 +51,7 @@ def frozen_rate(p: Parameters, k: float, spec: MeshSpec) -> float:
 def main() -> None:
     rows = []
     for p in CASES:
-        spec = MeshSpec(min(0.05, 0.1 / max(p.Lambda, 1)), 0.2)
+        spec = MeshSpec(min(0.05, 0.1 / max(p.Lambda, 1)), 0.1)
         for k in KS:
             spec_k = MeshSpec(min(spec.h_edge, 0.3 / k), min(spec.h_bulk, 1.0 / k))
             with warnings.catch_warnings():

@@ -360,95 +360,99 @@ class Simulation:
         scale = float(np.max(np.abs(self.initial_edge.points)))
         dt = self._initial_dt(scale)
         good = (self.disc.edge_curve(), self.t)
-        while self.t < t_end * (1 - 1e-14):
-            t_target = t_end
-            if outs is not None:
-                ahead = outs[outs > self.t * (1 + 1e-13) + 1e-14]
-                if ahead.size:
-                    t_target = min(t_target, float(ahead[0]))
-            dt_try = min(dt, t_target - self.t)
-            if self.dt_max is not None:
-                dt_try = min(dt_try, self.dt_max)
-            clipped = dt_try < dt
-            # near the target, avoid a sliver step
-            if t_target - self.t - dt_try < 1e-3 * dt_try:
-                dt_try = t_target - self.t
-            dt_min = self.dt_min if self.dt_min is not None else 1e-9 * max(1.0, self.t)
-            if dt_try < dt_min:
-                status, message = (
-                    -1,
-                    (
-                        f"step size collapsed to {dt_try:.3g} at t = {self.t:.6g} "
-                        "(stiffness, a singular edge or an invalid mesh); last good state kept"
-                    ),
-                )
-                break
-            y_old = self._y
-            out = self.stepper.step(
-                self.disc.rhs, y_old, self._f, dt_try, self.rtol, self.atol, scale
-            )
-            evaluations += out.evaluations
-            if not out.accepted:
-                rejected += 1
-                dt = out.dt_next
-                if not np.isfinite(out.error):
-                    # invalid stage: restore the mesh of the accepted state
-                    self.disc.set_state(y_old, check=False)
-                    if self.disc.min_quality() < 2 * self.remesh_quality:
-                        try:
-                            self._remesh()
-                        except (InvalidMeshError, ArithmeticError, RuntimeError) as exc:
-                            status, message = (
-                                -1,
-                                (
-                                    f"remeshing failed at t = {self.t:.6g}: {exc}; "
-                                    "last good state kept"
-                                ),
-                            )
-                            break
-                        evaluations += 1
-                continue
-            self.t = self.t + dt_try if t_target - self.t - dt_try > 1e-12 else t_target
-            self._y = out.y
-            if out.f_new is None:
-                self._f = self.disc.rhs(self._y)
-                evaluations += 1
-            else:
-                self._f = out.f_new
-            self.n_steps += 1
-            dt = out.dt_next if not clipped else max(out.dt_next, dt)
-            if not np.all(np.isfinite(self._y)):
-                status, message = -1, f"NaN in the edge state at t = {self.t:.6g}"
-                break
-            record(dt_try)
-            good = (self.disc.edge_curve(), self.t)
-            if progress is not None:
-                progress(self.t, t_end)
-            stop = self._check_stops(rows[-1], wall0)
-            for func, sched in self.callbacks.values():
-                if sched(self):
-                    func(self)
-            for writer, sched in self.writers.values():
-                if sched(self):
-                    writer.write(self)
-            if stop:
-                status, message = 1, stop
-                break
-            reason = self._needs_remesh()
-            if reason is not None:
-                try:
-                    self._remesh()
-                except (InvalidMeshError, ArithmeticError, RuntimeError) as exc:
+        try:
+            while self.t < t_end * (1 - 1e-14):
+                t_target = t_end
+                if outs is not None:
+                    ahead = outs[outs > self.t * (1 + 1e-13) + 1e-14]
+                    if ahead.size:
+                        t_target = min(t_target, float(ahead[0]))
+                dt_try = min(dt, t_target - self.t)
+                if self.dt_max is not None:
+                    dt_try = min(dt_try, self.dt_max)
+                clipped = dt_try < dt
+                # near the target, avoid a sliver step
+                if t_target - self.t - dt_try < 1e-3 * dt_try:
+                    dt_try = t_target - self.t
+                dt_min = self.dt_min if self.dt_min is not None else 1e-9 * max(1.0, self.t)
+                if dt_try < dt_min:
                     status, message = (
                         -1,
                         (
-                            f"remeshing ({reason}) failed at t = {self.t:.6g}: {exc}; "
-                            "last good state kept"
+                            f"step size collapsed to {dt_try:.3g} at t = {self.t:.6g} "
+                            "(stiffness, a singular edge or an invalid mesh); last good state kept"
                         ),
                     )
                     break
-                evaluations += 1
-                scale = float(np.max(np.abs(self.disc.edge0.points)))
+                y_old = self._y
+                out = self.stepper.step(
+                    self.disc.rhs, y_old, self._f, dt_try, self.rtol, self.atol, scale
+                )
+                evaluations += out.evaluations
+                if not out.accepted:
+                    rejected += 1
+                    dt = out.dt_next
+                    # the mesh is at the last stage: move it back to the accepted state
+                    self.disc.set_state(y_old, check=False)
+                    if not np.isfinite(out.error):
+                        # invalid stage (tangled mesh, NaN): remesh if the mesh is the problem
+                        if self.disc.min_quality() < 2 * self.remesh_quality:
+                            try:
+                                self._remesh()
+                            except (InvalidMeshError, ArithmeticError, RuntimeError) as exc:
+                                status, message = (
+                                    -1,
+                                    (
+                                        f"remeshing failed at t = {self.t:.6g}: {exc}; "
+                                        "last good state kept"
+                                    ),
+                                )
+                                break
+                            evaluations += 1
+                    continue
+                self.t = self.t + dt_try if t_target - self.t - dt_try > 1e-12 else t_target
+                self._y = out.y
+                if out.f_new is None:
+                    self._f = self.disc.rhs(self._y)
+                    evaluations += 1
+                else:
+                    self._f = out.f_new
+                self.n_steps += 1
+                dt = out.dt_next if not clipped else max(out.dt_next, dt)
+                if not np.all(np.isfinite(self._y)):
+                    status, message = -1, f"NaN in the edge state at t = {self.t:.6g}"
+                    break
+                record(dt_try)
+                good = (self.disc.edge_curve(), self.t)
+                if progress is not None:
+                    progress(self.t, t_end)
+                stop = self._check_stops(rows[-1], wall0)
+                for func, sched in self.callbacks.values():
+                    if sched(self):
+                        func(self)
+                for writer, sched in self.writers.values():
+                    if sched(self):
+                        writer.write(self)
+                if stop:
+                    status, message = 1, stop
+                    break
+                reason = self._needs_remesh()
+                if reason is not None:
+                    try:
+                        self._remesh()
+                    except (InvalidMeshError, ArithmeticError, RuntimeError) as exc:
+                        status, message = (
+                            -1,
+                            (
+                                f"remeshing ({reason}) failed at t = {self.t:.6g}: {exc}; "
+                                "last good state kept"
+                            ),
+                        )
+                        break
+                    evaluations += 1
+                    scale = float(np.max(np.abs(self.disc.edge0.points)))
+        except KeyboardInterrupt:
+            status, message = 1, f"interrupted at t = {self.t:.6g}; last good state kept"
         if outs is None and self.t not in edges:
             edges[float(self.t)] = self.disc.edge_points()
         self._accumulate_timings(self.disc)
