@@ -484,6 +484,7 @@ def run_config(
     force_gif: bool = False,
     progress: bool = False,
     log: Any = None,
+    step_delay: float = 0.0,
 ) -> Any:
     """Run ``monolayer simulate CONFIG.toml --out DIR [--resume]``.
 
@@ -503,6 +504,8 @@ def run_config(
         Print the time after every output.
     log : file, optional
         Where messages go (default ``sys.stderr``).
+    step_delay : float
+        Sleep this long after every accepted step (only to test kill-and-resume).
 
     Returns
     -------
@@ -556,6 +559,8 @@ def run_config(
         metadata={"config": text},
         resume_state=state,
     )
+    if step_delay > 0:
+        sim.add_callback("step_delay", lambda s: time.sleep(step_delay))
     print(f"monolayer simulate: {sim} -> {out}" + (" (resumed)" if state else ""), file=log)
 
     def show(t: float, t_end: float) -> None:
@@ -625,6 +630,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--no-movies", action="store_true")
     p.add_argument("--gif", action="store_true", help="GIF movies instead of mp4")
     p.add_argument("--progress", action="store_true")
+    p.add_argument("--step-delay", type=float, default=0.0, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     try:
         run_config(
@@ -637,6 +643,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             movies=not args.no_movies,
             force_gif=args.gif,
             progress=args.progress,
+            step_delay=args.step_delay,
         )
     except (ValueError, CheckpointError) as exc:
         print(f"monolayer simulate: error: {exc}", file=sys.stderr)
