@@ -23,7 +23,7 @@ from monolayer.freeboundary import MeshSpec, Simulation
 
 # Parameters
 CASES = [(Parameters(0, 0, 0), 4.0), (Parameters(1, 0.1, 0), 10.0)]
-MESHES = [MeshSpec(0.05, 0.25), MeshSpec(0.025, 0.125)]
+MESHES = [MeshSpec(0.05, 0.1), MeshSpec(0.05, 0.25)]
 
 
 def main() -> None:

@@ -42,7 +42,7 @@ def main() -> None:
         t = np.linspace(0, t_end, 21)
         amp = linear_amplitude(k, t, p)
         # default mesh (monolayer.freeboundary.mesh.default_mesh)
-        sim = Simulation(p, k=k, amplitude=L10, rtol=1e-6, atol=1e-10)
+        sim = Simulation(p, k=k, amplitude=L10, rtol=1e-6, atol=1e-10, L1_max=0.015)
         t0 = time.perf_counter()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")

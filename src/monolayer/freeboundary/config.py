@@ -55,6 +55,7 @@ seed = 0                # random seed
 h_edge = "auto"         # element size on the edge; "auto" = clip(0.25/Lambda, 0.01, 0.05)
 h_bulk = "auto"         # largest element size; "auto" = min(0.1, 5 h_edge)
 grading = 0.3           # netgen grading in (0, 1]
+bulk_growth = 0.5       # on remeshing, h_bulk * max(1, mean height)^bulk_growth (0 = fixed)
 order = 2               # polynomial order (P2)
 remesh_quality = 0.45   # remesh from the edge curve when element quality drops below this
 
@@ -94,6 +95,7 @@ _SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any]]] = {
         "h_edge": ((int, float, str), "auto"),
         "h_bulk": ((int, float, str), "auto"),
         "grading": ((int, float), 0.3),
+        "bulk_growth": ((int, float), 0.5),
         "order": (int, 2),
         "remesh_quality": ((int, float), 0.45),
     },
@@ -301,7 +303,13 @@ def parse_config(
             raise _err(where, f'[mesh] h_bulk must be a number or "auto", got {h_bulk!r}')
         h_bulk = max(float(h_edge), min(0.1, 5.0 * float(h_edge)))  # as mesh.default_mesh
     try:
-        spec = MeshSpec(float(h_edge), float(h_bulk), float(msh["grading"]), int(msh["order"]))
+        spec = MeshSpec(
+            float(h_edge),
+            float(h_bulk),
+            float(msh["grading"]),
+            int(msh["order"]),
+            bulk_growth=float(msh["bulk_growth"]),
+        )
     except ValueError as exc:
         raise _err(where, f"[mesh] {exc}") from None
     if not (0 < msh["remesh_quality"] < 1):

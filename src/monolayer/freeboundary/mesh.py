@@ -35,7 +35,8 @@ def default_mesh(Lambda: float, order: int = 2) -> MeshSpec:
     the layer at Lambda ~ 1): h_bulk = 0.25 gave 1% at t = 6, h_bulk = 0.1 gave 0.2%.
     """
     h = default_edge_h(Lambda)
-    return MeshSpec(h_edge=h, h_bulk=max(h, min(0.1, 5.0 * h)), order=order)
+    hb = max(h, min(0.1, 5.0 * h))
+    return MeshSpec(h_edge=h, h_bulk=hb, order=order)
 
 
 @dataclass(frozen=True)
@@ -52,12 +53,20 @@ class MeshSpec:
         Netgen grading (0 < grading <= 1; smaller grades more slowly).
     order : int
         Polynomial order of the fields and of the curved geometry (2 = P2).
+    bulk_growth : float
+        When remeshing a domain of mean height ``Lbar > 1``, the bulk size is
+        ``h_bulk * Lbar**bulk_growth`` (at most ``h_bulk_max``): the fields far from the
+        edge vary on the scale of the layer, which grows. 0 keeps ``h_bulk`` fixed.
+    h_bulk_max : float, optional
+        Cap of the grown bulk size (default ``max(0.5, h_bulk)``).
     """
 
     h_edge: float = 0.05
     h_bulk: float = 0.25
     grading: float = 0.3
     order: int = 2
+    bulk_growth: float = 0.5
+    h_bulk_max: float | None = None
 
     def __post_init__(self) -> None:
         if not (self.h_edge > 0 and self.h_bulk > 0):
@@ -69,9 +78,27 @@ class MeshSpec:
         if int(self.order) != self.order or not (1 <= self.order <= 5):
             raise ValueError(f"element order must be an integer 1..5, got {self.order}")
 
+        if self.bulk_growth < 0:
+            raise ValueError(f"bulk_growth must be >= 0, got {self.bulk_growth}")
+        if self.h_bulk_max is not None and self.h_bulk_max < self.h_bulk:
+            raise ValueError(f"h_bulk_max ({self.h_bulk_max}) must be >= h_bulk ({self.h_bulk})")
+
     def refined(self, factor: float) -> MeshSpec:
         """Both sizes divided by ``factor``."""
-        return MeshSpec(self.h_edge / factor, self.h_bulk / factor, self.grading, self.order)
+        from dataclasses import replace
+
+        return replace(
+            self,
+            h_edge=self.h_edge / factor,
+            h_bulk=self.h_bulk / factor,
+            h_bulk_max=None if self.h_bulk_max is None else self.h_bulk_max / factor,
+        )
+
+    def bulk_size(self, mean_height: float = 1.0) -> float:
+        """Bulk element size for a domain of mean height ``mean_height``."""
+        grow = max(1.0, float(mean_height)) ** self.bulk_growth
+        cap = max(0.5, self.h_bulk) if self.h_bulk_max is None else self.h_bulk_max
+        return min(cap, self.h_bulk * grow) if grow > 1 else self.h_bulk
 
 
 def build_mesh(edge: EdgeCurve, spec: MeshSpec):  # noqa: ANN201 (ngsolve.Mesh)
@@ -109,7 +136,8 @@ def build_mesh(edge: EdgeCurve, spec: MeshSpec):  # noqa: ANN201 (ngsolve.Mesh)
             e.name = "edge"
             e.maxh = spec.h_edge
     geo = OCCGeometry(face, dim=2)
-    ngmesh = geo.GenerateMesh(maxh=spec.h_bulk, grading=spec.grading)
+    mean_height = float(np.trapezoid(edge.y, edge.x)) / W if edge.is_graph() else edge.y.mean()
+    ngmesh = geo.GenerateMesh(maxh=spec.bulk_size(mean_height), grading=spec.grading)
     mesh = ngs.Mesh(ngmesh)
     names = set(mesh.GetBoundaries())
     if names != {"bottom", "left", "right", "edge"}:
