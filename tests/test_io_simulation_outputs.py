@@ -108,7 +108,8 @@ def test_timeseries_file(run):
 def test_fields_series(run):
     sim, result, out, _, _ = run
     entries = read_pvd(out / "fields.pvd")
-    assert [t for t, _ in entries] == [0.1, 0.2]  # writers first run after a step
+    # writers run after accepted steps (and at t = 0 if the solver calls them there)
+    assert [t for t, _ in entries if t > 0] == [0.1, 0.2]
     last = meshio.read(entries[-1][1])
     assert {"u", "|u|", "p", "|p|", "stress"} <= set(last.point_data)
     assert last.cells[0].type == "triangle6"
@@ -143,7 +144,7 @@ def test_pictures_from_files(run):
     img = np.asarray(iio.imread(out / "snapshot_final.png"))[..., :3]
     assert np.mean(np.any(img < 245, axis=-1)) > 0.3  # not blank
     assert len(np.unique(img.reshape(-1, 3), axis=0)) > 100
-    assert iio.imread(out / "fields.gif", index=None).shape[0] == 2
+    assert iio.imread(out / "fields.gif", index=None).shape[0] == len(read_pvd(out / "fields.pvd"))
 
 
 def test_physical_run_failure_and_exit_codes(tmp_path, monkeypatch, capsys):
@@ -158,17 +159,22 @@ def test_physical_run_failure_and_exit_codes(tmp_path, monkeypatch, capsys):
     )
     text = text.replace("h_edge = 0.15", "h_edge = 0.1")
     cfg.write_text(text)
-    calls = []
     real = fio.extract_fields
 
     def flaky(*args, **kwargs):
-        calls.append(1)
-        if len(calls) == 2:
+        if kwargs["time"] > 0.15:  # at the second output time (0.2)
             raise FloatingPointError("injected failure")
         return real(*args, **kwargs)
 
     monkeypatch.setattr(fio, "extract_fields", flaky)
     out = tmp_path / "out"
+    drawn = {}
+
+    def spy_edges(edges, k, path, length_scale=None, *args, **kwargs):
+        drawn["length_scale"] = length_scale
+        drawn["times"] = sorted(edges)
+
+    monkeypatch.setattr("monolayer.plotting.snapshots.plot_edges", spy_edges)
     code = fio.main([str(cfg), "--out", str(out), "--no-movies"])
     err = capsys.readouterr().err
     assert code == 1
@@ -178,8 +184,13 @@ def test_physical_run_failure_and_exit_codes(tmp_path, monkeypatch, capsys):
     # t = 0 and two outputs (the time series is written before the fields at an output)
     assert ds.sizes["t"] == 3
     assert ds.attrs["length_scale_um"] == 100.0
-    assert len(read_pvd(out / "fields.pvd")) == 1
-    assert load_checkpoint(out / "checkpoint.npz")["n_steps"] >= 1
+    assert len([t for t, _ in read_pvd(out / "fields.pvd") if t > 0]) == 1
+    ckpt = load_checkpoint(out / "checkpoint.npz")
+    assert ckpt["n_steps"] >= 1 and ckpt["final_status"] == -1
+    assert "injected failure" in ckpt["final_message"]
+    # pictures of what was written, in um (the run has physical parameters)
+    assert drawn == {"length_scale": 100.0, "times": list(ds["t"].values)}
+    assert (out / "snapshot_final.png").is_file()
 
 
 def test_cli_errors(tmp_path, capsys):

@@ -570,11 +570,22 @@ def run_config(
     kwargs: dict[str, Any] = {"output_times": times, "progress": show}
     if state is not None:
         kwargs["restart"] = state
+    length = cfg.physical.length_scale if cfg.physical is not None else None
+
+    def draw() -> None:
+        if not pictures or not (out / TIMESERIES).is_file():
+            return
+        try:
+            make_pictures(out, sim.k, length, movies=movies, force_gif=force_gif)
+        except Exception as exc:  # noqa: BLE001 - pictures never lose the run's data
+            print(f"monolayer simulate: pictures failed: {exc}", file=log)
+
     t0 = time.perf_counter()
     try:
         result = sim.run(cfg.t_end, **kwargs)
     except Exception as exc:
         _record_crash(sim, outputs, exc)
+        draw()  # of what was written before the failure
         raise RunFailed(f"simulation aborted: {type(exc).__name__}: {exc}") from exc
     s = result.stats
     print(
@@ -582,12 +593,7 @@ def run_config(
         f"{s.get('remeshes')} remeshes, {time.perf_counter() - t0:.1f} s",
         file=log,
     )
-    if pictures:
-        try:
-            length = cfg.physical.length_scale if cfg.physical is not None else None
-            make_pictures(out, sim.k, length, movies=movies, force_gif=force_gif)
-        except Exception as exc:  # noqa: BLE001 - pictures never lose the run's data
-            print(f"monolayer simulate: pictures failed: {exc}", file=log)
+    draw()
     if result.status < 0:
         raise RunFailed(result.message)
     return result
