@@ -1,0 +1,67 @@
+"""``monolayer figures``: regenerate every figure of the paper from the library."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``figures`` subcommand."""
+    f = subparsers.add_parser(
+        "figures", help="regenerate every figure of the paper (fig0..fig8, PNG and PDF)",
+        description="Regenerate Figs. 0 (b, c) and 1-8 of the paper from the library: "
+                    "linear theory from the base-flow and stability code, nonlinear panels "
+                    "from the free-boundary solver (runs cached by their inputs).")
+    f.add_argument("--out", default="figures", metavar="DIR",
+                   help="output folder (default figures/)")
+    f.add_argument("--quick", action="store_true",
+                   help="reduced resolution and short nonlinear runs (a few minutes)")
+    f.add_argument("--only", action="append", metavar="figN",
+                   help="only these figures (repeatable or a comma list, e.g. fig1,fig4)")
+    f.add_argument("--cache", default="figures_cache", metavar="DIR",
+                   help="folder of cached nonlinear runs (default figures_cache/)")
+    f.add_argument("--no-nonlinear", action="store_true",
+                   help="skip the free-boundary runs (linear theory alone, with a note)")
+    f.add_argument("--statements", action="store_true",
+                   help="also write statements.md/.json: the paper's numbers next to ours")
+    f.set_defaults(func=run_figures)
+
+
+def run_figures(args: argparse.Namespace) -> int:
+    """Handler: returns the exit code (ValueError for bad input)."""
+    from monolayer.figures import make_figures, parse_only
+
+    names = parse_only(args.only)  # validates before any work
+
+    def log(msg: str) -> None:
+        print(msg, file=sys.stderr, flush=True)
+
+    t0 = time.perf_counter()
+    reports = make_figures(args.out, quick=args.quick, only=names, cache=args.cache,
+                           nonlinear=not args.no_nonlinear, log=log)
+    summary = {
+        "mode": "quick" if args.quick else "full",
+        "nonlinear": not args.no_nonlinear,
+        "figures": {r.name: {"seconds": round(r.seconds, 2),
+                             "files": [str(p) for p in r.files],
+                             "runs": r.run_summary()} for r in reports},
+    }
+    if args.statements:
+        from monolayer.figures.statements import compute_statements, statements_markdown
+
+        rows = compute_statements()
+        out = Path(args.out)
+        (out / "statements.md").write_text(statements_markdown(rows))
+        (out / "statements.json").write_text(json.dumps(rows, indent=2))
+        log(f"wrote {out / 'statements.md'}")
+    Path(args.out, "figures_summary.json").write_text(json.dumps(summary, indent=2))
+    computed = sum(1 for r in reports for x in r.runs if not x.cached and
+                   x.status != "unavailable")
+    cached = sum(1 for r in reports for x in r.runs if x.cached)
+    print(f"{len(reports)} figures in {args.out}/ ({time.perf_counter() - t0:.1f} s; "
+          f"nonlinear runs: {computed} computed, {cached} cached)")
+    return 0

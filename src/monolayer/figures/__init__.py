@@ -1,0 +1,136 @@
+"""Every figure of the paper, regenerated from the library (``monolayer figures``).
+
+One module per paper figure (``fig0`` ... ``fig8``). Each has ``compute(ctx)``, which calls
+the library (base flow, linear stability, and free-boundary runs through the cache of
+:mod:`monolayer.figures.cache`) and returns plain results, and ``plot(results)``, which only
+draws them. :func:`make_figures` runs the selected modules and writes ``figN.png`` and
+``figN.pdf``; :mod:`monolayer.figures.statements` computes the paper's quantitative
+statements next to ours for the gallery.
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+
+from monolayer.figures.cache import RunCache
+from monolayer.figures.context import Context
+from monolayer.figures.runner import RunRecord
+from monolayer.plotting.style import RC
+
+__all__ = ["FIGURES", "FigureReport", "make_figures", "parse_only"]
+
+#: Paper figures in order; each name is a module of this package.
+FIGURES = tuple(f"fig{i}" for i in range(9))
+
+
+@dataclass
+class FigureReport:
+    """What :func:`make_figures` did for one figure."""
+
+    name: str
+    files: list[Path]
+    seconds: float
+    runs: list[RunRecord] = field(default_factory=list)
+
+    def run_summary(self) -> list[str]:
+        """One line per nonlinear run: parameters, status, last time, cached or not."""
+        out = []
+        for r in self.runs:
+            where = "cached" if r.cached else "computed"
+            if r.status == "unavailable":
+                where = "not run"
+            out.append(f"{r.spec.label()}: {r.status} (t_last={r.t_last:.4g}, {where}, "
+                       f"{r.wall_time:.1f} s) {r.message}")
+        return out
+
+
+def parse_only(values: Iterable[str] | None) -> list[str]:
+    """``["fig4", "fig1,fig2"]`` -> ``["fig1", "fig2", "fig4"]`` (paper order).
+
+    Raises
+    ------
+    ValueError
+        For a name that is not one of ``fig0`` ... ``fig8``.
+    """
+    if not values:
+        return list(FIGURES)
+    names = []
+    for v in values:
+        for part in str(v).split(","):
+            part = part.strip().lower()
+            if not part:
+                continue
+            if part.isdigit():
+                part = f"fig{part}"
+            if part not in FIGURES:
+                raise ValueError(f"unknown figure {part!r}; choose from {', '.join(FIGURES)}")
+            names.append(part)
+    if not names:
+        raise ValueError("--only needs at least one figure name")
+    return [f for f in FIGURES if f in set(names)]
+
+
+def make_figures(
+    out: str | Path = "figures",
+    *,
+    quick: bool = False,
+    only: Iterable[str] | None = None,
+    cache: str | Path = "figures_cache",
+    nonlinear: bool = True,
+    formats: tuple[str, ...] = ("png", "pdf"),
+    log: Callable[[str], object] = print,
+) -> list[FigureReport]:
+    """Regenerate the selected figures into ``out`` as ``figN.png`` and ``figN.pdf``.
+
+    Parameters
+    ----------
+    out : path
+        Output folder (created).
+    quick : bool
+        Reduced resolution and short nonlinear runs (a few minutes for the whole set).
+    only : iterable of str, optional
+        Figure names (``"fig4"``, ``"4"`` or comma lists); default all.
+    cache : path
+        Folder of cached nonlinear runs.
+    nonlinear : bool
+        Run the free-boundary simulations (else linear theory alone, with a note).
+    formats : tuple of str
+        File formats written.
+    log : callable
+        Progress messages.
+
+    Returns
+    -------
+    list of FigureReport
+    """
+    names = parse_only(only)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    ctx = Context(quick=quick, nonlinear=nonlinear, cache=RunCache(cache, log=log), log=log)
+    reports = []
+    for name in names:
+        module = importlib.import_module(f"monolayer.figures.{name}")
+        log(f"{name}: {module.TITLE} [{ctx.mode}]")
+        t0 = time.perf_counter()
+        first = len(ctx.records)
+        data = module.compute(ctx)
+        with plt.rc_context(RC):
+            fig = module.plot(data)
+            fig.suptitle(f"Fig. {name[3:]}: {module.TITLE}"
+                         + ("  [quick mode]" if quick else ""), fontsize=10)
+            files = []
+            for fmt in formats:
+                path = out / f"{name}.{fmt}"
+                fig.savefig(path)
+                files.append(path)
+        plt.close(fig)
+        rep = FigureReport(name, files, time.perf_counter() - t0, ctx.records[first:])
+        log(f"  wrote {', '.join(str(f) for f in files)} in {rep.seconds:.1f} s")
+        reports.append(rep)
+    return reports

@@ -1,0 +1,63 @@
+"""Fig. 0 (b, c): a spreading monolayer in physical units at :math:`\\tilde t = 18` h.
+
+Physical parameters of the paper's Fig. 0 caption (:math:`\\xi = 1.5` Pa min µm⁻²,
+:math:`\\zeta = -2.8` kPa, :math:`h = 5` µm, :math:`T = 1` kPa, :math:`\\mu = 10^4` Pa min,
+:math:`\\ell = 100` µm, :math:`L_c = 12.5` µm), i.e. :math:`\\Lambda = 8`, :math:`\\beta = 1.5`
+and :math:`\\alpha = \\zeta h/(\\ell T) = -0.14` (the caption's :math:`-1.4` is an erratum,
+``docs/model.md`` §5). The wavenumber is not given in the paper: we use :math:`k = 0.1`.
+(b) :math:`|\\tilde u|` in µm/h, (c) :math:`|p|`; axes in µm. Panel (a), a sketch, is not
+reproduced.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import matplotlib.pyplot as plt
+
+import monolayer as ml
+from monolayer.figures.context import Context
+from monolayer.figures.panels import draw_snapshot, note, panel_label
+
+TITLE = "Spreading monolayer in physical units (Fig. 0 b, c)"
+K = 0.1
+T_HOURS = 18.0
+
+
+def physical() -> ml.PhysicalParameters:
+    """The caption's parameters (outside Table 1's ranges: the range warning is silenced)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ml.ParameterRangeWarning)
+        return ml.PhysicalParameters(ell=100, mu=1e4, h=5, T=1, Lc=12.5, zeta=-2.8, xi=1.5)
+
+
+def compute(ctx: Context) -> dict:
+    phys = physical()
+    p = phys.to_dimensionless()
+    t_end = T_HOURS / phys.time_scale
+    rec = ctx.run(ctx.spec(p.Lambda, p.beta, p.alpha, K, t_end=t_end, t_end_quick=5.0,
+                           snapshots=True))
+    return {"params": p, "length": phys.length_scale, "velocity": phys.velocity_scale,
+            "time": phys.time_scale, "t_end": t_end, "run": rec}
+
+
+def plot(d: dict):  # noqa: ANN201
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.6), layout="constrained")
+    rec = d["run"]
+    p = d["params"]
+    for ax, name, letter in zip(axes, ("u", "p"), "bc", strict=True):
+        draw_snapshot(ax, rec, fields=(name,), n_wavelengths=1, length_scale=d["length"],
+                      value_scale={"u": d["velocity"]}, fig=fig,
+                      cbar_labels={"u": r"$|\tilde{\mathbf{u}}|$ (µm/h)",
+                                   "p": r"$|\mathbf{p}|$"})
+        shown = rec.t_last * d["time"] if rec.usable else float("nan")
+        ax.set_title(rf"$\Lambda = {p.Lambda:g}$, $\beta = {p.beta:g}$, "
+                     rf"$\alpha = {p.alpha:g}$, $k = {K:g}$ (ours), "
+                     rf"$\tilde t = {shown:.3g}$ h (paper: 18 h)", fontsize=8)
+        ax.set_xlabel(r"$\tilde x$ (µm)")
+        ax.set_ylabel(r"$\tilde y$ (µm)")
+        panel_label(ax, letter)
+    if rec.usable and rec.t_last < 0.99 * d["t_end"]:
+        note(axes[0], f"run ends at t = {rec.t_last:.4g} (dimensionless), "
+                      f"paper's 18 h is t = {d['t_end']:.4g}", loc="upper right")
+    return fig

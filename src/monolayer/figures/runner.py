@@ -1,0 +1,293 @@
+"""Nonlinear (free-boundary) runs behind the paper's figures.
+
+A :class:`RunSpec` names one simulation completely: the dimensionless groups, the
+wavenumber ``k`` of the half-cell :math:`0 \\le x \\le \\pi/k`, the initial amplitude
+:math:`L_{1,0}` of the edge :math:`y = 1 - L_{1,0}\\cos kx`, the final time, the output
+times and the numerics. :func:`run_simulation` runs it with
+:class:`monolayer.freeboundary.Simulation` and returns a :class:`RunRecord`: the diagnostics
+(:math:`L_1`, mean front), the edge curves at the output times and, at the snapshot times,
+:math:`|u|` and :math:`|p|` sampled at the vertices and edge midpoints of every (curved,
+deformed) element.
+
+Nothing here plots, and nothing raises for a failed run: a run that cannot be done (the
+solver is missing, the initial mesh is invalid, the integration breaks down) comes back with
+``status`` ``"unavailable"`` or ``"failed"`` and a ``message``, keeping whatever it computed
+before the failure, so a figure can draw the linear theory alone and say why.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from monolayer import __version__
+from monolayer.parameters import Parameters
+
+__all__ = ["RunSpec", "RunRecord", "run_simulation", "solver_fingerprint", "SOLVER_CALLS"]
+
+#: Number of simulations actually run in this process (cache hits do not count).
+SOLVER_CALLS = {"count": 0}
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """Inputs of one free-boundary run (everything that changes its result).
+
+    Parameters
+    ----------
+    Lambda, beta, alpha, Ca : float
+        Dimensionless groups.
+    k : float
+        Wavenumber; the half-cell is :math:`0 \\le x \\le \\pi/k`.
+    amplitude : float
+        Initial perturbation :math:`L_{1,0}`.
+    t_end : float
+        Final (dimensionless) time.
+    n_out : int
+        Number of equally spaced output times on :math:`[0, t_{end}]` (diagnostics, edges).
+    snapshots : tuple of float
+        Times at which the fields :math:`|u|, |p|` are sampled (the final time is always
+        sampled as well).
+    h_edge, h_bulk : float
+        Mesh sizes on the edge and in the bulk.
+    order : int
+        Finite-element order.
+    rtol : float
+        Relative tolerance of the adaptive time integrator.
+    dt_max : float or None
+        Largest time step.
+    wall_time_limit : float or None
+        Seconds after which the run stops (status ``"stopped"``, last state kept).
+    """
+
+    Lambda: float
+    beta: float
+    alpha: float
+    k: float
+    amplitude: float
+    t_end: float
+    Ca: float = 0.0
+    n_out: int = 21
+    snapshots: tuple[float, ...] = ()
+    h_edge: float = 0.05
+    h_bulk: float = 0.25
+    order: int = 2
+    rtol: float = 1e-5
+    dt_max: float | None = None
+    wall_time_limit: float | None = None
+
+    @property
+    def params(self) -> Parameters:
+        return Parameters(self.Lambda, self.beta, self.alpha, self.Ca)
+
+    @property
+    def output_times(self) -> NDArray[np.float64]:
+        return np.linspace(0.0, self.t_end, self.n_out)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["snapshots"] = [float(s) for s in self.snapshots]
+        return d
+
+    def key(self) -> str:
+        """Hash of the inputs, the package version and the solver's source fingerprint."""
+        blob = json.dumps(
+            {"spec": self.to_dict(), "version": __version__, "solver": solver_fingerprint()},
+            sort_keys=True,
+        )
+        return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+    def label(self) -> str:
+        return (
+            f"Lambda={self.Lambda:g}, beta={self.beta:g}, alpha={self.alpha:g}, k={self.k:g}, "
+            f"t_end={self.t_end:g}"
+        )
+
+
+@dataclass
+class RunRecord:
+    """Result of one run, as stored in the cache.
+
+    Attributes
+    ----------
+    spec : RunSpec
+    status : str
+        ``"ok"`` (reached ``t_end``), ``"stopped"`` (a stop criterion), ``"failed"`` (the
+        solver broke down; data up to the last good state) or ``"unavailable"`` (no data).
+    message : str
+    t : ndarray
+        Output times reached.
+    L1, L1_cos, L_mean : ndarray
+        Diagnostics at ``t`` (mirror heights, first cosine coefficient, mean front).
+    edges : dict of float to (N, 2) array
+        Edge points of the half-cell at output times.
+    fields : dict of float to dict of arrays
+        ``{"x", "y", "u", "p"}``: coordinates and :math:`|u|`, :math:`|p|` at the
+        :data:`SUBDIVISION_POINTS` of every element (arrays of shape ``(n_el, 6)``).
+    wall_time : float
+        Seconds the run took.
+    cached : bool
+        True when the record was read from the cache.
+    """
+
+    spec: RunSpec
+    status: str
+    message: str
+    t: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    L1: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    L1_cos: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    L_mean: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    edges: dict[float, NDArray[np.float64]] = field(default_factory=dict)
+    fields: dict[float, dict[str, NDArray[np.float64]]] = field(default_factory=dict)
+    wall_time: float = 0.0
+    cached: bool = False
+
+    @property
+    def usable(self) -> bool:
+        """At least two output times were computed."""
+        return self.status != "unavailable" and self.t.size >= 2
+
+    @property
+    def t_last(self) -> float:
+        return float(self.t[-1]) if self.t.size else 0.0
+
+    def amplitude_ratio(self) -> NDArray[np.float64]:
+        """:math:`L_1(t)/L_1(0)` from the cosine coefficient (mirror heights where NaN)."""
+        a = np.where(np.isfinite(self.L1_cos), self.L1_cos, self.L1)
+        return a / self.spec.amplitude
+
+    def __repr__(self) -> str:
+        return (
+            f"RunRecord({self.spec.label()}, status={self.status!r}, t_last={self.t_last:.4g}, "
+            f"snapshots={sorted(self.fields)}, wall={self.wall_time:.1f}s, cached={self.cached})"
+        )
+
+
+_FINGERPRINT: dict[str, str] = {}
+
+#: Reference-triangle points at which fields are sampled (vertices, then edge midpoints),
+#: and the four sub-triangles they span (so P2 fields are drawn piecewise linearly on a
+#: once-refined element).
+SUBDIVISION_POINTS = np.array([(0, 0), (1, 0), (0, 1), (0.5, 0), (0.5, 0.5), (0, 0.5)], float)
+SUBDIVISION_TRIANGLES = np.array([[0, 3, 5], [3, 1, 4], [5, 4, 2], [3, 4, 5]])
+
+
+def solver_fingerprint() -> str:
+    """Hash of the free-boundary solver's source files ("none" if it is not installed).
+
+    Part of every cache key, so a change of the solver invalidates cached runs.
+    """
+    if "value" not in _FINGERPRINT:
+        h = hashlib.sha256()
+        try:
+            import monolayer.freeboundary as fb
+
+            folder = Path(fb.__file__).parent
+            for path in sorted(folder.glob("*.py")):
+                h.update(path.name.encode())
+                h.update(path.read_bytes())
+            _FINGERPRINT["value"] = h.hexdigest()[:16]
+        except Exception:  # noqa: BLE001 - any import failure means "no solver"
+            _FINGERPRINT["value"] = "none"
+    return _FINGERPRINT["value"]
+
+
+def _sample_fields(sim: Any) -> dict[str, NDArray[np.float64]]:
+    """|u| and |p| at the vertices of every element of the current deformed mesh."""
+    import ngsolve as ngs
+
+    d = sim.disc
+    rule = ngs.IntegrationRule([tuple(p) for p in SUBDIVISION_POINTS], [1.0] * 6)
+    pts = d.mesh.MapToAllElements(rule, ngs.VOL)
+    out = {
+        "x": np.asarray(ngs.x(pts)).reshape(-1, 6),
+        "y": np.asarray(ngs.y(pts)).reshape(-1, 6),
+        "u": np.asarray(ngs.Norm(d.fields.u)(pts)).reshape(-1, 6),
+        "p": np.asarray(ngs.Norm(d.fields.p)(pts)).reshape(-1, 6),
+    }
+    return {k: np.array(v, dtype=float) for k, v in out.items()}
+
+
+def run_simulation(spec: RunSpec) -> RunRecord:
+    """Run one free-boundary simulation; never raises for a failed or impossible run.
+
+    Parameters
+    ----------
+    spec : RunSpec
+
+    Returns
+    -------
+    RunRecord
+    """
+    try:
+        from monolayer.freeboundary import MeshSpec, Simulation
+    except Exception as exc:  # noqa: BLE001
+        return RunRecord(spec, "unavailable", f"free-boundary solver not importable: {exc}")
+    SOLVER_CALLS["count"] += 1
+    wall0 = time.perf_counter()
+    fields: dict[float, dict[str, NDArray[np.float64]]] = {}
+    snaps = np.asarray(sorted(set(spec.snapshots)), float)
+
+    def grab(sim: Any) -> None:
+        if snaps.size and np.any(np.abs(snaps - sim.t) <= 1e-9 * max(1.0, sim.t)):
+            try:
+                fields[float(sim.t)] = _sample_fields(sim)
+            except Exception:  # noqa: BLE001 - fields are optional
+                pass
+
+    try:
+        sim = Simulation(
+            spec.params,
+            k=spec.k,
+            amplitude=spec.amplitude,
+            mesh=MeshSpec(h_edge=spec.h_edge, h_bulk=spec.h_bulk, order=spec.order),
+            rtol=spec.rtol,
+            dt_max=spec.dt_max,
+            wall_time_limit=spec.wall_time_limit,
+        )
+        sim.add_callback("figure-fields", grab)
+        outs = np.union1d(spec.output_times, snaps[(snaps > 0) & (snaps <= spec.t_end)])
+        res = sim.run(spec.t_end, output_times=outs)
+    except Exception as exc:  # noqa: BLE001 - reported on the panel, never fatal
+        msg = f"{type(exc).__name__}: {exc}".strip()
+        return RunRecord(spec, "failed", msg, wall_time=time.perf_counter() - wall0)
+    ts = res.timeseries
+    t = np.asarray(ts["t"].values, float)
+    if t.size and float(t[-1]) not in fields:
+        try:  # the final state (or the last good one after a failure)
+            fields[float(sim.t)] = _sample_fields(sim)
+        except Exception:  # noqa: BLE001
+            pass
+    status = {0: "ok", 1: "stopped"}.get(int(res.status), "failed")
+    # keep only the requested output times (snapshots are in fields/edges)
+    keep = np.array([np.any(np.abs(spec.output_times - ti) <= 1e-9 * max(1.0, ti)) for ti in t])
+    if t.size and not keep[-1]:
+        keep[-1] = True
+    edges = {float(k): np.asarray(v, float) for k, v in res.edges.items()}
+    if res.status != 0 and t.size == 0:
+        status = "failed"
+    return RunRecord(
+        spec=spec,
+        status=status,
+        message=str(res.message),
+        t=t[keep],
+        L1=np.asarray(ts["L1"].values, float)[keep],
+        L1_cos=np.asarray(ts["L1_cos"].values, float)[keep],
+        L_mean=np.asarray(ts["L_mean"].values, float)[keep],
+        edges=edges,
+        fields=fields,
+        wall_time=time.perf_counter() - wall0,
+    )
+
+
+def finite_or_none(x: float | None) -> float | None:
+    """``None`` for a missing or non-finite number (JSON friendly)."""
+    return None if x is None or not math.isfinite(x) else float(x)

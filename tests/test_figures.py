@@ -1,0 +1,123 @@
+"""``monolayer figures``: every figure file produced and non-trivial; the run cache.
+
+The full quick set is made once without nonlinear runs (the linear theory alone, with the
+"nonlinear run unavailable" notes); the nonlinear path is exercised by one tiny quick
+figure (Fig. 1: one free-boundary run), made twice to check that the second call reads the
+cache instead of running the solver.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.image as mpimg
+import numpy as np
+import pytest
+
+from monolayer.cli import main
+from monolayer.figures import FIGURES, parse_only
+from monolayer.figures.cache import RunCache
+from monolayer.figures.runner import SOLVER_CALLS, RunRecord, RunSpec
+
+
+def _check_png(path: Path) -> None:
+    assert path.stat().st_size > 20_000, f"{path.name} is suspiciously small"
+    img = mpimg.imread(path)
+    grey = img[..., :3].mean(axis=2)
+    # not blank: plenty of non-white pixels and real contrast
+    assert (grey < 0.9).mean() > 0.01, f"{path.name} looks blank"
+    assert grey.std() > 0.05
+
+
+@pytest.fixture(scope="module")
+def quick_linear(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("figures")
+    code = main(["figures", "--quick", "--no-nonlinear", "--out", str(out),
+                 "--cache", str(out / "cache")])
+    assert code == 0
+    return out
+
+
+@pytest.mark.parametrize("name", FIGURES)
+def test_every_figure_written(quick_linear: Path, name: str) -> None:
+    png, pdf = quick_linear / f"{name}.png", quick_linear / f"{name}.pdf"
+    assert png.exists() and pdf.exists()
+    _check_png(png)
+    assert pdf.stat().st_size > 5_000
+    assert pdf.read_bytes()[:5] == b"%PDF-"
+
+
+def test_summary_records_unavailable_runs(quick_linear: Path) -> None:
+    import json
+
+    summary = json.loads((quick_linear / "figures_summary.json").read_text())
+    assert summary["mode"] == "quick" and summary["nonlinear"] is False
+    assert set(summary["figures"]) == set(FIGURES)
+    runs = summary["figures"]["fig4"]["runs"]
+    assert runs and all("unavailable" in r for r in runs)
+
+
+def test_nonlinear_run_then_cache_hit(tmp_path: Path) -> None:
+    pytest.importorskip("ngsolve")
+    pytest.importorskip("monolayer.freeboundary")
+    args = ["figures", "--quick", "--only", "fig1", "--out", str(tmp_path / "f"),
+            "--cache", str(tmp_path / "cache")]
+    before = SOLVER_CALLS["count"]
+    assert main(args) == 0
+    first = SOLVER_CALLS["count"] - before
+    assert first >= 1
+    cached = sorted((tmp_path / "cache").glob("*.nc"))
+    assert len(cached) == first
+    assert not list((tmp_path / "cache").glob("*.tmp"))
+    _check_png(tmp_path / "f" / "fig1.png")
+    assert main(args) == 0
+    assert SOLVER_CALLS["count"] - before == first  # second call: all from the cache
+
+
+def test_cache_round_trip(tmp_path: Path) -> None:
+    spec = RunSpec(1.0, 0.1, 0.0, k=0.5, amplitude=0.01, t_end=1.0, n_out=3, snapshots=(1.0,))
+    calls = []
+
+    def fake(s: RunSpec) -> RunRecord:
+        calls.append(s)
+        f = {n: np.arange(12.0).reshape(2, 6) + i for i, n in enumerate("xyup")}
+        return RunRecord(s, "ok", "reached", t=np.array([0.0, 0.5, 1.0]),
+                         L1=np.array([0.01, 0.011, 0.012]), L1_cos=np.array([0.01, np.nan, 0.012]),
+                         L_mean=np.ones(3), edges={0.0: np.zeros((4, 2)), 1.0: np.ones((3, 2))},
+                         fields={1.0: f})
+
+    cache = RunCache(tmp_path, runner=fake)
+    a = cache.run(spec)
+    b = RunCache(tmp_path, runner=fake).run(spec)
+    assert len(calls) == 1 and b.cached and not a.cached
+    np.testing.assert_array_equal(b.L1_cos, a.L1_cos)
+    assert b.edges[1.0].shape == (3, 2) and b.edges[0.0].shape == (4, 2)
+    np.testing.assert_array_equal(b.fields[1.0]["p"], a.fields[1.0]["p"])
+    np.testing.assert_allclose(b.amplitude_ratio(), [1.0, 1.1, 1.2])
+    # a different input is a different entry
+    other = RunSpec(1.0, 0.1, 0.0, k=0.5, amplitude=0.02, t_end=1.0, n_out=3)
+    assert other.key() != spec.key()
+
+
+def test_unavailable_runs_are_not_cached(tmp_path: Path) -> None:
+    spec = RunSpec(0.0, 0.0, 0.0, k=1.0, amplitude=0.01, t_end=0.1)
+    cache = RunCache(tmp_path, runner=lambda s: RunRecord(s, "unavailable", "no solver"))
+    assert cache.run(spec).status == "unavailable"
+    assert not list(tmp_path.glob("*.nc"))
+
+
+def test_parse_only() -> None:
+    assert parse_only(["fig4"]) == ["fig4"]
+    assert parse_only(["fig4,fig1", "2"]) == ["fig1", "fig2", "fig4"]
+    assert parse_only(None) == list(FIGURES)
+    with pytest.raises(ValueError, match="unknown figure"):
+        parse_only(["fig9"])
+
+
+@pytest.mark.parametrize("bad", ["fig9", "figX", ","])
+def test_bad_only_rejected(bad: str, tmp_path: Path, capsys) -> None:
+    code = main(["figures", "--only", bad, "--out", str(tmp_path)])
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "error" in err[0]
+    assert not list(tmp_path.glob("*.png"))
