@@ -71,7 +71,12 @@ def run(tmp_path_factory):
     sim = Simulation(cfg.params, **cfg.simulation_kwargs())
     out = tmp / "out"
     outputs = fio.attach_outputs(
-        sim, out, cfg.output_times(), checkpoint_every_steps=1, attrs={"note": "test"}
+        sim,
+        out,
+        cfg.output_times(),
+        checkpoint_every_steps=1,
+        attrs={"note": "test"},
+        timeseries_min_interval=0.0,
     )
     seen = []
 
@@ -228,3 +233,50 @@ def test_output_time_schedule():
     S.t = 0.75
     assert not sched(S())
     assert textwrap.dedent(fio.RESTART_PROTOCOL).startswith("sim.checkpoint_state()")
+
+
+class _FakeDisc:
+    def __init__(self, sim):
+        self.sim = sim
+        self.edge0 = type("E", (), {"points": self.edge_points()})()
+
+    def edge_points(self):
+        x = np.linspace(0.0, np.pi, 5)
+        return np.column_stack([x, 1.0 + self.sim.t + 0 * x])
+
+
+class _FakeSim:
+    """What the writers read from a simulation (no finite elements)."""
+
+    def __init__(self):
+        self.t, self.n_steps = 0.0, 0
+        self.disc = _FakeDisc(self)
+        self.initial_edge = type("E", (), {"points": self.disc.edge_points()})()
+        self.rows = [{"t": 0.0, "L1": 0.0}]
+
+    def timeseries_so_far(self):
+        t = [r["t"] for r in self.rows]
+        return xr.Dataset({"L1": ("t", [r["L1"] for r in self.rows])}, coords={"t": t},
+                          attrs={"k": 1.0})  # fmt: skip
+
+    def step(self, dt):
+        self.t += dt
+        self.n_steps += 1
+        self.rows.append({"t": self.t, "L1": 0.1 * self.t})
+
+
+def test_throttled_timeseries_is_flushed_before_each_checkpoint(tmp_path):
+    sim = _FakeSim()
+    times = fio.AtOutputTimes(np.arange(0.0, 1.01, 0.25))
+    ts = fio.TimeseriesOutput(tmp_path / "ts.nc", times, min_interval=1e9)
+    ck = fio.CheckpointOutput(tmp_path / "ck.npz", before_save=ts.flush)
+    sim.step(0.25)
+    ts.write(sim)  # the first write goes to disk (nothing written yet)
+    assert _read(tmp_path / "ts.nc").sizes["t"] == 2
+    sim.step(0.25)
+    ts.write(sim)  # throttled
+    assert _read(tmp_path / "ts.nc").sizes["t"] == 2
+    ck.write(sim)  # a checkpoint at t = 0.5 flushes the outputs up to t = 0.5 first
+    ds = _read(tmp_path / "ts.nc")
+    assert list(ds["t"].values) == [0.0, 0.25, 0.5]
+    assert load_checkpoint(tmp_path / "ck.npz")["t"] == 0.5

@@ -83,3 +83,15 @@ def test_recorder_reload_and_truncate_for_resume(tmp_path):
     assert list(back["t"].values) == [0.0, 1.0, 2.0]
     ref = _read(path)
     assert ref["edge_y"].values[1, :8].tobytes() == _edge(8, 1.0)[:, 1].tobytes()
+
+
+def test_put_inserts_in_order_or_replaces():
+    rec = TimeseriesRecorder(None)
+    for t in (0.0, 2.0):
+        rec.append(t, {"L1": t}, _edge(3, t))
+    rec.put(1.0, {"L1": 1.0}, _edge(4, 1.0))
+    rec.put(2.0, {"L1": 20.0}, _edge(5, 2.0))
+    assert rec.times == [0.0, 1.0, 2.0]
+    assert [r["L1"] for r in rec.rows] == [0.0, 1.0, 20.0]
+    assert [len(e) for e in rec.edges] == [3, 4, 5]
+    assert rec.write() is None  # memory only

@@ -136,9 +136,12 @@ def _last_row(sim: Any) -> dict[str, float]:
 class TimeseriesOutput:
     """Writer of ``timeseries.nc``: diagnostics and edge at each output time, then the result.
 
-    The file is rewritten atomically at each output time; ``close`` replaces it by the
-    solver's final time series (same output times) and stores ``status``, ``message``,
-    statistics and the last good edge (``last_edge_x``, ``last_edge_y`` at ``last_t``).
+    The file is rewritten atomically at an output time when ``min_interval`` wall seconds
+    have passed since the last write (0: at every output time), and always by :meth:`flush`
+    (called before every checkpoint, so the file holds every output up to the checkpoint
+    time) and at the end. ``close`` merges the solver's final time series (the authoritative
+    rows and edges at the output times) and stores ``status``, ``message``, statistics and
+    the last good edge (``last_edge_x``, ``last_edge_y`` at ``last_t``).
     """
 
     def __init__(
@@ -147,11 +150,22 @@ class TimeseriesOutput:
         outputs: AtOutputTimes,
         attrs: dict[str, Any] | None = None,
         recorder: TimeseriesRecorder | None = None,
+        min_interval: float = 0.0,
     ) -> None:
         self.path = Path(path)
         self.outputs = outputs
         self.extra = dict(attrs or {})
         self.recorder = recorder
+        self.min_interval = float(min_interval)
+        self._last_write = -math.inf
+        self._dirty = False
+
+    def flush(self) -> None:
+        """Write the file now if it lacks recorded output times."""
+        if self._dirty and self.recorder is not None:
+            self.recorder.write()
+            self._dirty = False
+            self._last_write = time.monotonic()
 
     def _ensure(self, sim: Any) -> TimeseriesRecorder:
         if self.recorder is None:
@@ -167,27 +181,22 @@ class TimeseriesOutput:
             ds = sim.timeseries_so_far()
             row0 = {k: float(ds[k].values[0]) for k in ds.data_vars}
             rec.append(0.0, row0, sim.initial_edge.points, write=False)
+            self._dirty = True
         if rec.times and not sim.t > rec.times[-1]:
             return
-        rec.append(float(sim.t), _last_row(sim), sim.disc.edge_points())
+        rec.append(float(sim.t), _last_row(sim), sim.disc.edge_points(), write=False)
+        self._dirty = True
+        if time.monotonic() - self._last_write >= self.min_interval:
+            self.flush()
 
     def close(self, sim: Any, result: Any) -> None:
         rec = self._ensure(sim)
         ds = result.timeseries
-        diag = [k for k in ds.data_vars]
+        diag = list(ds.data_vars)
         edges = result.edges
-        done = {t for t in rec.times}
         for i, t in enumerate(ds["t"].values):
-            t = float(t)
-            if t in done or t not in edges:
-                continue
-            if rec.times and t < rec.times[-1]:
-                continue
-            rec.append(t, {k: float(ds[k].values[i]) for k in diag}, edges[t], write=False)
-        # authoritative edges of the solver at the output times it recorded
-        for i, t in enumerate(rec.times):
-            if t in edges:
-                rec.edges[i] = np.asarray(edges[t], dtype=float)
+            if float(t) in edges:  # the solver's rows and edges at its output times
+                rec.put(float(t), {k: float(ds[k].values[i]) for k in diag}, edges[float(t)])
         stats = getattr(result, "stats", {}) or {}
         status = "ok" if result.status == 0 else ("stopped" if result.status > 0 else "failed")
         rec.attrs.update(
@@ -206,6 +215,7 @@ class TimeseriesOutput:
         from monolayer.io.timeseries import write_netcdf_atomic
 
         write_netcdf_atomic(ds_out, self.path)
+        self._dirty = False
 
 
 class FieldsOutput:
@@ -239,9 +249,15 @@ class CheckpointOutput:
     and reference edge) with ``resumable = False``.
     """
 
-    def __init__(self, path: str | Path, metadata: dict[str, Any] | None = None) -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        metadata: dict[str, Any] | None = None,
+        before_save: Any = None,
+    ) -> None:
         self.path = Path(path)
         self.metadata = dict(metadata or {})
+        self.before_save = before_save
         self.count = 0
 
     def state(self, sim: Any) -> dict[str, Any]:
@@ -260,6 +276,8 @@ class CheckpointOutput:
         return state
 
     def write(self, sim: Any) -> None:
+        if self.before_save is not None:
+            self.before_save()  # outputs up to this time are on disk before the checkpoint
         save_checkpoint(self.path, self.state(sim), metadata=self.metadata)
         self.count += 1
 
@@ -296,6 +314,7 @@ def attach_outputs(
     attrs: dict[str, Any] | None = None,
     metadata: dict[str, Any] | None = None,
     resume_state: dict[str, Any] | None = None,
+    timeseries_min_interval: float = 5.0,
 ) -> Outputs:
     """Attach the time-series, field and checkpoint writers to ``sim``.
 
@@ -317,6 +336,9 @@ def attach_outputs(
         JSON header entries of the checkpoints (e.g. the configuration text).
     resume_state : dict, optional
         The checkpoint being resumed: earlier outputs up to its time are kept.
+    timeseries_min_interval : float
+        Rewrite ``timeseries.nc`` at most this often (wall seconds; 0: at every output
+        time); it is always written before a checkpoint and at the end.
 
     Returns
     -------
@@ -331,7 +353,7 @@ def attach_outputs(
         recorder = TimeseriesRecorder.load(out / TIMESERIES)
         recorder.truncate(t_resume)
         recorder.attrs.update(status="running", message=f"resumed at t = {t_resume:.6g}")
-    ts = TimeseriesOutput(out / TIMESERIES, times, attrs, recorder)
+    ts = TimeseriesOutput(out / TIMESERIES, times, attrs, recorder, timeseries_min_interval)
     sim.add_writer("timeseries", ts, times)
     fw = None
     if fields:
@@ -339,8 +361,8 @@ def attach_outputs(
         if t_resume is not None:
             fw.last_t = t_resume if fw.pvd.entries else None
         sim.add_writer("fields", fw, times)
-    ck = sched = None
-    ck = CheckpointOutput(out / CHECKPOINT, metadata)
+    sched = None
+    ck = CheckpointOutput(out / CHECKPOINT, metadata, before_save=ts.flush)
     if checkpoint_every_steps is not None or checkpoint_every_seconds is not None:
         sched = CheckpointSchedule(checkpoint_every_steps, checkpoint_every_seconds)
         sim.add_writer("checkpoint", ck, sched)

@@ -170,6 +170,19 @@ class TimeseriesRecorder:
         if write:
             self.write()
 
+    def put(self, t: float, diagnostics: Mapping[str, float], edge: ArrayLike) -> None:
+        """Insert output time ``t`` in order, or replace the record at ``t`` (no write)."""
+        t = float(t)
+        row = {k: float(v) for k, v in diagnostics.items() if k != "t"}
+        curve = np.array(edge, dtype=float).reshape(-1, 2)
+        i = int(np.searchsorted(np.asarray(self.times), t))
+        if i < len(self.times) and self.times[i] == t:
+            self.rows[i], self.edges[i] = row, curve
+        else:
+            self.times.insert(i, t)
+            self.rows.insert(i, row)
+            self.edges.insert(i, curve)
+
     def truncate(self, t_max: float) -> None:
         """Drop the output times after ``t_max`` (for a run resumed from a checkpoint)."""
         tol = 1e-12 * max(1.0, abs(t_max))
