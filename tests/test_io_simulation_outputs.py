@@ -139,6 +139,7 @@ def test_checkpoint_written(run):
         np.testing.assert_array_equal(state["edge"], result.edge.points)
 
 
+@pytest.mark.filterwarnings("ignore::monolayer.plotting.movies.MovieFallbackWarning")
 def test_pictures_from_files(run):
     _, _, out, _, _ = run
     import imageio.v3 as iio

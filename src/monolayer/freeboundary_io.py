@@ -129,6 +129,13 @@ def _attrs(sim: Any, extra: dict[str, Any]) -> dict[str, Any]:
 
 
 def _last_row(sim: Any) -> dict[str, float]:
+    """The solver's diagnostics of the last accepted step (its own row, not recomputed)."""
+    last = getattr(sim, "last_record", None)  # a public accessor, when the solver has one
+    if callable(last):
+        return {k: float(v) for k, v in last().items() if k != "t"}
+    rows = getattr(sim, "_rows", None)
+    if rows:  # O(1); timeseries_so_far() rebuilds the whole history (O(steps) per output)
+        return {k: float(v) for k, v in rows[-1].items() if k != "t"}
     ds = sim.timeseries_so_far()
     return {k: float(ds[k].values[-1]) for k in ds.data_vars}
 
