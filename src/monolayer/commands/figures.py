@@ -26,6 +26,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="folder of cached nonlinear runs (default figures_cache/)")
     f.add_argument("--no-nonlinear", action="store_true",
                    help="skip the free-boundary runs (linear theory alone, with a note)")
+    f.add_argument("--max-run-seconds", type=float, default=None, metavar="S",
+                   help="wall-time limit of each nonlinear run (it stops early and the "
+                        "panel says so; default: none, runs go to the paper's times)")
     f.add_argument("--statements", action="store_true",
                    help="also write statements.md/.json: the paper's numbers next to ours")
     f.set_defaults(func=run_figures)
@@ -36,13 +39,16 @@ def run_figures(args: argparse.Namespace) -> int:
     from monolayer.figures import make_figures, parse_only
 
     names = parse_only(args.only)  # validates before any work
+    if args.max_run_seconds is not None and not args.max_run_seconds > 0:
+        raise ValueError("--max-run-seconds must be > 0")
 
     def log(msg: str) -> None:
         print(msg, file=sys.stderr, flush=True)
 
     t0 = time.perf_counter()
     reports = make_figures(args.out, quick=args.quick, only=names, cache=args.cache,
-                           nonlinear=not args.no_nonlinear, log=log)
+                           nonlinear=not args.no_nonlinear, log=log,
+                           max_run_seconds=args.max_run_seconds)
     summary = {
         "mode": "quick" if args.quick else "full",
         "nonlinear": not args.no_nonlinear,
@@ -51,9 +57,14 @@ def run_figures(args: argparse.Namespace) -> int:
                              "runs": r.run_summary()} for r in reports},
     }
     if args.statements:
-        from monolayer.figures.statements import compute_statements, statements_markdown
+        from monolayer.figures.statements import (
+            compute_statements,
+            nonlinear_statements,
+            statements_markdown,
+        )
 
-        rows = compute_statements()
+        rows = compute_statements() + nonlinear_statements(
+            [x for r in reports for x in r.runs], summary["mode"])
         out = Path(args.out)
         (out / "statements.md").write_text(statements_markdown(rows))
         (out / "statements.json").write_text(json.dumps(rows, indent=2))

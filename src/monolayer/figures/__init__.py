@@ -85,6 +85,7 @@ def make_figures(
     nonlinear: bool = True,
     formats: tuple[str, ...] = ("png", "pdf"),
     log: Callable[[str], object] = print,
+    max_run_seconds: float | None = None,
 ) -> list[FigureReport]:
     """Regenerate the selected figures into ``out`` as ``figN.png`` and ``figN.pdf``.
 
@@ -104,6 +105,8 @@ def make_figures(
         File formats written.
     log : callable
         Progress messages.
+    max_run_seconds : float, optional
+        Wall-time limit of each nonlinear run (default none: runs go to the paper's times).
 
     Returns
     -------
@@ -112,7 +115,8 @@ def make_figures(
     names = parse_only(only)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    ctx = Context(quick=quick, nonlinear=nonlinear, cache=RunCache(cache, log=log), log=log)
+    ctx = Context(quick=quick, nonlinear=nonlinear, cache=RunCache(cache, log=log), log=log,
+                  max_run_seconds=max_run_seconds)
     reports = []
     for name in names:
         module = importlib.import_module(f"monolayer.figures.{name}")

@@ -43,12 +43,16 @@ class Context:
     cache : RunCache
     log : callable
         One-line progress messages.
+    max_run_seconds : float, optional
+        Wall-time limit of each nonlinear run (it then stops early, status ``"stopped"``,
+        and the panel says so); part of the cache key.
     """
 
     quick: bool
     nonlinear: bool
     cache: RunCache
     log: Callable[[str], object] = print
+    max_run_seconds: float | None = None
     records: list[RunRecord] = field(default_factory=list)
 
     @property
@@ -87,13 +91,13 @@ class Context:
             return RunSpec(
                 Lambda, beta, alpha, k, amplitude=0.02, t_end=t, n_out=n_out or 5,
                 snapshots=(t,) if snapshots else (), h_edge=h_edge, h_bulk=h_bulk,
-                rtol=1e-3, dt_max=t / 4,
+                rtol=1e-3, dt_max=t / 4, wall_time_limit=self.max_run_seconds,
             )
         h_edge, h_bulk = _default_mesh(Lambda)
         return RunSpec(
             Lambda, beta, alpha, k, amplitude=0.01, t_end=t_end, n_out=n_out or 21,
             snapshots=(t_end,) if snapshots else (), h_edge=h_edge, h_bulk=h_bulk,
-            rtol=1e-5, dt_max=t_end / 50,
+            rtol=1e-5, dt_max=t_end / 50, wall_time_limit=self.max_run_seconds,
         )
 
     def run(self, spec: RunSpec) -> RunRecord:

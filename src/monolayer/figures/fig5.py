@@ -57,10 +57,12 @@ def compute(ctx: Context) -> dict:
 
 def plot(d: dict):  # noqa: ANN201
     fig = plt.figure(figsize=(13, 8.4), layout="constrained")
-    gs = fig.add_gridspec(2, 12, height_ratios=[1, 1.05])
+    top, bottom = fig.subfigures(2, 1, height_ratios=[1, 1.05])
+    axes_top = top.subplots(1, 4)
+    axes_bottom = bottom.subplots(1, 3)
     cm = plt.colormaps["viridis"]
     for col, (alpha, prof) in enumerate(d["profiles"].items()):
-        ax = fig.add_subplot(gs[0, 3 * col: 3 * col + 3])
+        ax = axes_top[col]
         for i, (tb, (y, u)) in enumerate(prof.items()):
             ax.plot(y, u, color=cm(i / max(1, len(prof) - 1)), label=f"$t = {tb:g}$")
         ax.axhline(0, color="k", lw=0.5)
@@ -69,8 +71,7 @@ def plot(d: dict):  # noqa: ANN201
         ax.set_title(rf"$\alpha = {alpha:g}$", fontsize=9)
         ax.legend(fontsize=7)
         panel_label(ax, "ab"[col])
-    axc = fig.add_subplot(gs[0, 6:9])
-    axd = fig.add_subplot(gs[0, 9:12])
+    axc, axd = axes_top[2], axes_top[3]
     colors = {"expanding": "C0", "critical": "C2", "contracting": "C3"}
     for name, c in d["cases"].items():
         lab = rf"$\alpha = {c['alpha']:.4g}$ ({name})"
@@ -92,9 +93,9 @@ def plot(d: dict):  # noqa: ANN201
     panel_label(axc, "c")
     panel_label(axd, "d")
     for col, (name, c) in enumerate(d["cases"].items()):
-        ax = fig.add_subplot(gs[1, 4 * col: 4 * col + 4])
+        ax = axes_bottom[col]
         rec = c["run"]
-        draw_snapshot(ax, rec, fields=("u",), n_wavelengths=1, fig=fig)
+        draw_snapshot(ax, rec, fields=("u",), n_wavelengths=1, fig=bottom)
         shown = rec.t_last if rec.usable else float("nan")
         ax.set_title(rf"{name}, $\alpha = {c['alpha']:.4g}$, $t = {shown:.4g}$", fontsize=9)
         ax.set_xlabel("$x$")

@@ -61,9 +61,9 @@ def nonlinear_notes(ax: Axes, recs: list[RunRecord], loc: str = "lower right") -
     for rec in recs:
         if not rec.usable:
             lines.append(f"k={rec.spec.k:g}: nonlinear run unavailable: {unavailable_reason(rec)}")
-        elif rec.status == "failed":
-            lines.append(f"k={rec.spec.k:g}: run stopped at t={rec.t_last:.3g} "
-                         f"({unavailable_reason(rec)})")
+        elif rec.status in ("failed", "stopped"):
+            lines.append(f"k={rec.spec.k:g}: run {rec.status} at t={rec.t_last:.3g} of "
+                         f"{rec.spec.t_end:.4g} ({unavailable_reason(rec)})")
     if lines:
         note(ax, "; ".join(dict.fromkeys(lines)), loc=loc, width=60)
 

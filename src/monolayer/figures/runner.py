@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -32,6 +31,9 @@ from monolayer import __version__
 from monolayer.parameters import Parameters
 
 __all__ = ["RunSpec", "RunRecord", "run_simulation", "solver_fingerprint", "SOLVER_CALLS"]
+
+#: Version of the stored record layout and of this runner; part of every cache key.
+RECORD_VERSION = 2
 
 #: Number of simulations actually run in this process (cache hits do not count).
 SOLVER_CALLS = {"count": 0}
@@ -100,7 +102,8 @@ class RunSpec:
     def key(self) -> str:
         """Hash of the inputs, the package version and the solver's source fingerprint."""
         blob = json.dumps(
-            {"spec": self.to_dict(), "version": __version__, "solver": solver_fingerprint()},
+            {"spec": self.to_dict(), "version": __version__, "solver": solver_fingerprint(),
+             "record": RECORD_VERSION},
             sort_keys=True,
         )
         return hashlib.sha256(blob.encode()).hexdigest()[:20]
@@ -261,9 +264,9 @@ def run_simulation(spec: RunSpec) -> RunRecord:
         return RunRecord(spec, "failed", msg, wall_time=time.perf_counter() - wall0)
     ts = res.timeseries
     t = np.asarray(ts["t"].values, float)
-    if t.size and float(t[-1]) not in fields:
-        try:  # the final state (or the last good one after a failure)
-            fields[float(sim.t)] = _sample_fields(sim)
+    if res.status == 0 and t.size and float(t[-1]) not in fields and spec.snapshots:
+        try:  # the final state
+            fields[float(t[-1])] = _sample_fields(sim)
         except Exception:  # noqa: BLE001
             pass
     status = {0: "ok", 1: "stopped"}.get(int(res.status), "failed")
@@ -271,23 +274,35 @@ def run_simulation(spec: RunSpec) -> RunRecord:
     keep = np.array([np.any(np.abs(spec.output_times - ti) <= 1e-9 * max(1.0, ti)) for ti in t])
     if t.size and not keep[-1]:
         keep[-1] = True
+    series = {name: np.asarray(ts[name].values, float)[keep] for name in ("L1", "L1_cos",
+                                                                          "L_mean")}
+    t = t[keep]
     edges = {float(k): np.asarray(v, float) for k, v in res.edges.items()}
-    if res.status != 0 and t.size == 0:
-        status = "failed"
+    if res.status != 0:
+        # a run that stopped between output times: add its last accepted (good) state
+        steps = res.steps
+        t_good = float(res.t)
+        if steps.sizes.get("t", 0) and (t.size == 0 or t_good > t[-1] * (1 + 1e-12)):
+            row = steps.sel(t=t_good, method="nearest")
+            t = np.append(t, float(row["t"]))
+            for name in series:
+                series[name] = np.append(series[name], float(row[name]))
+        if t.size:
+            edges[float(t[-1])] = np.asarray(res.edge.points, float)
+        if res.status == 1 and t.size and float(t[-1]) not in fields and spec.snapshots:
+            try:  # stopped right after an accepted step: the solved fields are that state's
+                fields[float(t[-1])] = _sample_fields(sim)
+            except Exception:  # noqa: BLE001
+                pass
     return RunRecord(
         spec=spec,
         status=status,
         message=str(res.message),
-        t=t[keep],
-        L1=np.asarray(ts["L1"].values, float)[keep],
-        L1_cos=np.asarray(ts["L1_cos"].values, float)[keep],
-        L_mean=np.asarray(ts["L_mean"].values, float)[keep],
+        t=t,
         edges=edges,
         fields=fields,
         wall_time=time.perf_counter() - wall0,
+        **series,
     )
 
 
-def finite_or_none(x: float | None) -> float | None:
-    """``None`` for a missing or non-finite number (JSON friendly)."""
-    return None if x is None or not math.isfinite(x) else float(x)
