@@ -96,13 +96,18 @@ REMESHING = (
 
 
 @pytest.mark.parametrize(
-    ("config", "every", "kill_after", "delay"),
+    ("config", "every", "kill_after", "delay", "sig"),
     [
-        pytest.param(CONFIG, 2, 4, 0.2, id="steps"),
-        pytest.param(REMESHING, 10, 30, 0.05, id="remeshing", marks=pytest.mark.slow),
+        pytest.param(CONFIG, 2, 4, 0.2, signal.SIGKILL, id="sigkill"),
+        pytest.param(CONFIG, 2, 4, 0.2, signal.SIGTERM, id="sigterm", marks=pytest.mark.slow),
+        pytest.param(
+            REMESHING, 10, 30, 0.05, signal.SIGKILL, id="remeshing", marks=pytest.mark.slow
+        ),
     ],
 )
-def test_sigkill_then_resume_gives_the_same_final_edge(tmp_path, config, every, kill_after, delay):
+def test_kill_then_resume_gives_the_same_final_edge(
+    tmp_path, config, every, kill_after, delay, sig
+):
     cfg = tmp_path / "sim.toml"
     cfg.write_text(config)
     t_end = float(config.split("t_end = ")[1].split()[0])
@@ -130,16 +135,20 @@ def test_sigkill_then_resume_gives_the_same_final_edge(tmp_path, config, every, 
     assert proc.poll() is None, "the run ended before it could be killed: " + (
         proc.stderr.read().decode() if proc.stderr else ""
     )
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait(timeout=30)
+    os.kill(proc.pid, sig)
+    proc.wait(timeout=60)
     proc.stderr.close()
-    assert proc.returncode == -signal.SIGKILL
     killed = load_checkpoint(ckpt)
-    assert "final_status" not in killed  # really killed mid-way, not finished
     assert 0 < killed["t"] < t_end and killed["n_steps"] >= kill_after
-    # outputs written so far are readable after the kill
-    partial = _read(run / "timeseries.nc")
-    assert partial.attrs["status"] == "running"
+    partial = _read(run / "timeseries.nc")  # outputs so far are readable after the kill
+    if sig == signal.SIGKILL:
+        assert proc.returncode == -signal.SIGKILL
+        assert "final_status" not in killed  # really killed mid-way, not finished
+        assert partial.attrs["status"] == "running"
+    else:  # SIGTERM: a clean stop with a final checkpoint, and a non-zero exit code
+        assert proc.returncode == 128 + signal.SIGTERM
+        assert killed["final_status"] == 1 and "interrupted" in killed["final_message"]
+        assert partial.attrs["status"] == "stopped"
 
     # the uninterrupted reference run, in this process (while the other is dead)
     assert fio.main([str(cfg), "--out", str(ref), "--no-pictures"]) == 0

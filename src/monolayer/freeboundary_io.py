@@ -22,13 +22,17 @@ Any failure stops the run with a specific message and a non-zero exit code: the 
 file then carries ``status = "failed"`` and the last good edge, and every file written so
 far stays readable (all writes are atomic).
 
-Run as ``python -m monolayer.freeboundary_io CONFIG.toml --out DIR [--resume]``.
+Run as ``python -m monolayer.freeboundary_io CONFIG.toml --out DIR [--resume]``. Exit codes:
+0 reached ``t_end`` (or a stop criterion), 1 the simulation failed, 2 bad configuration or
+checkpoint, 143 stopped by SIGTERM (cleanly, with a final checkpoint: resume it), 130
+interrupted outside the time loop.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import signal
 import sys
 import time
 import traceback
@@ -573,7 +577,7 @@ def run_config(
                 f"{str(config)!r} differs from the configuration of checkpoint {str(ckpt)!r}; "
                 "resume with the same file"
             )
-        if "final_status" in state and int(state["final_status"]) >= 0:
+        if int(state.get("final_status", -1)) == 0:  # reached t_end (a stop can go on)
             print(f"monolayer simulate: {out} already finished; nothing to resume", file=log)
             return None
         if not supports_restart(sim):
@@ -667,6 +671,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--progress", action="store_true")
     p.add_argument("--step-delay", type=float, default=0.0, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
+
+    terminated = []
+
+    def terminate(signum: int, frame: Any) -> None:
+        # a batch system's SIGTERM stops the run like Ctrl-C: last good state written
+        terminated.append(signum)
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, terminate)
     try:
         run_config(
             args.config,
@@ -686,6 +699,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except RunFailed as exc:
         print(f"monolayer simulate: failed: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print("monolayer simulate: interrupted; resume with --resume", file=sys.stderr)
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    if terminated:  # the solver stopped cleanly, but the run is not complete
+        print("monolayer simulate: terminated; resume with --resume", file=sys.stderr)
+        return 128 + signal.SIGTERM
     return 0
 
 
