@@ -238,7 +238,13 @@ def test_semi_implicit_surface_tension_is_not_step_limited():
     out = {}
     for name, rtol in (("rk45", 1e-4), ("si-euler", 1e-4)):
         sim = Simulation(
-            p, k=1.0, amplitude=0.01, modes={6: 0.002}, mesh=spec, stepper=name, rtol=rtol,
+            p,
+            k=1.0,
+            amplitude=0.01,
+            modes={6: 0.002},
+            mesh=spec,
+            stepper=name,
+            rtol=rtol,
             atol=rtol * 1e-3,
         )
         res = sim.run(0.5, output_times=[0.0, 0.5])
@@ -262,3 +268,20 @@ def test_every_linear_solver_gives_the_same_fields(solver):
     fs.solve()
     un = d.motion.edge_values(fs.u * fs.normal)
     np.testing.assert_allclose(un, ref, rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.slow
+def test_L1_converges_under_mesh_refinement_P2():
+    """L1 at a fixed time: the P2 error against the finest mesh falls at least like h^3."""
+    p = Parameters(1, 0.1, 0)
+
+    def L1_at(h):
+        sim = Simulation(p, k=1.0, amplitude=0.05, mesh=MeshSpec(h, 2 * h), rtol=1e-8, atol=1e-11)
+        return float(sim.run(1.0, output_times=[0.0, 1.0]).timeseries.L1_cos.values[-1])
+
+    hs = np.array([0.2, 0.1, 0.05])
+    vals = [L1_at(h) for h in hs]
+    ref = L1_at(0.025)
+    errs = np.abs(np.array(vals) - ref)
+    slope = np.polyfit(np.log(hs), np.log(errs), 1)[0]
+    assert slope > 3.0, (slope, errs)

@@ -64,8 +64,9 @@ def main() -> None:
         counter["n"] = 0
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            sol = solve_ivp(lambda t, y: F(y), (0, T), y0, method=method, rtol=rtol,
-                            atol=rtol * 1e-3 * scale)
+            sol = solve_ivp(
+                lambda t, y: F(y), (0, T), y0, method=method, rtol=rtol, atol=rtol * 1e-3 * scale
+            )
         return L1_of(sol.y[:, -1]), counter["n"]
 
     ref, _ = run_rk("rk45", 1e-11)
