@@ -60,7 +60,8 @@ def make_cluster(
         account=account,
         log_directory=log_directory,
         job_script_prologue=[
-            "export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1",
+            # one single-threaded process per core: threaded kernels would oversubscribe
+            "export NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1",
         ],
         **kwargs,
     )

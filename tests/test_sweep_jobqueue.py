@@ -43,7 +43,7 @@ def test_slurm_cluster_config(tmp_path: Path) -> None:
         "#SBATCH -A proj",
         "#SBATCH --cpus-per-task=4",
         "#SBATCH -t 00:30:00",
-        "export OMP_NUM_THREADS=1",
+        "export NUMBA_NUM_THREADS=1",
     ):
         assert line in script
     assert "--nthreads 1" in script and "--nworkers 4" in script  # 1 thread per worker

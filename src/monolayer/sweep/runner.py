@@ -155,7 +155,7 @@ def execute_job(
         ):
             return existing
     started = time.time()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     record: dict[str, Any] = {
         "key": key,
         "kind": kind,
@@ -178,6 +178,7 @@ def execute_job(
             record["traceback"] = traceback.format_exc(limit=20)
     record["warnings"] = sorted({str(w.message) for w in caught})[:20]
     record["wall_time"] = time.perf_counter() - t0
+    record["cpu_time"] = time.process_time() - c0  # all threads of the process
     record["finished"] = time.time()
     if store is not None:
         try:
@@ -267,6 +268,23 @@ def sweep_status(sweep: Sweep, out: str | os.PathLike[str]) -> SweepStatus:
     store = ResultStore(out)
     jobs = _jobs(sweep, package_version())
     return _counts(sweep, jobs, dict(store.read_many(k for k, _ in jobs)))
+
+
+#: Thread-pool sizes of the numerical libraries in worker processes: the sweep's parallelism
+#: is one single-threaded process per core, and threaded kernels (Numba ``parallel=True``,
+#: OpenMP, BLAS) in each of them oversubscribe the cores (measured: 10-40x slower jobs).
+THREAD_VARIABLES = (
+    "NUMBA_NUM_THREADS",
+    "OMP_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+)
+
+
+def single_threaded_env() -> dict[str, str]:
+    """Environment for local workers: each of :data:`THREAD_VARIABLES` set to 1 unless the
+    user has set it."""
+    return {name: os.environ.get(name, "1") for name in THREAD_VARIABLES}
 
 
 def default_workers() -> int:
@@ -471,6 +489,7 @@ def _run_dask(
 ) -> None:
     import logging
 
+    import dask
     from distributed import Client, LocalCluster, as_completed
 
     cluster = None
@@ -483,13 +502,20 @@ def _run_dask(
                 raise ValueError(f"cannot connect to Dask scheduler {scheduler!r}: {exc}") from None
         else:
             dashboard = _has_bokeh()
-            cluster = LocalCluster(
-                n_workers=n_workers or default_workers(),
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=":0" if dashboard else None,
-                silence_logs=logging.ERROR,
-            )
+            # Set before the worker processes spawn: they import the main module (e.g. the
+            # CLI, hence NumPy and Numba) before a Nanny's ``env`` would apply.
+            pre_spawn = {
+                **dask.config.get("distributed.nanny.pre-spawn-environ", {}),
+                **single_threaded_env(),
+            }
+            with dask.config.set({"distributed.nanny.pre-spawn-environ": pre_spawn}):
+                cluster = LocalCluster(
+                    n_workers=n_workers or default_workers(),
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=":0" if dashboard else None,
+                    silence_logs=logging.ERROR,
+                )
             client = Client(cluster)
             # Ctrl-C in a terminal reaches the whole process group: let the client alone
             # handle it (and close the cluster), rather than every worker with a traceback.
