@@ -44,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
 
     from monolayer.freeboundary import Simulation
     from monolayer.freeboundary.output import EdgeWriter, TimeseriesWriter, VTKWriter
-    from monolayer.freeboundary.schedules import AtEnd, TimeInterval
+    from monolayer.freeboundary.schedules import AtEnd, TimeInterval, WallTimeInterval
 
     out = cfg.output
     directory = Path(args.output or out["directory"])
@@ -54,8 +54,12 @@ def run(args: argparse.Namespace) -> int:
     if out["timeseries"]:
         sim.add_writer("timeseries", TimeseriesWriter(directory / out["timeseries"]), AtEnd())
     if out["steps"]:
+        # every accepted step; rewritten every 30 s of wall time so long runs leave
+        # partial results on disk
         sim.add_writer(
-            "steps", TimeseriesWriter(directory / out["steps"], every_step=True), AtEnd()
+            "steps",
+            TimeseriesWriter(directory / out["steps"], every_step=True),
+            WallTimeInterval(30.0),
         )
     if out["edges"]:
         sim.add_writer("edges", EdgeWriter(directory / out["edges"]), AtEnd())
