@@ -115,7 +115,7 @@ class ALEMotion:
         mats = [el.mat for el in mesh.Elements(ngs.BND)]
         segs = [i for i, m in enumerate(mats) if m == "edge"]
         # chain the edge segments from x = 0 to x = W by matching end points
-        ends = {}
+        ends: dict[tuple[float, float], list[tuple[int, int]]] = {}
         for i in segs:
             for j in (0, 2):
                 key = (round(xy[i, j, 0], 10), round(xy[i, j, 1], 10))

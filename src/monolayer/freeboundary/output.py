@@ -78,7 +78,7 @@ class VTKWriter:
     def __init__(self, prefix: str | Path, subdivision: int = 1) -> None:
         self.prefix = Path(prefix)
         self.subdivision = subdivision
-        self._vtk = None
+        self._vtk: Any = None
         self._mesh = None
         self._part = 0
 

@@ -228,11 +228,17 @@ class Simulation:
 
     # --- observation ------------------------------------------------------------------------
     @property
+    def _disc(self) -> Discretisation:
+        if self.disc is None:
+            raise RuntimeError("the simulation has not been started (call run)")
+        return self.disc
+
+    @property
     def edge(self) -> EdgeCurve:
         """Current edge curve."""
         if self.disc is None:
             return self.initial_edge
-        return self.disc.edge_curve()
+        return self._disc.edge_curve()
 
     def diagnostics(self) -> dict[str, float]:
         """Diagnostics of the current (solved) state."""
@@ -261,10 +267,10 @@ class Simulation:
     # --- the run --------------------------------------------------------------------------
     def _build(self, edge: EdgeCurve) -> None:
         self.disc = Discretisation(edge, self.params, self.mesh_spec, self.tangential)
-        self._y = np.zeros(self.disc.size)
-        self._f = self.disc.rhs(self._y)
-        self._q_fresh = self.disc.min_quality()
-        self._mesh_time += self.disc.timings["mesh"]
+        self._y = np.zeros(self._disc.size)
+        self._f = self._disc.rhs(self._y)
+        self._q_fresh = self._disc.min_quality()
+        self._mesh_time += self._disc.timings["mesh"]
 
     def _needs_remesh(self) -> str | None:
         d = self.disc
@@ -352,14 +358,14 @@ class Simulation:
             if outs is None or np.any(np.abs(outs - self.t) <= 1e-12 * max(1.0, self.t)):
                 out_rows.append(row)
                 if outs is not None:
-                    edges[float(self.t)] = self.disc.edge_points()
+                    edges[float(self.t)] = self._disc.edge_points()
 
         record(0.0)
         if outs is None:
-            edges[0.0] = self.disc.edge_points()
+            edges[0.0] = self._disc.edge_points()
         scale = float(np.max(np.abs(self.initial_edge.points)))
         dt = self._initial_dt(scale)
-        good = (self.disc.edge_curve(), self.t)
+        good = (self._disc.edge_curve(), self.t)
         try:
             while self.t < t_end * (1 - 1e-14):
                 t_target = t_end
@@ -386,17 +392,17 @@ class Simulation:
                     break
                 y_old = self._y
                 out = self.stepper.step(
-                    self.disc.rhs, y_old, self._f, dt_try, self.rtol, self.atol, scale
+                    self._disc.rhs, y_old, self._f, dt_try, self.rtol, self.atol, scale
                 )
                 evaluations += out.evaluations
                 if not out.accepted:
                     rejected += 1
                     dt = out.dt_next
                     # the mesh is at the last stage: move it back to the accepted state
-                    self.disc.set_state(y_old, check=False)
+                    self._disc.set_state(y_old, check=False)
                     if not np.isfinite(out.error):
                         # invalid stage (tangled mesh, NaN): remesh if the mesh is the problem
-                        if self.disc.min_quality() < 2 * self.remesh_quality:
+                        if self._disc.min_quality() < 2 * self.remesh_quality:
                             try:
                                 self._remesh()
                             except (InvalidMeshError, ArithmeticError, RuntimeError) as exc:
@@ -413,7 +419,7 @@ class Simulation:
                 self.t = self.t + dt_try if t_target - self.t - dt_try > 1e-12 else t_target
                 self._y = out.y
                 if out.f_new is None:
-                    self._f = self.disc.rhs(self._y)
+                    self._f = self._disc.rhs(self._y)
                     evaluations += 1
                 else:
                     self._f = out.f_new
@@ -423,7 +429,7 @@ class Simulation:
                     status, message = -1, f"NaN in the edge state at t = {self.t:.6g}"
                     break
                 record(dt_try)
-                good = (self.disc.edge_curve(), self.t)
+                good = (self._disc.edge_curve(), self.t)
                 if progress is not None:
                     progress(self.t, t_end)
                 stop = self._check_stops(rows[-1], wall0)
@@ -450,12 +456,12 @@ class Simulation:
                         )
                         break
                     evaluations += 1
-                    scale = float(np.max(np.abs(self.disc.edge0.points)))
+                    scale = float(np.max(np.abs(self._disc.edge0.points)))
         except KeyboardInterrupt:
             status, message = 1, f"interrupted at t = {self.t:.6g}; last good state kept"
         if outs is None and self.t not in edges:
-            edges[float(self.t)] = self.disc.edge_points()
-        self._accumulate_timings(self.disc)
+            edges[float(self.t)] = self._disc.edge_points()
+        self._accumulate_timings(self._disc)
         wall = time.perf_counter() - wall0
         stats = {
             "steps": self.n_steps,
@@ -463,7 +469,7 @@ class Simulation:
             "evaluations": evaluations,
             "remeshes": self._remeshes,
             "wall_time": wall,
-            "n_nodes_final": self.disc.n_nodes,
+            "n_nodes_final": self._disc.n_nodes,
             "timings": {**self._timings, "meshing": self._mesh_time},
             "stepper": self.stepper.name,
         }
