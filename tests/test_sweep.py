@@ -361,3 +361,32 @@ def test_cli_existing_scheduler_and_api(tmp_path: Path, capsys) -> None:
             == 2
         )
     assert "cannot connect to Dask scheduler" in capsys.readouterr().err
+
+
+# --- packaging details -----------------------------------------------------------------
+
+
+def test_monolayer_sweep_is_the_function_and_submodules_still_import(monkeypatch) -> None:
+    """``monolayer/__init__`` re-exports the function over the package's name."""
+    import importlib
+
+    import monolayer
+    from monolayer.sweep import sweep as sweep_function
+
+    monkeypatch.setattr(monolayer, "sweep", sweep_function)
+    assert callable(monolayer.sweep)
+    for name in ("spec", "kinds", "store", "runner", "dataset"):
+        assert importlib.import_module(f"monolayer.sweep.{name}")
+    ds = monolayer.sweep("toy_linear", swept={"a": [1], "b": [2]}, serial=True, progress=False)
+    assert float(ds.u[0, 0]) == 3.0
+    assert cloudpickle.loads(cloudpickle.dumps(execute_job)) is execute_job  # by reference
+
+
+@pytest.mark.skipif(
+    __import__("importlib").util.find_spec("zarr") is not None, reason="zarr is installed"
+)
+def test_zarr_without_zarr_fails_before_any_job(tmp_path: Path) -> None:
+    spec = Sweep.build("toy_linear", swept={"a": [1], "b": [2]}, format="zarr")
+    with pytest.raises(ValueError, match="zarr package"):
+        run_sweep(spec, tmp_path, serial=True, progress=False)
+    assert not (tmp_path / "jobs").exists()
