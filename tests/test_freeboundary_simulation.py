@@ -164,3 +164,21 @@ def test_tiny_example_runs_end_to_end(tmp_path):
     ts = xr.load_dataset(tmp_path / "timeseries.nc")
     assert ts.attrs["param_Ca"] == pytest.approx(0.01)
     assert len(ts.t) == 6
+
+
+def test_physical_example_records_its_scales(tmp_path):
+    path = next(p for p in EXAMPLES if p.name == "sim_physical.toml")
+    cfg = load_config(path)
+    # shorten the run, keep the physical table
+    text = path.read_text().replace("t_end_hours = 2.0", "t_end_hours = 0.01")
+    text = text.replace('h_edge = "auto"', "h_edge = 0.15").replace(
+        'h_bulk = "auto"', "h_bulk = 0.3"
+    )
+    text = text.replace("k = 0.5 ", "k = 1.0 ").replace("n_outputs = 21", "n_outputs = 2 ")
+    short = tmp_path / "phys.toml"
+    short.write_text(text)
+    assert cli_main(["simulate", str(short), "-o", str(tmp_path), "--no-progress"]) == 0
+    ts = xr.load_dataset(tmp_path / "timeseries.nc")
+    assert ts.attrs["time_scale_hours"] == pytest.approx(cfg.physical.time_scale)
+    assert ts.attrs["physical_ell"] == cfg.physical.ell
+    assert ts.t.values[-1] == pytest.approx(0.01 / cfg.physical.time_scale)

@@ -49,7 +49,12 @@ def run(args: argparse.Namespace) -> int:
     out = cfg.output
     directory = Path(args.output or out["directory"])
     directory.mkdir(parents=True, exist_ok=True)
-    sim = Simulation(cfg.params, **cfg.simulation_kwargs())
+    meta = {"config_file": str(args.config)}
+    if cfg.physical is not None:
+        meta.update({f"physical_{k}": v for k, v in cfg.physical.to_dict().items()})
+        meta["time_scale_hours"] = cfg.physical.time_scale
+        meta["length_scale_um"] = cfg.physical.length_scale
+    sim = Simulation(cfg.params, metadata=meta, **cfg.simulation_kwargs())
     times = cfg.output_times()
     if out["timeseries"]:
         sim.add_writer("timeseries", TimeseriesWriter(directory / out["timeseries"]), AtEnd())

@@ -140,6 +140,8 @@ class Simulation:
         (semi-implicit); only meaningful with ``Ca > 0``.
     max_steps, wall_time_limit, L1_max : optional
         Stop criteria (accepted steps; seconds; stop when :math:`|L_1|` exceeds it).
+    metadata : mapping, optional
+        Extra attributes of the output datasets (e.g. physical parameters and scales).
     """
 
     def __init__(
@@ -166,6 +168,7 @@ class Simulation:
         max_steps: int | None = None,
         wall_time_limit: float | None = None,
         L1_max: float | None = None,
+        metadata: Mapping[str, Any] | None = None,
     ) -> None:
         if not isinstance(params, Parameters):
             raise TypeError("params must be a monolayer.Parameters")
@@ -189,6 +192,7 @@ class Simulation:
         self.remesh_quality = remesh_quality
         self.tangential = tangential
         self.max_steps, self.wall_time_limit, self.L1_max = max_steps, wall_time_limit, L1_max
+        self.metadata = dict(metadata or {})
         if edge is None:
             curve = EdgeCurve.cosine(self.k, amplitude, modes)
             if random_modes:
@@ -530,6 +534,10 @@ class Simulation:
             "rtol": self.rtol,
             "atol": self.atol,
             "monolayer_version": __version__,
+            "tangential": self.tangential,
+            "remesh_quality": self.remesh_quality,
+            "bulk_growth": self.mesh_spec.bulk_growth,
+            **self.metadata,
         }
         return xr.Dataset(data, coords={"t": t}, attrs=attrs)
 
