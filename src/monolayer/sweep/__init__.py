@@ -119,17 +119,22 @@ def sweep(
         spec = load_sweep(kind)
     else:
         spec = Sweep.build(kind, fixed, swept, combine=combine, format=format)
-    options = dict(
-        serial=serial,
-        scheduler=scheduler,
-        client=client,
-        n_workers=n_workers,
-        batch_size=batch_size,
-        retry_failed=retry_failed,
-        progress=progress,
-    )
+
+    def run(directory: Path, write_results: bool = True) -> xr.Dataset:
+        return run_sweep(
+            spec,
+            directory,
+            serial=serial,
+            scheduler=scheduler,
+            client=client,
+            n_workers=n_workers,
+            batch_size=batch_size,
+            retry_failed=retry_failed,
+            progress=progress,
+            write_results=write_results,
+        ).dataset
+
     if out is None:
         with tempfile.TemporaryDirectory(prefix="monolayer-sweep-") as tmp:
-            run = run_sweep(spec, Path(tmp), write_results=False, **options)
-            return run.dataset
-    return run_sweep(spec, out, **options).dataset
+            return run(Path(tmp), write_results=False)
+    return run(Path(out))

@@ -17,7 +17,7 @@ import shutil
 import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -190,7 +190,7 @@ def write_dataset(ds: xr.Dataset, path: str | os.PathLike[str], fmt: str = "netc
     return path
 
 
-def netcdf_engine() -> str:
+def netcdf_engine() -> Literal["h5netcdf", "scipy"]:
     """``"h5netcdf"`` (NetCDF4) when its ``h5py`` backend is installed, else ``"scipy"``.
 
     ``h5netcdf`` >= 1.5 no longer installs ``h5py``; without it NetCDF3 is written through

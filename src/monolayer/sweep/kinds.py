@@ -55,7 +55,7 @@ class KindParameter:
     def required(self) -> bool:
         return self.default is REQUIRED
 
-    def coerce(self, value: Any) -> Scalar:
+    def coerce(self, value: Any) -> Any:
         """Return ``value`` converted to this parameter's type or raise ``ValueError``.
 
         ``float`` accepts integers (``Lambda = 1`` means 1.0) but not booleans or strings;
@@ -75,9 +75,9 @@ class KindParameter:
         if self.type is int:
             if isinstance(value, bool) or not isinstance(value, numbers.Real):
                 raise ValueError(f"must be an integer, got {type(value).__name__} {value!r}")
-            if float(value) != int(value):
+            if float(value) != int(value):  # type: ignore[call-overload]
                 raise ValueError(f"must be an integer, got {value!r}")
-            return int(value)
+            return int(value)  # type: ignore[call-overload]
         if not isinstance(value, self.type) or (self.type is not bool and isinstance(value, bool)):
             raise ValueError(
                 f"must be {_TYPE_NAMES.get(self.type, self.type.__name__)}, "
@@ -253,7 +253,7 @@ def _check_parameters_L0(point: dict[str, Any]) -> None:
         raise ValueError(f"parameter 'L0' must be > 0, got {point['L0']!r}")
 
 
-def _scalar(value: Any) -> Scalar:
+def _scalar(value: Any) -> float:
     """A float from a float, a NumPy scalar or a 0-d/size-1 array."""
     return float(getattr(value, "item", lambda: value)())
 

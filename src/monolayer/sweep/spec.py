@@ -25,6 +25,7 @@ from __future__ import annotations
 import itertools
 import math
 import numbers
+import os
 import re
 import tomllib
 from collections.abc import Iterator, Mapping
@@ -157,7 +158,7 @@ class Sweep:
             yield info.complete({**self.fixed, **swept})
 
 
-def load_sweep(path: str | Path) -> Sweep:
+def load_sweep(path: str | os.PathLike[str]) -> Sweep:
     """Read and validate a sweep file.
 
     Raises
