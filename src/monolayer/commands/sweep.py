@@ -10,7 +10,10 @@ DESCRIPTION = """\
 Run the jobs of a sweep file on a local Dask cluster (default), an existing Dask scheduler
 (--scheduler) or in this process (--serial). Each finished job is stored in DIR/jobs at
 once; re-running the same command skips finished jobs. The results go to DIR/results.nc,
-one dataset whose dimensions are the swept parameters."""
+one dataset whose dimensions are the swept parameters.
+
+Exit codes: 0 all jobs done, 1 some jobs failed (see --status, --retry-failed), 2 bad input,
+130 interrupted (finished jobs are kept). Details: docs/sweeps.md."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -78,6 +81,10 @@ def run(args: argparse.Namespace) -> int:
     for flag, value in (("--workers", args.workers), ("--batch", args.batch)):
         if value is not None and value < 1:
             raise ValueError(f"{flag} must be >= 1, got {value}")
+    if args.workers is not None and (args.serial or args.scheduler):
+        raise ValueError(
+            "--workers sizes the local cluster; it cannot go with --serial/--scheduler"
+        )
     path = Path(args.sweep_file)
     if not path.is_file():
         raise FileNotFoundError(f"sweep file {str(path)!r} does not exist")
