@@ -211,8 +211,8 @@ def l10_check(a: str = "fig4e", b: str = "fig4e_L3e-3") -> dict[str, Any]:
         rows.append({
             "L1_level": level, "t_a": ta, "t_b": tb, "time_shift": tb - ta,
             "L1_a": la[ta], "L1_b": lb[tb],
-            "fingers_a": diag.finger_count(ea[ta], 1e-3 * 0.05),
-            "fingers_b": diag.finger_count(eb[tb], 1e-3 * 0.05),
+            "fingers_a": crests(ea[ta], 0.05),
+            "fingers_b": crests(eb[tb], 0.05),
             "shape_diff_rel": float(np.max(np.abs(sa / max(la[ta], 1e-12)
                                                   - sb / max(lb[tb], 1e-12)))),
             "half_ptp": float(amp),
@@ -257,8 +257,9 @@ def markdown(data: dict[str, Any]) -> str:
         "# Paper runs (validation/paper_runs.py)", "",
         f"Updated {data.get('updated_utc', '')} UTC, monolayer {data.get('monolayer_version')}.",
         "", "| run | Lambda | beta | alpha | k | L10 | t_end | t reached | wall (s) | steps |"
-        " rejected | remeshes | nodes | final L1 | final L_mean | fingers (final/max) | status |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        " rejected | remeshes | nodes | final L1 | final L_mean | fingers (final/max) |"
+        " fingers > h_edge (final/max) | status |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     runs = sorted(data["runs"].values(), key=lambda r: RUNS[r["name"]].cost
                   if r["name"] in RUNS else 99)
@@ -271,7 +272,8 @@ def markdown(data: dict[str, Any]) -> str:
             f"{_f(r.get('steps'))} | {_f(r.get('rejected'))} | {_f(r.get('remeshes'))} | "
             f"{_f(r.get('n_nodes_final'))} | {_f(r.get('L1_final'))} | "
             f"{_f(r.get('L_mean_final'))} | {_f(r.get('fingers_final'))}/"
-            f"{_f(r.get('fingers_max'))} | {r.get('status')} |"
+            f"{_f(r.get('fingers_max'))} | {_f(r.get('fingers_robust_final'))}/"
+            f"{_f(r.get('fingers_robust_max'))} | {r.get('status')} |"
         )
     lines += ["", "Messages:", ""]
     for r in runs:
@@ -292,6 +294,57 @@ def markdown(data: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def shrink_png(path: Path, max_width: int = 1000) -> None:
+    """Downscale and palette-quantise a PNG in place (small files for git)."""
+    from PIL import Image
+
+    with Image.open(path) as im:
+        im = im.convert("RGB")
+        if im.width > max_width:
+            im = im.resize((max_width, round(im.height * max_width / im.width)),
+                           Image.Resampling.LANCZOS)
+        im.quantize(256).save(path, optimize=True)
+
+
+def crests(points: np.ndarray, prominence: float) -> int:
+    """Crests of the edge height per wavelength with a topographic ``prominence``.
+
+    Like :func:`monolayer.freeboundary.diagnostics.finger_count` (the edge mirrored to one
+    period, periodic), but by :func:`scipy.signal.find_peaks` on three periods, which
+    breaks ties between equal crests: the solver's count doubles a crest at a mirror line
+    when a tiny dip sits exactly on the mirror (twin crests of equal height).
+    """
+    from scipy.signal import find_peaks
+
+    y = points[:, 1]
+    period = np.concatenate([y[::-1], y[1:-1]])
+    n = len(period)
+    peaks, _ = find_peaks(np.tile(period, 3), prominence=prominence)
+    return int(np.count_nonzero((peaks >= n) & (peaks < 2 * n)))
+
+
+def report(data: dict[str, Any]) -> dict[str, Any]:
+    """Add robust finger counts (crests more than one edge element high) from the edges.
+
+    The solver's ``fingers`` diagnostic counts crests above ``1e-3 h_edge`` and so also
+    counts grid-scale roughness of the edge (amplitude ~1e-4 in these runs); the robust
+    count uses a prominence of ``h_edge``.
+    """
+    for name, r in data["runs"].items():
+        npz = RESULTS / name / "edges.npz"
+        if not npz.is_file():
+            continue
+        edges = _load_edges(name)
+        t_last = max(edges)
+        h = float(r.get("h_edge", 0.05))
+        r["fingers_robust_final"] = crests(edges[t_last], prominence=h)
+        r["fingers_robust_max"] = max(crests(e, prominence=h) for e in edges.values())
+        for png in (RESULTS / name).glob("*.png"):
+            if png.stat().st_size > 250_000:
+                shrink_png(png)
+    return data
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("runs", nargs="*", help="run names (see --list), 'all', or 'l10'")
@@ -299,10 +352,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--deadline", help="UTC HH:MM: no run may go past it (budget shortened)")
     ap.add_argument("--raw", type=Path, default=RAW, help="directory of the raw outputs")
     ap.add_argument("--list", action="store_true")
+    ap.add_argument("--report", action="store_true",
+                    help="only recompute robust finger counts, shrink pictures, rewrite the table")
     args = ap.parse_args(argv)
     if args.list:
         for r in sorted(RUNS.values(), key=lambda r: r.cost):
             print(f"{r.name:14s} {r.config:20s} budget {r.budget:5.0f} s  {r.note}")
+        return 0
+    if args.report:
+        _save(report(_load_json()))
+        print((RESULTS / "paper_runs.md").read_text())
         return 0
     names = list(RUNS) if args.runs == ["all"] else args.runs
     unknown = [n for n in names if n not in RUNS and n != "l10"]
