@@ -319,7 +319,9 @@ def crests(points: np.ndarray, prominence: float) -> int:
     y = points[:, 1]
     period = np.concatenate([y[::-1], y[1:-1]])
     n = len(period)
-    peaks, _ = find_peaks(np.tile(period, 3), prominence=prominence)
+    z = np.tile(period, 3)
+    z = z + 1e-9 * max(float(np.ptp(z)), 1e-300) * np.arange(3 * n) / (3 * n)  # break ties
+    peaks, _ = find_peaks(z, prominence=prominence)
     return int(np.count_nonzero((peaks >= n) & (peaks < 2 * n)))
 
 
