@@ -121,3 +121,26 @@ def test_bad_only_rejected(bad: str, tmp_path: Path, capsys) -> None:
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "error" in err[0]
     assert not list(tmp_path.glob("*.png"))
+
+
+def test_nonlinear_statements_and_table() -> None:
+    import monolayer as ml
+    from monolayer.figures.statements import (
+        nonlinear_statements,
+        printed_alpha_c,
+        statements_markdown,
+    )
+
+    spec = RunSpec(1.0, 0.0, 0.0, k=0.5, amplitude=0.01, t_end=2.0, n_out=3)
+    t = np.array([0.0, 1.0, 2.0])
+    lin = ml.perturbation_amplitude([0.5], t, 1.0, 0.0, 0.0).amplitude[:, 0]
+    rec = RunRecord(spec, "ok", "reached", t=t, L1=0.01 * lin, L1_cos=0.01 * lin * 1.001,
+                    L_mean=np.ones(3))
+    rows = nonlinear_statements([("fig2", rec)], "quick")
+    assert len(rows) == 1 and rows[0]["verdict"] == "agree"
+    assert rows[0]["figure"].startswith("2")
+    assert "1.00e-03" in rows[0]["ours"]
+    md = statements_markdown(rows)
+    assert md.count("\n") == 3 and "**agree**" in md
+    # the printed closed form of alpha_c is minus ours (the erratum the gallery reports)
+    assert printed_alpha_c(1.0, 1.0) == pytest.approx(-float(ml.critical_alpha(1.0, 1.0)))

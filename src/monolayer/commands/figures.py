@@ -64,7 +64,7 @@ def run_figures(args: argparse.Namespace) -> int:
         )
 
         rows = compute_statements() + nonlinear_statements(
-            [x for r in reports for x in r.runs], summary["mode"])
+            [(r.name, x) for r in reports for x in r.runs], summary["mode"])
         out = Path(args.out)
         (out / "statements.md").write_text(statements_markdown(rows))
         (out / "statements.json").write_text(json.dumps(rows, indent=2))

@@ -44,7 +44,7 @@ def compute(ctx: Context) -> dict:
 
 def plot(d: dict):  # noqa: ANN201 - matplotlib Figure
     """Three panels as in the paper."""
-    fig, ax = figure(1, 3, figsize=(13, 3.9))
+    fig, ax = figure(1, 3, figsize=(14, 3.9))
     ax[0].plot(d["t"], d["L0"], color="C0", label="$L_0(t)$ (library)")
     tt = d["t"][d["t"] < 6]
     ax[0].plot(tt, 1 / (1 - tt / 6), "k:", lw=1, label=r"$(1 - t/6)^{-1}$")
@@ -70,13 +70,13 @@ def plot(d: dict):  # noqa: ANN201 - matplotlib Figure
     for rec in d["runs"]:
         j = int(np.argmin(np.abs(d["k"] - rec.spec.k)))
         overlay_amplitude(ax[2], rec, f"C{j}")
-    nonlinear_notes(ax[2], d["runs"], loc="upper right")
+    nonlinear_notes(ax[2], d["runs"], loc="lower right")
     ax[2].set_yscale("log")
     ax[2].set_xlabel("$t$")
     ax[2].set_ylabel("$L_1/L_{1,0}$")
-    ax[2].legend(fontsize=7, loc="upper left", title="lines: linear theory\n"
-                 "circles: simulation", title_fontsize=6)
-    ins = ax[2].inset_axes([0.64, 0.1, 0.33, 0.28])
+    ax[2].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0),
+                 title="lines: linear theory\ncircles: simulation", title_fontsize=6)
+    ins = ax[2].inset_axes([0.1, 0.6, 0.36, 0.33])
     ins.plot(d["ks"], d["omega_s"], color="k")
     ins.plot(d["most"].k, d["most"].omega, "o", color="C3", ms=3)
     ins.set_xscale("log")

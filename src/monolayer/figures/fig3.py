@@ -53,7 +53,7 @@ def plot(d: dict):  # noqa: ANN201
     ax[0].set_xscale("log")
     ax[0].set_xlabel("$k$")
     ax[0].set_ylabel(r"$\omega_S$ (solid), $\omega_L$ (dashed)")
-    ax[0].legend(fontsize=8, loc="lower left")
+    ax[0].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     ax[1].plot(d["Lambda"], d["omega_max"], color="k")
     ax[1].set_xlabel(r"$\Lambda$")
     ax[1].set_ylabel(r"$\omega_{S,m}$")

@@ -89,7 +89,8 @@ def plot(d: dict):  # noqa: ANN201
     axd.set_yscale("log")
     axd.set_xlabel("$t$")
     axd.set_ylabel("$L_1/L_{1,0}$ ($k = 0.1$)")
-    nonlinear_notes(axd, [c["run"] for c in d["cases"].values()])
+    nonlinear_notes(axd, [c["run"] for c in d["cases"].values()], loc="upper left",
+                    name="alpha")
     panel_label(axc, "c")
     panel_label(axd, "d")
     for col, (name, c) in enumerate(d["cases"].items()):

@@ -55,14 +55,19 @@ def overlay_amplitude(ax: Axes, rec: RunRecord, color: str, label: str | None = 
     return True
 
 
-def nonlinear_notes(ax: Axes, recs: list[RunRecord], loc: str = "lower right") -> None:
-    """One note listing the runs that are unavailable, failed early, or quick-mode."""
+def nonlinear_notes(ax: Axes, recs: list[RunRecord], loc: str = "lower right",
+                    name: str = "k") -> None:
+    """One note listing the runs that are unavailable or ended before their final time.
+
+    ``name`` is the parameter that tells the runs of a panel apart (``"k"`` or ``"alpha"``).
+    """
     lines = []
     for rec in recs:
+        who = f"{name}={getattr(rec.spec, name):.4g}"
         if not rec.usable:
-            lines.append(f"k={rec.spec.k:g}: nonlinear run unavailable: {unavailable_reason(rec)}")
+            lines.append(f"{who}: nonlinear run unavailable: {unavailable_reason(rec)}")
         elif rec.status in ("failed", "stopped"):
-            lines.append(f"k={rec.spec.k:g}: run {rec.status} at t={rec.t_last:.3g} of "
+            lines.append(f"{who}: run {rec.status} at t={rec.t_last:.3g} of "
                          f"{rec.spec.t_end:.4g} ({unavailable_reason(rec)})")
     if lines:
         note(ax, "; ".join(dict.fromkeys(lines)), loc=loc, width=60)

@@ -241,15 +241,16 @@ def compute_statements() -> list[dict]:
     return rows
 
 
-def nonlinear_statements(records: list[RunRecord], mode: str) -> list[dict]:
+def nonlinear_statements(records: list[tuple[str, RunRecord]], mode: str) -> list[dict]:
     """Linear theory against each usable free-boundary run, in the linear regime.
 
-    The comparison is over output times with :math:`L_1 < 0.1` (small amplitude); the
-    linear value comes from :func:`monolayer.perturbation_amplitude` at the run's times.
+    ``records`` pairs each run with the figure it belongs to (``("fig4", rec)``). The
+    comparison is over output times with :math:`L_1 < 0.1` (small amplitude); the linear
+    value comes from :func:`monolayer.perturbation_amplitude` at the run's times.
     """
     rows = []
     seen = set()
-    for rec in records:
+    for fig, rec in records:
         s = rec.spec
         key = s.key()
         if key in seen or not rec.usable:
@@ -263,7 +264,7 @@ def nonlinear_statements(records: list[RunRecord], mode: str) -> list[dict]:
             continue
         dev = float(np.max(np.abs(nl[small] / lin[small] - 1)))
         rows.append(_row(
-            "NL", f"simulation L1 follows linear theory in the linear regime "
+            f"{fig[3:]} (sim.)", f"simulation L1 follows linear theory in the linear regime "
             f"({s.label()})", "agreement",
             f"max |L1_sim/L1_lin - 1| = {dev:.2e} over t <= {rec.t[small][-1]:.3g} "
             f"({mode} mode, {rec.status})", dev < 0.05,
