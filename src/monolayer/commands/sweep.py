@@ -96,10 +96,12 @@ def run(args: argparse.Namespace) -> int:
 
         status = sweep_status(spec, out)
         print(f"{path} in {out}: {status}")
-        for rec in status.failed:
+        for rec in status.failed[:50]:
             inputs = rec.get("inputs", {})
             where = ", ".join(f"{k}={inputs.get(k)!r}" for k in spec.swept)
             print(f"  failed: {where}: {rec.get('error', '?')}")
+        if status.n_failed > 50:
+            print(f"  ... and {status.n_failed - 50} more (variable 'error' of results.nc)")
         return 0
 
     from monolayer.sweep.runner import run_sweep
