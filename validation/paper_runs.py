@@ -257,9 +257,10 @@ def markdown(data: dict[str, Any]) -> str:
         "# Paper runs (validation/paper_runs.py)", "",
         f"Updated {data.get('updated_utc', '')} UTC, monolayer {data.get('monolayer_version')}.",
         "", "| run | Lambda | beta | alpha | k | L10 | t_end | t reached | wall (s) | steps |"
-        " rejected | remeshes | nodes | final L1 | final L_mean | fingers (final/max) |"
+        " rejected | remeshes | nodes | final L1 | linear L1 | final L_mean | flat L0 |"
+        " fingers (final/max) |"
         " fingers > h_edge (final/max) | status |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     runs = sorted(data["runs"].values(), key=lambda r: RUNS[r["name"]].cost
                   if r["name"] in RUNS else 99)
@@ -271,7 +272,8 @@ def markdown(data: dict[str, Any]) -> str:
             f"{_f(r.get('t_end'))} | {_f(r.get('t_final'))} | {_f(r.get('wall_s'), '.0f')} | "
             f"{_f(r.get('steps'))} | {_f(r.get('rejected'))} | {_f(r.get('remeshes'))} | "
             f"{_f(r.get('n_nodes_final'))} | {_f(r.get('L1_final'))} | "
-            f"{_f(r.get('L_mean_final'))} | {_f(r.get('fingers_final'))}/"
+            f"{_f(r.get('L1_linear'))} | {_f(r.get('L_mean_final'))} | "
+            f"{_f(r.get('L0_flat'))} | {_f(r.get('fingers_final'))}/"
             f"{_f(r.get('fingers_max'))} | {_f(r.get('fingers_robust_final'))}/"
             f"{_f(r.get('fingers_robust_max'))} | {r.get('status')} |"
         )
@@ -325,6 +327,20 @@ def crests(points: np.ndarray, prominence: float) -> int:
     return int(np.count_nonzero((peaks >= n) & (peaks < 2 * n)))
 
 
+def linear_reference(r: dict[str, Any]) -> dict[str, float]:
+    """Linear-theory L1 and flat-front L0 at the run's final time (cross-method check)."""
+    p, t_f = r["params"], float(r.get("t_final", 0.0))
+    if not t_f > 0:
+        return {}
+    t = np.linspace(0.0, t_f, 400)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        amp = monolayer.perturbation_amplitude([r["k"]], t, p["Lambda"], p["beta"], p["alpha"])
+        front = monolayer.front_position(t, p["Lambda"], p["beta"], p["alpha"])
+    return {"L1_linear": float(amp.amplitude[-1, 0]) * float(r["amplitude"]),
+            "L0_flat": float(np.asarray(front.L0)[-1])}
+
+
 def report(data: dict[str, Any]) -> dict[str, Any]:
     """Add robust finger counts (crests more than one edge element high) from the edges.
 
@@ -339,6 +355,7 @@ def report(data: dict[str, Any]) -> dict[str, Any]:
         edges = _load_edges(name)
         t_last = max(edges)
         h = float(r.get("h_edge", 0.05))
+        r.update(linear_reference(r))
         r["fingers_robust_final"] = crests(edges[t_last], prominence=h)
         r["fingers_robust_max"] = max(crests(e, prominence=h) for e in edges.values())
         for png in (RESULTS / name).glob("*.png"):
