@@ -48,3 +48,9 @@ __all__ = [
     "MostUnstable",
     "most_unstable_map",
 ]
+
+# Last: rebinds the attribute ``monolayer.sweep`` from the subpackage to the function
+# (``monolayer.sweep.runner`` etc. still import through sys.modules).
+from monolayer.sweep import sweep  # noqa: E402
+
+__all__ += ["sweep"]

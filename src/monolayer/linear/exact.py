@@ -179,9 +179,20 @@ def _omega_point(k, L, Lambda, beta, alpha, Ca):
 
 
 @njit(parallel=True, **_JIT)
-def _omega_loop(k, L, Lambda, beta, alpha, Ca, out):
+def _omega_loop_parallel(k, L, Lambda, beta, alpha, Ca, out):
     for i in prange(k.size):
         out[i] = _omega_point(k[i], L[i], Lambda[i], beta[i], alpha[i], Ca[i])
+
+
+@njit(**_JIT)
+def _omega_loop(k, L, Lambda, beta, alpha, Ca, out):
+    for i in range(k.size):
+        out[i] = _omega_point(k[i], L[i], Lambda[i], beta[i], alpha[i], Ca[i])
+
+
+# Threads pay off only for large arrays; small calls (ODE right-hand sides, sweep jobs in
+# worker processes) stay on one thread to avoid oversubscribing the cores.
+_PARALLEL_MIN_SIZE = 50_000
 
 
 def growth_rate(
@@ -236,5 +247,6 @@ def growth_rate(
     if np.any(Lambda < 0) or np.any(beta < 0) or np.any(Ca < 0):
         raise ValueError("growth_rate: Lambda, beta and Ca must be >= 0")
     out = np.empty(k.size)
-    _omega_loop(k, L0, Lambda, beta, alpha, Ca, out)
+    loop = _omega_loop_parallel if k.size >= _PARALLEL_MIN_SIZE else _omega_loop
+    loop(k, L0, Lambda, beta, alpha, Ca, out)
     return out.reshape(shape)
