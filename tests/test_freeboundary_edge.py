@@ -102,3 +102,14 @@ def test_invalid_edges_rejected():
         EdgeCurve.cosine(0.0, 0.1)
     with pytest.raises(ValueError, match="integers"):
         EdgeCurve.cosine(1.0, 0.1, {1.5: 0.1})
+
+
+def test_resampling_a_steep_wall_does_not_cross_the_mirror():
+    # a deep narrow trough at x = 0: the wall rises almost vertically next to the mirror
+    W = np.pi
+    x = np.concatenate([[0.0, 0.002, 0.004, 0.006], np.linspace(0.01, W, 120)])
+    y = 1.0 + 2.0 * np.tanh(x / 0.01) + 0.1 * x
+    e = EdgeCurve(np.column_stack([x, y]), W)
+    r = e.resampled(spacing=0.02)
+    assert np.all(r.x >= 0.0) and np.all(r.x <= W)
+    assert r.is_graph()

@@ -169,27 +169,38 @@ class EdgeCurve:
     def resampled(self, spacing: float | None = None, n: int | None = None) -> EdgeCurve:
         """The same curve through points equally spaced in arclength.
 
-        A periodic-even cubic spline through the current points (mirror symmetry keeps the
-        right angle at both mirrors) is evaluated at ``n`` points, or at the number of points
-        that gives chord ``spacing``.
+        A cubic spline of ``x(s)``, ``y(s)`` in the chord length ``s`` of the
+        mirror-extended polyline (so the curve meets the mirrors at right angles), evaluated
+        at ``n`` points or at the number of points that gives chord ``spacing``. Where the
+        cubic overshoots (a steep wall next to a mirror pushed across it, or a graph turned
+        into a non-graph), the shape-preserving PCHIP interpolant is used instead.
         """
-        from scipy.interpolate import CubicSpline
+        from scipy.interpolate import CubicSpline, PchipInterpolator
 
         m = min(3, len(self.points) - 1)
         ext = self._mirror_extended(m)
         s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(ext, axis=0), axis=1))])
-        spline = CubicSpline(s, ext, axis=0)
-        s0, s1 = s[m], s[m + len(self.points) - 1]
+        keep = np.concatenate([[True], np.diff(s) > 0])
+        s, ext = s[keep], ext[keep]
+        s0 = s[m]
+        s1 = s[-m - 1]
         if n is None:
             if spacing is None:
                 raise ValueError("give spacing or n")
             n = max(3, int(np.ceil((s1 - s0) / spacing)) + 1)
-        # two passes: equal spacing in the arclength of the spline itself
-        u = np.linspace(s0, s1, 4 * n)
-        q = spline(u)
-        su = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
-        target = np.linspace(0.0, su[-1], n)
-        new = spline(np.interp(target, su, u))
+        for kind in (CubicSpline, PchipInterpolator):
+            spline = kind(s, ext, axis=0)
+            # equal spacing in the arclength of the interpolant itself
+            u = np.linspace(s0, s1, 4 * n)
+            q = spline(u)
+            su = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
+            new = spline(np.interp(np.linspace(0.0, su[-1], n), su, u))
+            tol = 1e-9 * self.width
+            inside = np.all(new[1:-1, 0] > -tol) and np.all(new[1:-1, 0] < self.width + tol)
+            graph_kept = not self.is_graph() or bool(np.all(np.diff(new[:, 0]) > 0))
+            if inside and graph_kept:
+                break
+        new[:, 0] = np.clip(new[:, 0], 0.0, self.width)
         return EdgeCurve(new, self.width)
 
     def length(self) -> float:

@@ -50,6 +50,17 @@ DIAGNOSTICS = {
 }
 
 
+def _edge_problem(curve: EdgeCurve) -> str | None:
+    """Diagnosis of an edge the solver cannot continue with, or ``None``."""
+    tol = 1e-9 * curve.width
+    x = curve.x
+    if np.any(x < -tol) or np.any(x > curve.width + tol):
+        return "the edge crossed a mirror line (a sulcus closing at the mirror)"
+    if not curve.is_graph() and curve.self_intersects():
+        return "the edge intersects itself (fingers or a sulcus touching)"
+    return None
+
+
 class SimulationError(RuntimeError):
     """A simulation could not continue (carries the diagnosis)."""
 
@@ -409,7 +420,7 @@ class Simulation:
                         if self._disc.min_quality() < 2 * self.remesh_quality:
                             try:
                                 self._remesh()
-                            except (InvalidMeshError, ArithmeticError, RuntimeError) as exc:
+                            except Exception as exc:  # noqa: BLE001 - netgen raises its own NgException
                                 status, message = (
                                     -1,
                                     (
@@ -433,7 +444,12 @@ class Simulation:
                     status, message = -1, f"NaN in the edge state at t = {self.t:.6g}"
                     break
                 record(dt_try)
-                good = (self._disc.edge_curve(), self.t)
+                curve = self._disc.edge_curve()
+                bad_edge = _edge_problem(curve)
+                if bad_edge:
+                    status, message = -1, f"{bad_edge} at t = {self.t:.6g}; last good state kept"
+                    break
+                good = (curve, self.t)
                 if progress is not None:
                     progress(self.t, t_end)
                 stop = self._check_stops(rows[-1], wall0)
@@ -450,7 +466,7 @@ class Simulation:
                 if reason is not None:
                     try:
                         self._remesh()
-                    except (InvalidMeshError, ArithmeticError, RuntimeError) as exc:
+                    except Exception as exc:  # noqa: BLE001 - netgen raises its own NgException
                         status, message = (
                             -1,
                             (
