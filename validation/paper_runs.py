@@ -167,6 +167,8 @@ def run_one(run: PaperRun, raw: Path, budget: float | None = None) -> dict[str, 
     except Exception as exc:  # noqa: BLE001
         summary["pictures_error"] = f"{type(exc).__name__}: {exc}"
     np.savez_compressed(dest / "edges.npz", **{f"t={t:.6g}": e for t, e in res.edges.items()})
+    # the last accepted edge (where a stop criterion fired), not always an output time
+    np.save(dest / "edge_final.npy", res.edge.points.astype(np.float32))
     _history(res, dest / "history.csv")
     return summary
 
