@@ -79,6 +79,10 @@ RUNS = {
             "fig4e_L3e-3", "fig4e.toml", 300, 11, {"amplitude": 3e-3},
             "fig4e from L10 = 3e-3 (L10 independence check)",
         ),
+        PaperRun(
+            "fig4e_Ca1e-3", "fig4e.toml", 300, 11, {"Ca": 1e-3},
+            "fig4e with a small surface tension Ca = 1e-3 (diagnosis of the grid-scale kinks)",
+        ),
         PaperRun("fig4f", "fig4f.toml", 720, 12),
         PaperRun("fig0", "fig0.toml", 720, 13),
     ]
@@ -96,9 +100,15 @@ def run_one(run: PaperRun, raw: Path, budget: float | None = None) -> dict[str, 
     path = EXAMPLES / run.config
     cfg = load_config(path)
     kw = cfg.simulation_kwargs()
-    kw.update(run.overrides)
+    overrides = dict(run.overrides)
+    params = cfg.params
+    if "Ca" in overrides:
+        from dataclasses import replace
+
+        params = replace(params, Ca=float(overrides.pop("Ca")))
+    kw.update(overrides)
     kw["wall_time_limit"] = float(budget)
-    sim = Simulation(cfg.params, **kw)
+    sim = Simulation(params, **kw)
     out = raw / run.name
     if out.exists():
         shutil.rmtree(out)
@@ -114,7 +124,7 @@ def run_one(run: PaperRun, raw: Path, budget: float | None = None) -> dict[str, 
     contact = attach_contact_stop(sim)
     summary: dict[str, Any] = {
         "name": run.name, "config": f"examples/{run.config}", "overrides": run.overrides,
-        "note": run.note, "params": cfg.params.to_dict(), "k": sim.k,
+        "note": run.note, "params": params.to_dict(), "k": sim.k,
         "amplitude": kw["amplitude"], "t_end": cfg.t_end, "budget_s": budget,
         "h_edge": sim.mesh_spec.h_edge, "h_bulk": sim.mesh_spec.h_bulk, "rtol": sim.rtol,
         "started_utc": time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime()),
@@ -170,6 +180,7 @@ def run_one(run: PaperRun, raw: Path, budget: float | None = None) -> dict[str, 
     # the last accepted edge (where a stop criterion fired), not always an output time
     np.save(dest / "edge_final.npy", res.edge.points.astype(np.float32))
     _history(res, dest / "history.csv")
+    (dest / "summary.json").write_text(json.dumps(summary, indent=2, default=_json))
     return summary
 
 
@@ -350,6 +361,11 @@ def report(data: dict[str, Any]) -> dict[str, Any]:
     counts grid-scale roughness of the edge (amplitude ~1e-4 in these runs); the robust
     count uses a prominence of ``h_edge``.
     """
+    for path in sorted(RESULTS.glob("*/summary.json")):
+        r = json.loads(path.read_text())
+        old = data["runs"].get(r["name"])
+        if old is None or old.get("started_utc", "") < r.get("started_utc", ""):
+            data["runs"][r["name"]] = r
     for name, r in data["runs"].items():
         npz = RESULTS / name / "edges.npz"
         if not npz.is_file():
