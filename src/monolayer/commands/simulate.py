@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
     out = cfg.output
     directory = Path(args.output or out["directory"])
     directory.mkdir(parents=True, exist_ok=True)
-    meta = {"config_file": str(args.config)}
+    meta: dict[str, object] = {"config_file": str(args.config)}
     if cfg.physical is not None:
         meta.update({f"physical_{k}": v for k, v in cfg.physical.to_dict().items()})
         meta["time_scale_hours"] = cfg.physical.time_scale
