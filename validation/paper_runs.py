@@ -83,6 +83,10 @@ RUNS = {
             "fig4e_Ca1e-3", "fig4e.toml", 300, 11, {"Ca": 1e-3},
             "fig4e with a small surface tension Ca = 1e-3 (diagnosis of the grid-scale kinks)",
         ),
+        PaperRun(
+            "fig4e_rtol1e-5", "fig4e.toml", 300, 11, {"rtol": 1e-5},
+            "fig4e with the default tolerance rtol = 1e-5 (diagnosis of the grid-scale kinks)",
+        ),
         PaperRun("fig4f", "fig4f.toml", 720, 12),
         PaperRun("fig0", "fig0.toml", 720, 13),
     ]
