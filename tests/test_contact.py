@@ -3,6 +3,8 @@ and the stop criterion attached to a short :class:`Simulation` run."""
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 import pytest
 
@@ -11,9 +13,13 @@ from monolayer.freeboundary import MeshSpec, Simulation
 from monolayer.freeboundary.contact import (
     ContactStop,
     attach_contact_stop,
-    detect_contact,
     segment_intersections,
 )
+from monolayer.freeboundary.contact import detect_contact as _detect_contact
+
+# the synthetic curves below are built from straight pieces with right-angle corners, which
+# the kink check would report; it is tested on its own in test_node_spike_is_a_kink
+detect_contact = partial(_detect_contact, max_turn=None)
 
 pytestmark = pytest.mark.filterwarnings("ignore::monolayer.ParameterRangeWarning")
 
@@ -179,6 +185,19 @@ def test_mirror_contacts():
     curl = np.vstack([curl, _line((0.015, 1.52), (W, 1.52)), [[W, 1.52]]])
     res = detect_contact(curl, W, h=H)
     assert res.kind == "mirror x=0" and res.distance == pytest.approx(0.015, rel=1e-6)
+
+
+def test_node_spike_is_a_kink():
+    x = np.linspace(0, W, 300)
+    smooth = np.column_stack([x, 1 - 0.3 * np.cos(x)])
+    res = _detect_contact(smooth, W, h=H)
+    assert res.kind == "none" and res.max_turn < 2.0
+    spiky = smooth.copy()
+    spiky[150, 1] += 0.02  # one node out by about two spacings
+    res = _detect_contact(spiky, W, h=H)
+    assert res.kind == "kink" and res.max_turn > 45.0
+    assert res.x == pytest.approx(x[150]) and "node-scale spike" in res.describe(1.0)
+    assert _detect_contact(spiky, W, h=H, max_turn=None).kind == "none"
 
 
 # --- the stop criterion on a short run --------------------------------------------------------

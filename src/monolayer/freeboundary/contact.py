@@ -48,6 +48,11 @@ Kinds of contact (the gap classified from the closest pair of points)
 ``"mirror x=0"``, ``"mirror x=pi/k"``, ``"mirror y=0"``
     The edge reaches a mirror line (an overhang curling back onto the side mirror, or a
     retracting tissue reaching its midline).
+``"kink"``
+    No contact, but the polyline turns by more than ``max_turn`` degrees at one point: a
+    corner or node-scale spike the mesh does not resolve. Smooth edges of the paper runs
+    turn by < 10 degrees per point; the node spikes that ended the Fig. 4e runs grew from
+    ~3 to 35 degrees over two time units, then folded the edge (``docs/paper_runs.md``).
 """
 
 from __future__ import annotations
@@ -78,6 +83,7 @@ KINDS = (
     "mirror x=0",
     "mirror x=pi/k",
     "mirror y=0",
+    "kink",
 )
 
 
@@ -102,6 +108,8 @@ class ContactResult:
         Contact distance :math:`d_c` used at that pair.
     n_intersections : int
         Number of crossing pairs of non-adjacent segments.
+    max_turn : float
+        Largest turning angle of the polyline between consecutive segments (degrees).
     """
 
     kind: str
@@ -112,6 +120,7 @@ class ContactResult:
     s2: float = math.nan
     threshold: float = math.nan
     n_intersections: int = 0
+    max_turn: float = math.nan
 
     @property
     def contact(self) -> bool:
@@ -133,6 +142,11 @@ class ContactResult:
             detail = f"{self.n_intersections} crossing segment pair(s)"
         elif self.kind == "mirror crossing":
             detail = f"edge point beyond a mirror line, arc position {self.s1:.4g}"
+        elif self.kind == "kink":
+            detail = (
+                f"the edge turns by {self.max_turn:.3g} degrees at one point, arc position "
+                f"{self.s1:.4g}: unresolved corner or node-scale spike"
+            )
         return f"edge self-contact{when}, {where}: {self.kind} ({detail})"
 
     def __repr__(self) -> str:
@@ -252,6 +266,7 @@ def detect_contact(
     arc_ratio: float = 3.0,
     min_separation: float = 4.0,
     gap_width_factor: float = 4.0,
+    max_turn: float | None = 45.0,
 ) -> ContactResult:
     """Closest approach of non-neighbouring parts of an edge and whether it is a contact.
 
@@ -275,6 +290,9 @@ def detect_contact(
     gap_width_factor : float
         An outside gap wider than this times ``d`` below the contact is ``"fingers
         touching"``, else ``"sulcus closing"``.
+    max_turn : float or None
+        Report ``"kink"`` when there is no contact but the polyline turns by more than this
+        (degrees) between two consecutive segments; ``None`` disables it.
 
     Returns
     -------
@@ -288,6 +306,11 @@ def detect_contact(
     W = float(p[-1, 0]) if width is None else float(width)
     seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
     s = np.concatenate([[0.0], np.cumsum(seg)])
+    dirs = np.diff(p, axis=0)
+    ang = np.arctan2(dirs[:, 1], dirs[:, 0])
+    turn = np.degrees(np.abs((np.diff(ang) + np.pi) % (2 * np.pi) - np.pi))
+    i_turn = int(np.argmax(turn)) if len(turn) else 0
+    turn_max = float(turn[i_turn]) if len(turn) else 0.0
     spacing_floor = float(np.median(seg)) if h is None else float(h)
 
     def threshold(local: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -377,7 +400,13 @@ def detect_contact(
             }
 
     if best["score"] >= 1.0:
-        return ContactResult("none", best["distance"])
+        if max_turn is not None and turn_max > max_turn:
+            q = i_turn + 1
+            return ContactResult(
+                "kink", best["distance"], float(p[q, 0]), float(p[q, 1]), float(s[q]),
+                math.nan, math.nan, 0, turn_max,
+            )
+        return ContactResult("none", best["distance"], max_turn=turn_max)
     if best["kind"] == "pair":
         kind = _classify_gap(
             p, best["i"], best["j"], best["p1"], best["p2"], best["distance"], gap_width_factor
@@ -388,7 +417,7 @@ def detect_contact(
         loc = best["p1"]
     return ContactResult(
         kind, best["distance"], float(loc[0]), float(loc[1]), best["s1"], best["s2"],
-        best["thr"],
+        best["thr"], 0, turn_max,
     )
 
 
