@@ -147,7 +147,8 @@ class ContactResult:
                 f"the edge turns by {self.max_turn:.3g} degrees at one point, arc position "
                 f"{self.s1:.4g}: unresolved corner or node-scale spike"
             )
-        return f"edge self-contact{when}, {where}: {self.kind} ({detail})"
+        head = "unresolved edge" if self.kind == "kink" else "edge self-contact"
+        return f"{head}{when}, {where}: {self.kind} ({detail})"
 
     def __repr__(self) -> str:
         return (
