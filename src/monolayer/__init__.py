@@ -47,7 +47,27 @@ __all__ = [
     "LinearStability",
     "MostUnstable",
     "most_unstable_map",
+    "Simulation",
+    "SimulationResult",
+    "SimulationError",
+    "MeshSpec",
+    "EdgeCurve",
 ]
+
+# The free-boundary solver imports NGSolve (about a second): load it on first use only.
+_LAZY = {name: "monolayer.freeboundary" for name in
+         ("Simulation", "SimulationResult", "SimulationError", "MeshSpec", "EdgeCurve")}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'monolayer' has no attribute {name!r}")
+
 
 # Last: rebinds the attribute ``monolayer.sweep`` from the subpackage to the function
 # (``monolayer.sweep.runner`` etc. still import through sys.modules).
