@@ -383,6 +383,8 @@ def report(data: dict[str, Any]) -> dict[str, Any]:
         for png in (RESULTS / name).glob("*.png"):
             if png.stat().st_size > 250_000:
                 shrink_png(png)
+    if all((RESULTS / n / "edges.npz").is_file() for n in ("fig4e", "fig4e_L3e-3")):
+        data["l10"] = l10_check()
     return data
 
 
