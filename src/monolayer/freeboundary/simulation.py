@@ -328,8 +328,12 @@ class Simulation:
         t_end: float,
         output_times: Sequence[float] | NDArray[np.float64] | None = None,
         progress: Callable[[float, float], Any] | None = None,
+        restart: Mapping[str, Any] | None = None,
     ) -> SimulationResult:
         """Integrate from ``t = 0`` to ``t_end`` (or until a stop criterion).
+
+        Writers fire once at ``t = 0`` after the initial solve, then after accepted steps
+        when their schedules say so; callbacks fire after accepted steps only.
 
         Parameters
         ----------
@@ -340,6 +344,12 @@ class Simulation:
             onto them exactly. Default: every accepted step.
         progress : callable, optional
             ``progress(t, t_end)`` after every accepted step (e.g. a tqdm update).
+        restart : mapping, optional
+            A :meth:`checkpoint_state` of an earlier run of this simulation (same
+            parameters, numerics and ``output_times``): continue from it exactly. The mesh
+            is rebuilt from its reference edge (netgen is deterministic); the displacement,
+            next trial step, FSAL derivative, counters and histories are restored, and the
+            loop is re-entered where the writers returned (at the remesh check).
         """
         if not (t_end > 0 and math.isfinite(t_end)):
             raise ValueError(f"t_end must be a finite number > 0, got {t_end!r}")
@@ -357,15 +367,52 @@ class Simulation:
         self.t, self.n_steps = 0.0, 0
         rejected = evaluations = 0
         status, message = 0, f"reached t_end = {t_end:g}"
-        try:
-            self._build(self.initial_edge)
-        except InvalidMeshError as exc:
-            raise SimulationError(f"initial mesh is invalid: {exc}") from None
-        evaluations += 1
         rows: list[dict[str, float]] = []
-        self._rows = rows
         out_rows: list[dict[str, float]] = []
         edges: dict[float, NDArray[np.float64]] = {}
+        self._rows, self._out_rows, self._edges = rows, out_rows, edges
+        if restart is not None:
+            st = restart
+            self.t, self.n_steps = float(st["t"]), int(st["n_steps"])
+            rejected, evaluations = int(st["rejected"]), int(st["evaluations"])
+            self._timings = {k: float(v) for k, v in dict(st.get("timings", {})).items()}
+            self._mesh_time = float(st.get("mesh_time", 0.0))
+            try:
+                self._build(EdgeCurve(np.asarray(st["edge_ref"], dtype=float), self.width))
+            except InvalidMeshError as exc:
+                raise SimulationError(f"restart mesh is invalid: {exc}") from None
+            y = np.array(st["y"], dtype=float)
+            f = np.array(st["f"], dtype=float)
+            if y.shape != (self._disc.size,) or f.shape != y.shape:
+                raise SimulationError(
+                    f"restart state has {y.size} unknowns, the rebuilt mesh {self._disc.size}"
+                )
+            f_check = self._disc.rhs(y)  # also leaves the fields solved at y
+            if not np.array_equal(f_check, f):
+                import warnings
+
+                warnings.warn(
+                    "restart is not bit-reproducible: F(y) differs from the checkpoint by "
+                    f"{np.max(np.abs(f_check - f)):.3g}",
+                    RuntimeWarning,
+                    stacklevel=2,
+                )
+            self._y, self._f = y, f
+            self._remeshes = int(st["remeshes"])
+            rows[:] = _untable(st["rows"])
+            out_rows[:] = _untable(st["out_rows"])
+            edges.update(
+                {
+                    float(t): np.asarray(e, dtype=float)
+                    for t, e in zip(np.atleast_1d(st["edges_t"]), st["edges"], strict=True)
+                }
+            )
+        else:
+            try:
+                self._build(self.initial_edge)
+            except InvalidMeshError as exc:
+                raise SimulationError(f"initial mesh is invalid: {exc}") from None
+            evaluations += 1
 
         def record(dt: float) -> None:
             row = {"t": self.t, "dt": dt, **self.diagnostics()}
@@ -375,14 +422,55 @@ class Simulation:
                 if outs is not None:
                     edges[float(self.t)] = self._disc.edge_points()
 
-        record(0.0)
-        if outs is None:
-            edges[0.0] = self._disc.edge_points()
-        scale = float(np.max(np.abs(self.initial_edge.points)))
-        dt = self._initial_dt(scale)
+        def keep(dt: float, scale: float) -> None:
+            # the accepted state a checkpoint continues from (consistent even if an
+            # interrupt arrives in the middle of a step or a remesh)
+            self._accepted = (self._disc, self._y, self._f)
+            self._loop_state = {
+                "dt": dt,
+                "scale": scale,
+                "rejected": rejected,
+                "evaluations": evaluations,
+            }
+
+        if restart is None:
+            record(0.0)
+            if outs is None:
+                edges[0.0] = self._disc.edge_points()
+            scale = float(np.max(np.abs(self.initial_edge.points)))
+            dt = self._initial_dt(scale)
+            keep(dt, scale)
+            # iteration 0: writers see the initial state (fields solved on the initial mesh)
+            for writer, sched in self.writers.values():
+                if sched(self):
+                    writer.write(self)
+        else:
+            scale, dt = float(restart["scale"]), float(restart["dt"])
+            keep(dt, scale)
         good = (self._disc.edge_curve(), self.t)
+        # a restart enters the loop where the writers returned: at the remesh check
+        pending = restart is not None
         try:
             while self.t < t_end * (1 - 1e-14):
+                if pending:
+                    pending = False
+                    reason = self._needs_remesh()
+                    if reason is not None:
+                        try:
+                            self._remesh()
+                        except Exception as exc:  # noqa: BLE001 - netgen raises its own NgException
+                            status, message = (
+                                -1,
+                                (
+                                    f"remeshing ({reason}) failed at t = {self.t:.6g}: {exc}; "
+                                    "last good state kept"
+                                ),
+                            )
+                            break
+                        evaluations += 1
+                        scale = float(np.max(np.abs(self._disc.edge0.points)))
+                        keep(dt, scale)
+                    continue
                 t_target = t_end
                 if outs is not None:
                     ahead = outs[outs > self.t * (1 + 1e-13) + 1e-14]
@@ -453,6 +541,7 @@ class Simulation:
                 if progress is not None:
                     progress(self.t, t_end)
                 stop = self._check_stops(rows[-1], wall0)
+                keep(dt, scale)
                 for func, sched in self.callbacks.values():
                     if sched(self):
                         func(self)
@@ -477,6 +566,7 @@ class Simulation:
                         break
                     evaluations += 1
                     scale = float(np.max(np.abs(self._disc.edge0.points)))
+                    keep(dt, scale)
         except KeyboardInterrupt:
             status, message = 1, f"interrupted at t = {self.t:.6g}; last good state kept"
         if outs is None and self.t not in edges:
@@ -506,6 +596,50 @@ class Simulation:
         for writer, _ in self.writers.values():
             writer.close(self, result)
         return result
+
+    def last_record(self) -> dict[str, float]:
+        """Diagnostics row (``t``, ``dt`` and :data:`DIAGNOSTICS`) of the last accepted step."""
+        rows = getattr(self, "_rows", None)
+        if not rows:
+            raise RuntimeError("no step recorded yet (call run)")
+        return dict(rows[-1])
+
+    def checkpoint_state(self) -> dict[str, Any]:
+        """Everything :meth:`run` needs to continue exactly from the last accepted step.
+
+        Valid inside callbacks and writers (and after :meth:`run` returns): ``t``,
+        ``n_steps``, the next trial step ``dt``, the error ``scale``, the counters, the
+        reference edge ``edge_ref`` of the current mesh with the displacement ``y`` on it
+        and its FSAL derivative ``f = F(y)``, the diagnostic rows, the output edges and the
+        timings. Arrays, scalars, strings, lists and dicts only, for
+        :func:`monolayer.io.checkpoint.save_checkpoint`; pass it back as
+        ``run(..., restart=state)``.
+        """
+        if self.disc is None or not hasattr(self, "_loop_state"):
+            raise RuntimeError("checkpoint_state() needs a started run")
+        disc, y, f = self._accepted
+        loop = self._loop_state
+        times = sorted(self._edges)
+        return {
+            "resumable": True,
+            "t": float(self.t),
+            "n_steps": int(self.n_steps),
+            "dt": float(loop["dt"]),
+            "scale": float(loop["scale"]),
+            "rejected": int(loop["rejected"]),
+            "evaluations": int(loop["evaluations"]),
+            "remeshes": int(self._remeshes),
+            "edge_ref": np.array(disc.edge0.points, dtype=float),
+            "y": np.array(y, dtype=float),
+            "f": np.array(f, dtype=float),
+            "rows": _table(self._rows),
+            "out_rows": _table(self._out_rows),
+            "edges_t": np.array(times, dtype=float),
+            "edges": [np.array(self._edges[t], dtype=float) for t in times],
+            "timings": {k: float(v) for k, v in self._timings.items()},
+            "mesh_time": float(self._mesh_time),
+            "stepper": self.stepper.name,
+        }
 
     def _initial_dt(self, scale: float) -> float:
         if self.dt_initial is not None:
@@ -563,3 +697,16 @@ class Simulation:
             f"Simulation({self.params}, k={self.k:g}, h_edge={m.h_edge:g}, "
             f"h_bulk={m.h_bulk:g}, P{m.order}, {self.stepper.name}, rtol={self.rtol:g})"
         )
+
+
+def _table(rows: list[dict[str, float]]) -> dict[str, NDArray[np.float64]]:
+    """Rows of diagnostics as columns (one array per key)."""
+    keys = list(rows[0]) if rows else []
+    return {k: np.array([r[k] for r in rows], dtype=float) for k in keys}
+
+
+def _untable(table: Mapping[str, Any]) -> list[dict[str, float]]:
+    """Inverse of :func:`_table`."""
+    keys = list(table)
+    n = len(np.atleast_1d(table[keys[0]])) if keys else 0
+    return [{k: float(np.atleast_1d(table[k])[i]) for k in keys} for i in range(n)]
