@@ -154,6 +154,8 @@ def run_one(run: PaperRun, raw: Path, budget: float | None = None) -> dict[str, 
         status = "partial (budget)"
     elif "self-contact" in res.message:
         status = "stopped (contact)"
+    elif "unresolved edge" in res.message:
+        status = "stopped (kink)"
     else:
         status = "stopped"
     last = contact.last
@@ -371,6 +373,8 @@ def report(data: dict[str, Any]) -> dict[str, Any]:
         if old is None or old.get("started_utc", "") < r.get("started_utc", ""):
             data["runs"][r["name"]] = r
     for name, r in data["runs"].items():
+        if r.get("status") == "stopped" and "unresolved edge" in str(r.get("message")):
+            r["status"] = "stopped (kink)"
         npz = RESULTS / name / "edges.npz"
         if not npz.is_file():
             continue
