@@ -130,13 +130,86 @@ def test_cli_print_config_and_tiny_run(tmp_path, capsys):
     path = tmp_path / "run.toml"
     path.write_text(cfg)
     out = tmp_path / "out"
-    assert cli_main(["simulate", str(path), "-o", str(out), "--no-progress"]) == 0
+    assert cli_main(["simulate", str(path), "-o", str(out), "--no-progress", "--gif"]) == 0
     ts = xr.load_dataset(out / "timeseries.nc")
     np.testing.assert_allclose(ts.t.values, [0.0, 0.1, 0.2])
-    assert ts.attrs["status"] == 0
-    edges = xr.load_dataset(out / "edges.nc")
-    assert edges.x.shape[0] == 3
+    assert ts.attrs["status"] == "ok" and ts.attrs["param_Lambda"] == 1.0
+    assert "monolayer_version" in ts.attrs and "rtol" in ts.attrs
+    from monolayer.io.timeseries import edges_from_dataset
+
+    assert sorted(edges_from_dataset(ts)) == [0.0, 0.1, 0.2]
+    steps = xr.load_dataset(out / "steps.nc")  # every accepted step
+    assert steps.sizes["t"] == 3 and steps.attrs["status"] == "ok"  # 2 steps and t = 0
+    assert not (out / "edges.nc").exists()  # [output] edges = "" by default
+    for name in ("fields.pvd", "checkpoint.npz", "edges.png", "snapshot_final.png"):
+        assert (out / name).is_file(), name
+    assert (out / "edges.gif").is_file() and (out / "fields.gif").is_file()
     assert load_config(path).t_end == 0.2
+    # --out is the same as -o; a finished run has nothing to resume (exit code 0)
+    assert cli_main(["simulate", str(path), "--out", str(out), "--resume", "--no-progress"]) == 0
+
+
+def test_cli_legacy_output_keys(tmp_path):
+    """Old ``[output]`` tables keep working: edges.nc, no fields with vtk = "", names."""
+    text = (
+        "[parameters]\nLambda = 1.0\nbeta = 0.5\nalpha = 0.0\n[initial]\nk = 1.0\n"
+        "[mesh]\nh_edge = 0.15\nh_bulk = 0.3\n[time]\nt_end = 0.1\n"
+        '[output]\nn_outputs = 2\ntimeseries = "ts.nc"\nsteps = ""\n'
+        'edges = "edges.nc"\nvtk = ""\npictures = false\nprogress = false\n'
+        "checkpoint_every_steps = 0\ncheckpoint_every_seconds = 0\n"
+    )
+    path = tmp_path / "old.toml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    assert cli_main(["simulate", str(path), "--output", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["checkpoint.npz", "edges.nc", "ts.nc"]
+    edges = xr.load_dataset(out / "edges.nc")
+    assert edges.x.shape[0] == 2 and edges.attrs["status"] == "ok"
+    assert int(edges.n_points[0]) == np.count_nonzero(np.isfinite(edges.x.values[0]))
+
+
+def test_checkpoint_state_restarts_exactly():
+    """run(restart=checkpoint_state()) continues bit-identically (same mesh, no remesh)."""
+    from monolayer.io.checkpoint import load_checkpoint, save_checkpoint
+
+    def make():
+        return Simulation(
+            Parameters(Lambda=1.0, beta=0.5, alpha=-0.5),
+            k=1.0,
+            amplitude=0.1,
+            mesh=MeshSpec(0.15, 0.3),
+            rtol=1e-6,
+            dt_max=0.07,
+        )
+
+    times = np.linspace(0.0, 0.3, 4)
+    ref = make().run(0.3, output_times=times)
+    states = {}
+
+    class Grab:
+        def write(self, sim):
+            states[sim.n_steps] = sim.checkpoint_state()
+            assert sim.last_record()["t"] == sim.t
+
+        def close(self, sim, result):
+            pass
+
+    first = make()
+    first.add_writer("grab", Grab(), IterationInterval(1))
+    first.run(0.3, output_times=times)
+    assert 0 in states  # writers fire once at t = 0, after the initial solve
+    n = sorted(states)[len(states) // 2]
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as d:
+        save_checkpoint(Path(d) / "c.npz", states[n])
+        state = load_checkpoint(Path(d) / "c.npz")
+    res = make().run(0.3, output_times=times, restart=state)
+    np.testing.assert_array_equal(res.edge.points, ref.edge.points)
+    np.testing.assert_array_equal(res.timeseries["L1"].values, ref.timeseries["L1"].values)
+    assert res.stats["steps"] == ref.stats["steps"]
+    assert sorted(res.edges) == sorted(ref.edges)
 
 
 def test_physical_parameters_config():

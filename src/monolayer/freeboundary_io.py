@@ -10,19 +10,26 @@ with, in ``out_dir``:
   the moving, remeshed mesh at each output time (:mod:`monolayer.io.vtk`);
 * ``checkpoint.npz``: an atomic checkpoint every ``N`` steps and every ``M`` wall seconds
   (:mod:`monolayer.io.checkpoint`), and once more when the run stops;
+* ``steps.nc`` (diagnostics at every accepted step) and, when asked for, ``edges.nc`` (the
+  edge curves alone), written before every checkpoint and at the end;
 * ``edges.png``, ``snapshot_final.png`` (mirrored over ``periods`` wavelengths, in um when
   the run has physical parameters), ``edges.mp4`` and ``fields.mp4`` (GIF without ffmpeg),
   drawn from the files above after the run (:func:`make_pictures`).
 
+File names, the checkpoint schedule and whether pictures and movies are drawn come from the
+``[output]`` table of the configuration (:mod:`monolayer.freeboundary.config`).
+
 ``run_config(..., resume=True)`` continues from ``checkpoint.npz``. Exact continuation needs
-two methods of the simulation (see :data:`RESTART_PROTOCOL`); without them checkpoints are
-written with ``resumable = False`` and resuming stops with a message saying so.
+two methods of the simulation (see :data:`RESTART_PROTOCOL`, implemented by
+:class:`~monolayer.freeboundary.Simulation`); without them checkpoints are written with
+``resumable = False`` and resuming stops with a message saying so.
 
 Any failure stops the run with a specific message and a non-zero exit code: the timeseries
 file then carries ``status = "failed"`` and the last good edge, and every file written so
 far stays readable (all writes are atomic).
 
-Run as ``python -m monolayer.freeboundary_io CONFIG.toml --out DIR [--resume]``. Exit codes:
+Run as ``monolayer simulate CONFIG.toml --out DIR [--resume]`` (or ``python -m
+monolayer.freeboundary_io CONFIG.toml --out DIR [--resume]``). Exit codes:
 0 reached ``t_end`` (or a stop criterion), 1 the simulation failed, 2 bad configuration or
 checkpoint, 143 stopped by SIGTERM (cleanly, with a final checkpoint: resume it), 130
 interrupted outside the time loop.
@@ -36,7 +43,7 @@ import signal
 import sys
 import time
 import traceback
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -59,17 +66,21 @@ __all__ = [
     "TimeseriesOutput",
     "FieldsOutput",
     "CheckpointOutput",
+    "StepsOutput",
+    "EdgesOutput",
     "Outputs",
     "attach_outputs",
     "supports_restart",
     "make_pictures",
     "run_config",
+    "simulate",
     "main",
 ]
 
 TIMESERIES = "timeseries.nc"
 FIELDS = "fields"
 CHECKPOINT = "checkpoint.npz"
+STEPS = "steps.nc"
 
 #: What :func:`run_config` needs from the simulation to resume exactly.
 RESTART_PROTOCOL = """\
@@ -302,6 +313,88 @@ class CheckpointOutput:
         self.count += 1
 
 
+def _status(code: int) -> str:
+    return "ok" if code == 0 else ("stopped" if code > 0 else "failed")
+
+
+class StepsOutput:
+    """Writer of ``steps.nc``: the diagnostics of every accepted step (``sim.timeseries_so_far``).
+
+    Rewritten atomically by :meth:`flush` (before every checkpoint) and at the end, with
+    ``status`` and ``message`` of the run.
+    """
+
+    def __init__(self, path: str | Path, attrs: dict[str, Any] | None = None) -> None:
+        self.path = Path(path)
+        self.extra = dict(attrs or {})
+        self.sim: Any = None
+
+    def flush(self) -> None:
+        if self.sim is None:
+            return
+        from monolayer.io.timeseries import write_netcdf_atomic
+
+        ds = self.sim.timeseries_so_far()
+        ds.attrs.update({**self.extra, "status": "running"})
+        write_netcdf_atomic(ds, self.path)
+
+    def write(self, sim: Any) -> None:
+        self.sim = sim
+
+    def close(self, sim: Any, result: Any) -> None:
+        from monolayer.io.timeseries import write_netcdf_atomic
+
+        ds = result.steps
+        ds.attrs.update(
+            {**self.extra, "status": _status(result.status), "message": str(result.message)}
+        )
+        write_netcdf_atomic(ds, self.path)
+
+
+class EdgesOutput:
+    """Writer of a separate edge file ``x(t, point)``, ``y(t, point)`` (NaN-padded) at the end.
+
+    The same curves are in ``timeseries.nc``; this file is for ``[output] edges = "..."``.
+    """
+
+    def __init__(self, path: str | Path, attrs: dict[str, Any] | None = None) -> None:
+        self.path = Path(path)
+        self.extra = dict(attrs or {})
+
+    def write(self, sim: Any) -> None:
+        return None
+
+    def close(self, sim: Any, result: Any) -> None:
+        import xarray as xr
+
+        from monolayer.io.timeseries import write_netcdf_atomic
+
+        edges = {float(t): np.asarray(e, dtype=float) for t, e in result.edges.items()}
+        times = sorted(edges)
+        n = max((len(edges[t]) for t in times), default=0)
+        x = np.full((len(times), n), np.nan)
+        y = np.full((len(times), n), np.nan)
+        for i, t in enumerate(times):
+            x[i, : len(edges[t])] = edges[t][:, 0]
+            y[i, : len(edges[t])] = edges[t][:, 1]
+        counts = np.array([len(edges[t]) for t in times], dtype=np.int64)
+        ds = xr.Dataset(
+            {
+                "x": (("t", "point"), x, {"long_name": "edge x (NaN-padded)"}),
+                "y": (("t", "point"), y, {"long_name": "edge y (NaN-padded)"}),
+                "n_points": ("t", counts, {"long_name": "edge points at this time"}),
+            },
+            coords={"t": np.array(times, dtype=float)},
+            attrs={
+                **dict(result.timeseries.attrs),
+                **self.extra,
+                "status": _status(result.status),
+                "message": str(result.message),
+            },
+        )
+        write_netcdf_atomic(ds, self.path)
+
+
 @dataclass
 class Outputs:
     """The writers attached by :func:`attach_outputs`."""
@@ -312,6 +405,8 @@ class Outputs:
     checkpoint: CheckpointOutput | None
     schedule: CheckpointSchedule | None
     info: dict[str, Any] = field(default_factory=dict)
+    steps: StepsOutput | None = None
+    edges: EdgesOutput | None = None
 
 
 def attach_outputs(
@@ -326,6 +421,10 @@ def attach_outputs(
     metadata: dict[str, Any] | None = None,
     resume_state: dict[str, Any] | None = None,
     timeseries_min_interval: float = 5.0,
+    timeseries_name: str = TIMESERIES,
+    fields_name: str = FIELDS,
+    steps_name: str | None = None,
+    edges_name: str | None = None,
 ) -> Outputs:
     """Attach the time-series, field and checkpoint writers to ``sim``.
 
@@ -350,6 +449,10 @@ def attach_outputs(
     timeseries_min_interval : float
         Rewrite ``timeseries.nc`` at most this often (wall seconds; 0: at every output
         time); it is always written before a checkpoint and at the end.
+    timeseries_name, fields_name : str
+        File name of the time series and name of the ParaView series (``NAME.pvd``).
+    steps_name, edges_name : str, optional
+        Also write the diagnostics of every step / the edge curves alone to these files.
 
     Returns
     -------
@@ -360,28 +463,43 @@ def attach_outputs(
     times = AtOutputTimes(np.asarray(output_times, dtype=float))
     recorder = None
     t_resume = None if resume_state is None else float(resume_state["t"])
-    if t_resume is not None and (out / TIMESERIES).is_file():
-        recorder = TimeseriesRecorder.load(out / TIMESERIES)
+    if t_resume is not None and (out / timeseries_name).is_file():
+        recorder = TimeseriesRecorder.load(out / timeseries_name)
         recorder.truncate(t_resume)
         recorder.attrs.update(status="running", message=f"resumed at t = {t_resume:.6g}")
-    ts = TimeseriesOutput(out / TIMESERIES, times, attrs, recorder, timeseries_min_interval)
+    ts = TimeseriesOutput(out / timeseries_name, times, attrs, recorder, timeseries_min_interval)
     sim.add_writer("timeseries", ts, times)
+    from monolayer.freeboundary.schedules import AtEnd, IterationInterval
+
+    flushes = [ts.flush]
+    steps = None
+    if steps_name:
+        steps = StepsOutput(out / steps_name, attrs)
+        sim.add_writer("steps", steps, IterationInterval(1))
+        flushes.append(steps.flush)
+    edges = None
+    if edges_name:
+        edges = EdgesOutput(out / edges_name, attrs)
+        sim.add_writer("edges", edges, AtEnd())
     fw = None
     if fields:
-        fw = FieldsOutput(out, FIELDS, resume_time=t_resume, attrs=attrs)
+        fw = FieldsOutput(out, fields_name, resume_time=t_resume, attrs=attrs)
         if t_resume is not None:
             fw.last_t = t_resume if fw.pvd.entries else None
         sim.add_writer("fields", fw, times)
     sched = None
-    ck = CheckpointOutput(out / CHECKPOINT, metadata, before_save=ts.flush)
+
+    def before_save() -> None:
+        for flush in flushes:
+            flush()
+
+    ck = CheckpointOutput(out / CHECKPOINT, metadata, before_save=before_save)
     if checkpoint_every_steps is not None or checkpoint_every_seconds is not None:
         sched = CheckpointSchedule(checkpoint_every_steps, checkpoint_every_seconds)
         sim.add_writer("checkpoint", ck, sched)
     else:
-        from monolayer.freeboundary.schedules import AtEnd
-
         sim.add_writer("checkpoint", ck, AtEnd())
-    return Outputs(out, ts, fw, ck, sched, {"resumed_from": t_resume})
+    return Outputs(out, ts, fw, ck, sched, {"resumed_from": t_resume}, steps, edges)
 
 
 # --- pictures ---------------------------------------------------------------------------------
@@ -393,6 +511,8 @@ def make_pictures(
     movies: bool = True,
     force_gif: bool = False,
     dpi: float = 80.0,
+    timeseries_name: str = TIMESERIES,
+    fields_name: str = FIELDS,
 ) -> list[Path]:
     """Pictures and movies of a run, read from ``timeseries.nc`` and ``fields.pvd``.
 
@@ -412,7 +532,7 @@ def make_pictures(
     from monolayer.plotting.snapshots import edges_figure, plot_edges, plot_snapshot_file
 
     out = Path(out_dir)
-    with xr.open_dataset(out / TIMESERIES, engine="h5netcdf") as ds:
+    with xr.open_dataset(out / timeseries_name, engine="h5netcdf") as ds:
         ds = ds.load()
     k = float(ds.attrs["k"]) if k is None else float(k)
     if length_scale is None and "length_scale_um" in ds.attrs:
@@ -427,7 +547,7 @@ def make_pictures(
     times = sorted(edges)
     tlim = (times[0], times[-1])
     written.append(plot_edges(edges, k, out / "edges.png", length_scale, periods, tlim=tlim))
-    pvd = out / f"{FIELDS}.pvd"
+    pvd = out / f"{fields_name}.pvd"
     entries = read_pvd(pvd) if pvd.is_file() else []
 
     def edge_at(t: float) -> NDArray[np.float64]:
@@ -496,12 +616,15 @@ class RunFailed(RuntimeError):
     """The run stopped on a failure (message says why); outputs so far are on disk."""
 
 
-def _config_attrs(cfg: Any, text: str) -> dict[str, Any]:
+def _config_attrs(cfg: Any, text: str, path: Path | None = None) -> dict[str, Any]:
     attrs: dict[str, Any] = {"config": text, "config_source": str(cfg.source)}
+    if path is not None:
+        attrs["config_file"] = str(path)
     if cfg.physical is not None:
         attrs.update({f"physical_{k}": v for k, v in cfg.physical.to_dict().items()})
         attrs["length_scale_um"] = float(cfg.physical.length_scale)
         attrs["time_scale_h"] = float(cfg.physical.time_scale)
+        attrs["time_scale_hours"] = float(cfg.physical.time_scale)
     return attrs
 
 
@@ -510,12 +633,12 @@ def run_config(
     out_dir: str | Path | None = None,
     *,
     resume: bool = False,
-    checkpoint_every_steps: int | None = 50,
-    checkpoint_every_seconds: float | None = 600.0,
-    pictures: bool = True,
-    movies: bool = True,
+    checkpoint_every_steps: int | None = None,
+    checkpoint_every_seconds: float | None = None,
+    pictures: bool | None = None,
+    movies: bool | None = None,
     force_gif: bool = False,
-    progress: bool = False,
+    progress: bool | Callable[[float, float], Any] = False,
     log: Any = None,
     step_delay: float = 0.0,
 ) -> Any:
@@ -526,15 +649,19 @@ def run_config(
     config : str or Path
         TOML configuration (:mod:`monolayer.freeboundary.config`).
     out_dir : str or Path, optional
-        Output directory (default: ``[output] directory`` of the config).
+        Output directory (default: ``[output] directory`` of the config, relative to the
+        working directory).
     resume : bool
         Continue from ``out_dir/checkpoint.npz``.
     checkpoint_every_steps, checkpoint_every_seconds : optional
-        Checkpoint schedule.
-    pictures, movies, force_gif : bool
-        Draw pictures / movies after the run (GIF instead of mp4 with ``force_gif``).
-    progress : bool
-        Print the time after every output.
+        Checkpoint schedule (default: ``[output]`` of the config; 0 = off).
+    pictures, movies : bool, optional
+        Draw pictures / movies after the run (default: ``[output] pictures`` / ``movie``).
+    force_gif : bool
+        GIF instead of mp4.
+    progress : bool or callable
+        ``True``: print the time after every step; a callable is called as
+        ``progress(t, t_end)`` (e.g. a tqdm update).
     log : file, optional
         Where messages go (default ``sys.stderr``).
     step_delay : float
@@ -543,6 +670,7 @@ def run_config(
     Returns
     -------
     SimulationResult
+        Or ``None`` when resuming a run that had already finished.
 
     Raises
     ------
@@ -560,7 +688,17 @@ def run_config(
     config = Path(config)
     cfg = load_config(config)
     text = config.read_text()
-    out = Path(out_dir) if out_dir is not None else config.parent / cfg.output["directory"]
+    opts = cfg.output
+    out = Path(out_dir) if out_dir is not None else Path(opts["directory"])
+
+    def setting(value: Any, key: str) -> Any:
+        value = opts[key] if value is None else value
+        return value or None  # 0 = off
+
+    every_steps = setting(checkpoint_every_steps, "checkpoint_every_steps")
+    every_seconds = setting(checkpoint_every_seconds, "checkpoint_every_seconds")
+    pictures = bool(opts["pictures"] if pictures is None else pictures)
+    movies = bool(opts["movie"] if movies is None else movies)
     times = cfg.output_times()
     sim = Simulation(cfg.params, **cfg.simulation_kwargs())
     state = None
@@ -582,22 +720,30 @@ def run_config(
             return None
         if not supports_restart(sim):
             raise CheckpointError("this Simulation cannot restart (RESTART_PROTOCOL)")
+    fields_name = opts["vtk"]
     outputs = attach_outputs(
         sim,
         out,
         times,
-        checkpoint_every_steps=checkpoint_every_steps,
-        checkpoint_every_seconds=checkpoint_every_seconds,
-        attrs=_config_attrs(cfg, text),
+        fields=bool(fields_name),
+        checkpoint_every_steps=every_steps,
+        checkpoint_every_seconds=every_seconds,
+        attrs=_config_attrs(cfg, text, config),
         metadata={"config": text},
         resume_state=state,
+        timeseries_name=opts["timeseries"],
+        fields_name=fields_name or FIELDS,
+        steps_name=opts["steps"] or None,
+        edges_name=opts["edges"] or None,
     )
     if step_delay > 0:
         sim.add_callback("step_delay", lambda s: time.sleep(step_delay))
     print(f"monolayer simulate: {sim} -> {out}" + (" (resumed)" if state else ""), file=log)
 
     def show(t: float, t_end: float) -> None:
-        if progress:
+        if callable(progress):
+            progress(t, t_end)
+        elif progress:
             print(f"t = {t:.6g} / {t_end:.6g}", file=log)
 
     kwargs: dict[str, Any] = {"output_times": times, "progress": show}
@@ -606,10 +752,18 @@ def run_config(
     length = cfg.physical.length_scale if cfg.physical is not None else None
 
     def draw() -> None:
-        if not pictures or not (out / TIMESERIES).is_file():
+        if not pictures or not (out / opts["timeseries"]).is_file():
             return
         try:
-            make_pictures(out, sim.k, length, movies=movies, force_gif=force_gif)
+            make_pictures(
+                out,
+                sim.k,
+                length,
+                movies=movies,
+                force_gif=force_gif,
+                timeseries_name=opts["timeseries"],
+                fields_name=fields_name or FIELDS,
+            )
         except Exception as exc:  # noqa: BLE001 - pictures never lose the run's data
             print(f"monolayer simulate: pictures failed: {exc}", file=log)
 
@@ -622,8 +776,9 @@ def run_config(
         raise RunFailed(f"simulation aborted: {type(exc).__name__}: {exc}") from exc
     s = result.stats
     print(
-        f"monolayer simulate: {result.message}; {s.get('steps')} steps, "
-        f"{s.get('remeshes')} remeshes, {time.perf_counter() - t0:.1f} s",
+        f"monolayer simulate: {result.message}; {s.get('steps')} steps "
+        f"({s.get('rejected')} rejected), {s.get('remeshes')} remeshes, "
+        f"{time.perf_counter() - t0:.1f} s; output in {out}",
         file=log,
     )
     draw()
@@ -655,6 +810,61 @@ def _record_crash(sim: Any, outputs: Outputs, exc: BaseException) -> None:
         pass
 
 
+def simulate(
+    config: str | Path,
+    out_dir: str | Path | None = None,
+    *,
+    resume: bool = False,
+    **kwargs: Any,
+) -> int:
+    """:func:`run_config` with the exit codes of ``monolayer simulate``.
+
+    SIGTERM (a batch system's stop) ends the run like Ctrl-C: the last accepted state is
+    checkpointed and the outputs are complete up to it. Messages go to ``sys.stderr``.
+
+    Returns
+    -------
+    int
+        0 done (``t_end`` or a stop criterion, or nothing left to resume), 1 the simulation
+        failed (outputs up to the last good state written), 2 bad configuration or
+        checkpoint, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM); resume the last two
+        with ``--resume``.
+    """
+    terminated = []
+
+    def terminate(signum: int, frame: Any) -> None:
+        # a batch system's SIGTERM stops the run like Ctrl-C: last good state written
+        terminated.append(signum)
+        raise KeyboardInterrupt
+
+    try:
+        previous = signal.signal(signal.SIGTERM, terminate)
+    except ValueError:  # not in the main thread: leave SIGTERM alone
+        previous = None
+    interrupted = False
+    try:
+        result = run_config(config, out_dir, resume=resume, **kwargs)
+        interrupted = result is not None and "interrupted" in str(result.message)
+    except (ValueError, CheckpointError) as exc:
+        print(f"monolayer simulate: error: {exc}", file=sys.stderr)
+        return 2
+    except RunFailed as exc:
+        print(f"monolayer simulate: failed: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+    if terminated:  # the solver stopped cleanly, but the run is not complete
+        print("monolayer simulate: terminated; resume with --resume", file=sys.stderr)
+        return 128 + signal.SIGTERM
+    if interrupted:
+        print("monolayer simulate: interrupted; resume with --resume", file=sys.stderr)
+        return 130
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m monolayer.freeboundary_io CONFIG.toml --out DIR [--resume]``; exit code."""
     p = argparse.ArgumentParser(
@@ -663,51 +873,28 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("config")
     p.add_argument("--out", help="output directory (default: [output] directory)")
     p.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.npz")
-    p.add_argument("--checkpoint-steps", type=int, default=50)
-    p.add_argument("--checkpoint-seconds", type=float, default=600.0)
+    p.add_argument("--checkpoint-steps", type=int, help="default [output] checkpoint_every_steps")
+    p.add_argument(
+        "--checkpoint-seconds", type=float, help="default [output] checkpoint_every_seconds"
+    )
     p.add_argument("--no-pictures", action="store_true")
     p.add_argument("--no-movies", action="store_true")
     p.add_argument("--gif", action="store_true", help="GIF movies instead of mp4")
     p.add_argument("--progress", action="store_true")
     p.add_argument("--step-delay", type=float, default=0.0, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
-
-    terminated = []
-
-    def terminate(signum: int, frame: Any) -> None:
-        # a batch system's SIGTERM stops the run like Ctrl-C: last good state written
-        terminated.append(signum)
-        raise KeyboardInterrupt
-
-    previous = signal.signal(signal.SIGTERM, terminate)
-    try:
-        run_config(
-            args.config,
-            args.out,
-            resume=args.resume,
-            checkpoint_every_steps=args.checkpoint_steps or None,
-            checkpoint_every_seconds=args.checkpoint_seconds or None,
-            pictures=not args.no_pictures,
-            movies=not args.no_movies,
-            force_gif=args.gif,
-            progress=args.progress,
-            step_delay=args.step_delay,
-        )
-    except (ValueError, CheckpointError) as exc:
-        print(f"monolayer simulate: error: {exc}", file=sys.stderr)
-        return 2
-    except RunFailed as exc:
-        print(f"monolayer simulate: failed: {exc}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print("monolayer simulate: interrupted; resume with --resume", file=sys.stderr)
-        return 130
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-    if terminated:  # the solver stopped cleanly, but the run is not complete
-        print("monolayer simulate: terminated; resume with --resume", file=sys.stderr)
-        return 128 + signal.SIGTERM
-    return 0
+    return simulate(
+        args.config,
+        args.out,
+        resume=args.resume,
+        checkpoint_every_steps=args.checkpoint_steps,
+        checkpoint_every_seconds=args.checkpoint_seconds,
+        pictures=False if args.no_pictures else None,
+        movies=False if args.no_movies else None,
+        force_gif=args.gif,
+        progress=args.progress,
+        step_delay=args.step_delay,
+    )
 
 
 if __name__ == "__main__":

@@ -1,13 +1,19 @@
-"""``monolayer simulate CONFIG.toml``: run a free-boundary simulation from a TOML file.
+"""``monolayer simulate CONFIG.toml --out DIR [--resume]``: a free-boundary run from a TOML file.
 
+Writes into DIR the time series (``timeseries.nc``), the ParaView series (``fields.pvd``),
+checkpoints (``checkpoint.npz``), pictures and movies; ``--resume`` continues from the last
+checkpoint. All of it is :func:`monolayer.freeboundary_io.simulate`; this module only parses.
 ``monolayer simulate --print-config`` writes the commented default configuration.
+
+Exit codes: 0 done, 1 the simulation failed (outputs up to the last good state written), 2 bad
+configuration or checkpoint, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
+from typing import Any
 
 __all__ = ["register", "run"]
 
@@ -18,13 +24,40 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "simulate",
         help="free-boundary (ALE finite-element) simulation of the monolayer edge",
         description="Run a free-boundary simulation described by a TOML configuration; "
-        "see --print-config for all keys and their defaults.",
+        "see --print-config for all keys and their defaults. Exit codes: 0 done, 1 failed "
+        "(outputs up to the last good state written), 2 bad config or checkpoint, "
+        "130 Ctrl-C, 143 SIGTERM (resume with --resume).",
     )
     p.add_argument("config", nargs="?", help="TOML configuration file")
     p.add_argument(
         "--print-config", action="store_true", help="print the commented default config and exit"
     )
-    p.add_argument("--output", "-o", help="output directory (overrides [output] directory)")
+    p.add_argument(
+        "--out",
+        "--output",
+        "-o",
+        dest="output",
+        metavar="DIR",
+        help="output directory (overrides [output] directory)",
+    )
+    p.add_argument(
+        "--resume", action="store_true", help="continue from DIR/checkpoint.npz (same config)"
+    )
+    p.add_argument(
+        "--checkpoint-steps",
+        type=int,
+        metavar="N",
+        help="checkpoint every N steps (overrides [output] checkpoint_every_steps; 0 = never)",
+    )
+    p.add_argument(
+        "--checkpoint-seconds",
+        type=float,
+        metavar="M",
+        help="checkpoint every M wall seconds (overrides [output] checkpoint_every_seconds)",
+    )
+    p.add_argument("--no-pictures", action="store_true", help="no pictures or movies")
+    p.add_argument("--no-movies", action="store_true", help="pictures, but no movies")
+    p.add_argument("--gif", action="store_true", help="GIF movies instead of mp4")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -42,37 +75,9 @@ def run(args: argparse.Namespace) -> int:
 
     import tqdm
 
-    from monolayer.freeboundary import Simulation
-    from monolayer.freeboundary.output import EdgeWriter, TimeseriesWriter, VTKWriter
-    from monolayer.freeboundary.schedules import AtEnd, TimeInterval, WallTimeInterval
+    from monolayer.freeboundary_io import simulate
 
-    out = cfg.output
-    directory = Path(args.output or out["directory"])
-    directory.mkdir(parents=True, exist_ok=True)
-    meta: dict[str, object] = {"config_file": str(args.config)}
-    if cfg.physical is not None:
-        meta.update({f"physical_{k}": v for k, v in cfg.physical.to_dict().items()})
-        meta["time_scale_hours"] = cfg.physical.time_scale
-        meta["length_scale_um"] = cfg.physical.length_scale
-    sim = Simulation(cfg.params, metadata=meta, **cfg.simulation_kwargs())
-    times = cfg.output_times()
-    if out["timeseries"]:
-        sim.add_writer("timeseries", TimeseriesWriter(directory / out["timeseries"]), AtEnd())
-    if out["steps"]:
-        # every accepted step; rewritten every 30 s of wall time so long runs leave
-        # partial results on disk
-        sim.add_writer(
-            "steps",
-            TimeseriesWriter(directory / out["steps"], every_step=True),
-            WallTimeInterval(30.0),
-        )
-    if out["edges"]:
-        sim.add_writer("edges", EdgeWriter(directory / out["edges"]), AtEnd())
-    if out["vtk"]:
-        interval = cfg.t_end / max(1, len(times) - 1)
-        sim.add_writer("vtk", VTKWriter(directory / out["vtk"]), TimeInterval(interval))
-    print(f"monolayer simulate: {sim}", file=sys.stderr)
-    show = out["progress"] and not args.no_progress
+    show = cfg.output["progress"] and not args.no_progress
     with tqdm.tqdm(
         total=cfg.t_end,
         disable=not show,
@@ -84,12 +89,13 @@ def run(args: argparse.Namespace) -> int:
         def progress(t: float, t_end: float) -> None:
             bar.update(t - bar.n)
 
-        result = sim.run(cfg.t_end, output_times=times, progress=progress)
-    s = result.stats
-    print(
-        f"monolayer simulate: {result.message}; {s['steps']} steps "
-        f"({s['rejected']} rejected), {s['remeshes']} remeshes, {s['wall_time']:.1f} s; "
-        f"output in {directory}",
-        file=sys.stderr,
-    )
-    return 0 if result.status >= 0 else 1
+        options: dict[str, Any] = {
+            "resume": args.resume,
+            "checkpoint_every_steps": args.checkpoint_steps,
+            "checkpoint_every_seconds": args.checkpoint_seconds,
+            "pictures": False if args.no_pictures else None,
+            "movies": False if args.no_movies or args.no_pictures else None,
+            "force_gif": args.gif,
+            "progress": progress,
+        }
+        return simulate(args.config, args.output, **options)

@@ -70,14 +70,18 @@ max_steps = 0           # 0 = unlimited
 wall_time_limit = 0.0   # seconds, 0 = unlimited
 L1_max = 0.0            # stop when |L1| exceeds this, 0 = never
 
-[output]
-directory = "out"       # created if missing
+[output]                # monolayer simulate CONFIG.toml --out DIR writes these into DIR
+directory = "out"       # default DIR (relative to the config file); created if missing
 n_outputs = 21          # output times linspace(0, t_end, n_outputs) ...
 output_times = []       # ... unless listed here explicitly
-timeseries = "timeseries.nc"   # diagnostics at the output times
+timeseries = "timeseries.nc"   # diagnostics and edge curves at the output times
 steps = "steps.nc"      # diagnostics at every accepted step ("" = none)
-edges = "edges.nc"      # edge curves at the output times ("" = none)
-vtk = ""                # ParaView prefix, e.g. "fields" ("" = none)
+edges = ""              # separate file of edge curves x(t, point), y(t, point) ("" = none)
+vtk = "fields"          # ParaView series fields.pvd + fields_NNNNNN.vtu ("" = none)
+checkpoint_every_steps = 50      # checkpoint.npz every N accepted steps (0 = never) ...
+checkpoint_every_seconds = 600.0 # ... and every M wall seconds (0 = never); resume with --resume
+pictures = true         # edges.png and snapshot_final.png after the run
+movie = true            # edges.mp4 and fields.mp4 after the run (GIF without ffmpeg)
 progress = true         # tqdm progress bar
 """
 
@@ -117,8 +121,12 @@ _SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any]]] = {
         "output_times": (list, []),
         "timeseries": (str, "timeseries.nc"),
         "steps": (str, "steps.nc"),
-        "edges": (str, "edges.nc"),
-        "vtk": (str, ""),
+        "edges": (str, ""),
+        "vtk": (str, "fields"),
+        "checkpoint_every_steps": (int, 50),
+        "checkpoint_every_seconds": ((int, float), 600.0),
+        "pictures": (bool, True),
+        "movie": (bool, True),
         "progress": (bool, True),
     },
 }
@@ -329,6 +337,14 @@ def parse_config(
     for key in ("dt_initial", "dt_max", "max_steps", "wall_time_limit", "L1_max"):
         _positive(where, "time", key, tm[key], strict=False)
 
+    for key in ("checkpoint_every_steps", "checkpoint_every_seconds"):
+        _positive(where, "output", key, out[key], strict=False)
+    for key in ("timeseries", "steps", "edges", "vtk"):
+        name = out[key]
+        if name and (Path(name).name != name or name in (".", "..")):
+            raise _err(where, f"[output] {key} must be a file name in the directory, got {name!r}")
+    if not out["timeseries"]:
+        raise _err(where, "[output] timeseries must name a file (resume and pictures need it)")
     if out["n_outputs"] < 2:
         raise _err(where, "[output] n_outputs must be >= 2")
     times = out["output_times"]
