@@ -182,7 +182,9 @@ def run_one(run: PaperRun, raw: Path, budget: float | None = None) -> dict[str, 
         summary["pictures"] = [str((dest / f.name).relative_to(ROOT)) for f in files]
     except Exception as exc:  # noqa: BLE001
         summary["pictures_error"] = f"{type(exc).__name__}: {exc}"
-    np.savez_compressed(dest / "edges.npz", **{f"t={t:.6g}": e for t, e in res.edges.items()})
+    np.savez_compressed(
+        dest / "edges.npz", **{f"t={t:.6g}": e.astype(np.float32) for t, e in res.edges.items()}
+    )
     # the last accepted edge (where a stop criterion fired), not always an output time
     np.save(dest / "edge_final.npy", res.edge.points.astype(np.float32))
     _history(res, dest / "history.csv")
@@ -200,7 +202,7 @@ def _history(res: Any, path: Path) -> None:
 # --- L10 independence -------------------------------------------------------------------------
 def _load_edges(name: str) -> dict[float, np.ndarray]:
     with np.load(RESULTS / name / "edges.npz") as z:
-        return {float(key[2:]): z[key] for key in z.files}
+        return {float(key[2:]): z[key].astype(float) for key in z.files}
 
 
 def _shape(edge: np.ndarray, n: int = 400) -> np.ndarray:
@@ -222,6 +224,12 @@ def l10_check(a: str = "fig4e", b: str = "fig4e_L3e-3") -> dict[str, Any]:
     # comparison levels: L1 values both runs reached at an output time
     top = min(max(la.values()), max(lb.values()))
     rows = []
+
+    def t_at(series: dict[float, float], level: float) -> float:
+        ts = np.array(sorted(series))
+        ls = np.log(np.array([series[t] for t in ts]))
+        return float(np.interp(np.log(level), np.maximum.accumulate(ls), ts))
+
     for level in (0.25 * top, 0.5 * top, top):
         ta = min(la, key=lambda t: abs(la[t] - level))
         tb = min(lb, key=lambda t: abs(lb[t] - level))
@@ -229,6 +237,7 @@ def l10_check(a: str = "fig4e", b: str = "fig4e_L3e-3") -> dict[str, Any]:
         amp = max(np.ptp(sa), np.ptp(sb)) / 2
         rows.append({
             "L1_level": level, "t_a": ta, "t_b": tb, "time_shift": tb - ta,
+            "time_shift_interp": t_at(lb, level) - t_at(la, level),
             "L1_a": la[ta], "L1_b": lb[tb],
             "fingers_a": crests(ea[ta], 0.05),
             "fingers_b": crests(eb[tb], 0.05),
@@ -303,13 +312,15 @@ def markdown(data: dict[str, Any]) -> str:
     if chk:
         lines += [
             "", f"## L10 independence: {chk['a']} (L10 = 1e-2) vs {chk['b']} (L10 = 3e-3)", "",
-            "| L1 level | t (1e-2) | t (3e-3) | shift | fingers | max diff of (y - mean)/L1 |",
-            "|---|---|---|---|---|---|",
+            "| L1 level | t (1e-2) | t (3e-3) | shift (outputs) | shift (interpolated) | fingers "
+            "| max diff of (y - mean)/L1 |",
+            "|---|---|---|---|---|---|---|",
         ]
         for row in chk["levels"]:
             lines.append(
                 f"| {row['L1_level']:.3g} | {row['t_a']:.4g} | {row['t_b']:.4g} | "
-                f"{row['time_shift']:.3g} | {row['fingers_a']} / {row['fingers_b']} | "
+                f"{row['time_shift']:.3g} | {row.get('time_shift_interp', math.nan):.3g} | "
+                f"{row['fingers_a']} / {row['fingers_b']} | "
                 f"{row['shape_diff_rel']:.3g} |"
             )
     return "\n".join(lines) + "\n"
@@ -379,6 +390,13 @@ def report(data: dict[str, Any]) -> dict[str, Any]:
         if not npz.is_file():
             continue
         edges = _load_edges(name)
+        if npz.stat().st_size > 300_000 and any(e.dtype != np.float32 for e in edges.values()):
+            np.savez_compressed(npz, **{
+                k: v for k, v in zip(
+                    (f"t={t:.6g}" for t in edges), (e.astype(np.float32) for e in edges.values()),
+                    strict=True,
+                )
+            })
         t_last = max(edges)
         h = float(r.get("h_edge", 0.05))
         r.update(linear_reference(r))
