@@ -174,3 +174,35 @@ def test_kill_then_resume_gives_the_same_final_edge(
         ref / "fields.pvd")]  # fmt: skip
     for _, f in read_pvd(run / "fields.pvd"):
         assert f.is_file()
+
+
+def test_ctrl_c_exits_130_and_resumes_exactly(tmp_path, monkeypatch, capsys):
+    """Ctrl-C in the time loop: exit code 130, a final checkpoint, and an exact resume."""
+    cfg = tmp_path / "sim.toml"
+    cfg.write_text(CONFIG)
+    ref, run = tmp_path / "ref", tmp_path / "run"
+    assert fio.simulate(cfg, ref, pictures=False) == 0
+    calls = []
+
+    def ctrl_c(seconds):
+        calls.append(seconds)
+        if len(calls) == 5:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(time, "sleep", ctrl_c)  # the --step-delay callback sleeps
+    assert fio.simulate(cfg, run, pictures=False, step_delay=1.0) == 130
+    monkeypatch.undo()
+    assert "resume with --resume" in capsys.readouterr().err
+    state = load_checkpoint(run / "checkpoint.npz")
+    assert state["final_status"] == 1 and state["n_steps"] == 5
+    assert _read(run / "timeseries.nc").attrs["status"] == "stopped"
+    assert fio.simulate(cfg, run, resume=True, pictures=False) == 0
+    a, b = _read(ref / "timeseries.nc"), _read(run / "timeseries.nc")
+    np.testing.assert_array_equal(a["edge_y"].values, b["edge_y"].values)
+    np.testing.assert_array_equal(a["L1"].values, b["L1"].values)
+    assert b.attrs["status"] == "ok" and a.attrs["steps"] == b.attrs["steps"]
+    steps_a, steps_b = _read(ref / "steps.nc"), _read(run / "steps.nc")
+    np.testing.assert_array_equal(steps_a["t"].values, steps_b["t"].values)
+    # a finished run has nothing to resume
+    assert fio.simulate(cfg, run, resume=True, pictures=False) == 0
+    assert "nothing to resume" in capsys.readouterr().err
