@@ -255,3 +255,19 @@ def test_physical_example_records_its_scales(tmp_path):
     assert ts.attrs["time_scale_hours"] == pytest.approx(cfg.physical.time_scale)
     assert ts.attrs["physical_ell"] == cfg.physical.ell
     assert ts.t.values[-1] == pytest.approx(0.01 / cfg.physical.time_scale)
+
+
+def test_print_config_lists_every_key_with_its_default():
+    """``--print-config`` (DEFAULT_CONFIG) and the schema of the loader agree."""
+    from monolayer.freeboundary.config import _SCHEMA
+
+    data = tomllib.loads(DEFAULT_CONFIG)
+    for table, keys in _SCHEMA.items():
+        shown = data[table]
+        missing = set(keys) - set(shown) - {"t_end_hours", "edge_file"}  # commented there
+        assert not missing, (table, missing)
+        for key, value in shown.items():
+            assert value == keys[key][1], (table, key)
+    out = parse_config(data).output
+    assert out["checkpoint_every_steps"] == 50 and out["checkpoint_every_seconds"] == 600.0
+    assert out["pictures"] is True and out["movie"] is True

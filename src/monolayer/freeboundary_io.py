@@ -320,23 +320,30 @@ def _status(code: int) -> str:
 class StepsOutput:
     """Writer of ``steps.nc``: the diagnostics of every accepted step (``sim.timeseries_so_far``).
 
-    Rewritten atomically by :meth:`flush` (before every checkpoint) and at the end, with
-    ``status`` and ``message`` of the run.
+    Rewritten atomically by :meth:`flush` (before a checkpoint, at most every
+    ``min_interval`` wall seconds: the file grows with the run) and at the end, with
+    ``status`` and ``message`` of the run. A resumed run rewrites it from the rows in the
+    checkpoint, so a file lagging behind the last checkpoint loses nothing.
     """
 
-    def __init__(self, path: str | Path, attrs: dict[str, Any] | None = None) -> None:
+    def __init__(
+        self, path: str | Path, attrs: dict[str, Any] | None = None, min_interval: float = 30.0
+    ) -> None:
         self.path = Path(path)
         self.extra = dict(attrs or {})
+        self.min_interval = float(min_interval)
         self.sim: Any = None
+        self._last_write = -math.inf
 
     def flush(self) -> None:
-        if self.sim is None:
+        if self.sim is None or time.monotonic() - self._last_write < self.min_interval:
             return
         from monolayer.io.timeseries import write_netcdf_atomic
 
         ds = self.sim.timeseries_so_far()
         ds.attrs.update({**self.extra, "status": "running"})
         write_netcdf_atomic(ds, self.path)
+        self._last_write = time.monotonic()
 
     def write(self, sim: Any) -> None:
         self.sim = sim
