@@ -49,8 +49,9 @@ def run_figures(args: argparse.Namespace) -> int:
     reports = make_figures(args.out, quick=args.quick, only=names, cache=args.cache,
                            nonlinear=not args.no_nonlinear, log=log,
                            max_run_seconds=args.max_run_seconds)
+    mode = "quick" if args.quick else "full"
     summary = {
-        "mode": "quick" if args.quick else "full",
+        "mode": mode,
         "nonlinear": not args.no_nonlinear,
         "figures": {r.name: {"seconds": round(r.seconds, 2),
                              "files": [str(p) for p in r.files],
@@ -64,7 +65,7 @@ def run_figures(args: argparse.Namespace) -> int:
         )
 
         rows = compute_statements() + nonlinear_statements(
-            [(r.name, x) for r in reports for x in r.runs], summary["mode"])
+            [(r.name, x) for r in reports for x in r.runs], mode)
         out = Path(args.out)
         (out / "statements.md").write_text(statements_markdown(rows))
         (out / "statements.json").write_text(json.dumps(rows, indent=2))

@@ -124,7 +124,7 @@ def make_figures(
         t0 = time.perf_counter()
         first = len(ctx.records)
         data = module.compute(ctx)
-        with plt.rc_context(RC):
+        with plt.rc_context(RC):  # type: ignore[arg-type]
             fig = module.plot(data)
             fig.suptitle(f"Fig. {name[3:]}: {module.TITLE}"
                          + ("  [quick mode]" if quick else ""), fontsize=10)

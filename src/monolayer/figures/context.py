@@ -10,11 +10,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TypeVar
 
 from monolayer.figures.cache import RunCache
 from monolayer.figures.runner import RunRecord, RunSpec
 
 __all__ = ["Context"]
+
+T = TypeVar("T")
 
 
 def _default_mesh(Lambda: float) -> tuple[float, float]:
@@ -64,7 +67,7 @@ class Context:
         """Integrator tolerances of the linear-theory curves (library defaults in full mode)."""
         return {"rtol": 1e-6, "atol": 1e-9} if self.quick else {}
 
-    def pick(self, full, quick):  # noqa: ANN001, ANN201 - any value
+    def pick(self, full: T, quick: T) -> T:
         """``quick`` in quick mode, else ``full``."""
         return quick if self.quick else full
 

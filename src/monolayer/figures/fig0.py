@@ -14,6 +14,7 @@ from __future__ import annotations
 import warnings
 
 import matplotlib.pyplot as plt
+from matplotlib.figure import Figure
 
 import monolayer as ml
 from monolayer.figures.context import Context
@@ -41,7 +42,7 @@ def compute(ctx: Context) -> dict:
             "time": phys.time_scale, "t_end": t_end, "run": rec}
 
 
-def plot(d: dict):  # noqa: ANN201
+def plot(d: dict) -> Figure:
     fig, axes = plt.subplots(1, 2, figsize=(13, 4.6), layout="constrained")
     rec = d["run"]
     p = d["params"]

@@ -9,6 +9,7 @@ the short-time rate :math:`\\omega_S(k)` in the inset.
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.figure import Figure
 
 import monolayer as ml
 from monolayer.figures.context import Context
@@ -42,7 +43,7 @@ def compute(ctx: Context) -> dict:
             "runs": runs}
 
 
-def plot(d: dict):  # noqa: ANN201 - matplotlib Figure
+def plot(d: dict) -> Figure:
     """Three panels as in the paper."""
     fig, ax = figure(1, 3, figsize=(14, 3.9))
     ax[0].plot(d["t"], d["L0"], color="C0", label="$L_0(t)$ (library)")

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 import monolayer as ml
 from monolayer.figures.context import Context
@@ -38,7 +39,7 @@ def compute(ctx: Context) -> dict:
     return out
 
 
-def plot(d: dict):  # noqa: ANN201
+def plot(d: dict) -> Figure:
     """(a) on the left, (b, c) top and (d, e) bottom of the right block."""
     fig = plt.figure(figsize=(13, 6.2), layout="constrained")
     gs = fig.add_gridspec(2, 3)

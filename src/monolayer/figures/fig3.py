@@ -8,6 +8,7 @@ criterion :math:`|d\\omega_{inst}/dt| < 10^{-2}` holds) for several :math:`\\Lam
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.figure import Figure
 
 import monolayer as ml
 from monolayer.figures.context import Context
@@ -38,7 +39,7 @@ def compute(ctx: Context) -> dict:
             "k_max": mp.k_max.values[:, 0], "omega_max": mp.omega_max.values[:, 0]}
 
 
-def plot(d: dict):  # noqa: ANN201
+def plot(d: dict) -> Figure:
     fig, ax = figure(1, 3, figsize=(13, 3.9))
     missing = []
     for i, (lam, (ws, wl, reason)) in enumerate(d["rates"].items()):

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 import monolayer as ml
 from monolayer.figures.context import Context
@@ -50,7 +51,7 @@ def compute(ctx: Context) -> dict:
     return out
 
 
-def plot(d: dict):  # noqa: ANN201
+def plot(d: dict) -> Figure:
     fig = plt.figure(figsize=(13, 9.5), layout="constrained")
     gs = fig.add_gridspec(3, 2, height_ratios=[1, 1, 1.15])
     for col, (lam, fr) in enumerate(d["fronts"].items()):

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 import monolayer as ml
 from monolayer.figures.context import Context
@@ -55,9 +56,10 @@ def compute(ctx: Context) -> dict:
     return {"t": t, "cases": cases, "profiles": profiles}
 
 
-def plot(d: dict):  # noqa: ANN201
+def plot(d: dict) -> Figure:
     fig = plt.figure(figsize=(13, 8.4), layout="constrained")
-    top, bottom = fig.subfigures(2, 1, height_ratios=[1, 1.05])
+    gs = fig.add_gridspec(2, 1, height_ratios=[1, 1.05])
+    top, bottom = fig.add_subfigure(gs[0]), fig.add_subfigure(gs[1])
     axes_top = top.subplots(1, 4)
     axes_bottom = bottom.subplots(1, 3)
     cm = plt.colormaps["viridis"]

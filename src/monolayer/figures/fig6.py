@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.figure import Figure
 
 import monolayer as ml
 from monolayer.figures.context import Context
@@ -32,7 +33,7 @@ def compute(ctx: Context) -> dict:
     }
 
 
-def plot(d: dict):  # noqa: ANN201
+def plot(d: dict) -> Figure:
     fig, ax = figure(1, 3, figsize=(13, 3.9))
     m = ax[0].contourf(d["beta"], d["Lambda"], d["map"], levels=24, cmap="viridis")
     cs = ax[0].contour(d["beta"], d["Lambda"], d["map"], levels=[-1.5, -1.0, -0.5],

@@ -9,6 +9,7 @@ panel labels, which the text does not give; ours are stated in each title.
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
+from matplotlib.figure import Figure
 
 import monolayer as ml
 from monolayer.figures.context import Context
@@ -33,7 +34,7 @@ def compute(ctx: Context) -> dict:
     return {"runs": runs}
 
 
-def plot(d: dict):  # noqa: ANN201
+def plot(d: dict) -> Figure:
     fig, axes = plt.subplots(len(ROWS), len(BETAS), figsize=(13, 6.6), layout="constrained")
     letters = iter("abcdef")
     for r, (lam, _alpha, _t) in enumerate(ROWS):

@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.figure import Figure
 
 import monolayer as ml
 from monolayer.figures.context import Context
@@ -27,7 +28,7 @@ def compute(ctx: Context) -> dict:
                      for a, m in maps.items()}}
 
 
-def plot(d: dict):  # noqa: ANN201
+def plot(d: dict) -> Figure:
     fig, ax = figure(2, 2, figsize=(10, 7.2))
     letters = iter("abcd")
     for row, (alpha, (w, k, edge)) in enumerate(d["maps"].items()):

@@ -14,6 +14,7 @@ import textwrap
 
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.figure import Figure, SubFigure
 from matplotlib.tri import Triangulation
 
 from monolayer.figures.runner import SUBDIVISION_TRIANGLES, RunRecord
@@ -88,11 +89,13 @@ def _edge_line(edge: np.ndarray, width: float, n_wavelengths: int) -> tuple[np.n
     order = np.argsort(x) if np.all(np.diff(x) >= 0) or np.all(np.diff(x) <= 0) else None
     if order is not None:
         x, y = x[order], y[order]
-    xs, ys = [], []
+    xs: list[np.ndarray] = []
+    ys: list[np.ndarray] = []
+    gap = np.array([np.nan])
     for j in range(n_wavelengths):
         shift = 2.0 * width * j
-        xs += [shift - x[::-1], shift + x, [np.nan]]
-        ys += [y[::-1], y, [np.nan]]
+        xs += [shift - x[::-1], shift + x, gap]
+        ys += [y[::-1], y, gap]
     return np.concatenate(xs), np.concatenate(ys)
 
 
@@ -104,7 +107,7 @@ def draw_snapshot(
     length_scale: float = 1.0,
     value_scale: dict[str, float] | None = None,
     cbar_labels: dict[str, str] | None = None,
-    fig=None,  # noqa: ANN001
+    fig: Figure | SubFigure | None = None,
     n_edges: int = 5,
 ) -> str:
     """Draw the run's last snapshot; returns what was drawn ("fields", "edges" or "none").

@@ -47,7 +47,8 @@ def compute_statements() -> list[dict]:
     # --- Fig. 1 ---------------------------------------------------------------------------
     fr = ml.front_position(np.linspace(0, 5.5, 56), 0, 0, 0)
     err = float(np.max(np.abs(fr.L0 * (1 - fr.t / 6) - 1)))
-    t_sing = ml.front_position([0.0, 7.0], 0, 0, 0).t_singular
+    t_est = ml.front_position([0.0, 7.0], 0, 0, 0).t_singular
+    t_sing = float("nan") if t_est is None else float(t_est)
     rows.append(_row("1a", "L0(t) = (1 - t/6)^-1, singular at t = 6", "t* = 6",
                      f"t* = {t_sing:.6f}; max rel. dev. from (1-t/6)^-1 on [0, 5.5]: {err:.1e}",
                      abs(t_sing - 6) < 1e-3 and err < 1e-8))
@@ -176,9 +177,9 @@ def compute_statements() -> list[dict]:
     rows.append(_row("5d", "contracting case: L1 first grows, then decays at long time",
                      "grows then decays", f"k = 0.1: peak L1/L1,0 = {a1[i]:.2f} at t = "
                      f"{tt[i]:.1f}, {a1[-1]:.2f} at t = 30", bool(0 < i < len(tt) - 1)))
-    lam = np.linspace(0, 8, 81)
-    beta = np.linspace(0, 10, 101)
-    AC = ml.critical_alpha(lam[:, None], beta[None, :])
+    lam_g = np.linspace(0, 8, 81)
+    beta_g = np.linspace(0, 10, 101)
+    AC = ml.critical_alpha(lam_g[:, None], beta_g[None, :])
     rows.append(_row("6", "|alpha_c| decreases with beta for every Lambda and increases with "
                      "Lambda for every beta; alpha_c -> 0 as beta -> infinity", "monotone, -> 0",
                      f"monotone on Lambda = 0..8 x beta = 0..10; alpha_c(1, 1e4) = "
