@@ -87,6 +87,14 @@ RUNS = {
             "fig4e_rtol1e-5", "fig4e.toml", 300, 11, {"rtol": 1e-5},
             "fig4e with the default tolerance rtol = 1e-5 (diagnosis of the grid-scale kinks)",
         ),
+        PaperRun(
+            "fig4e_normal", "fig4e.toml", 300, 11, {"tangential": "normal"},
+            "fig4e with pure normal edge-node motion (diagnosis of the grid-scale kinks)",
+        ),
+        PaperRun(
+            "fig4e_q0.2", "fig4e.toml", 300, 11, {"remesh_quality": 0.2},
+            "fig4e remeshing only below quality 0.2 (diagnosis of the grid-scale kinks)",
+        ),
         PaperRun("fig4f", "fig4f.toml", 720, 12),
         PaperRun("fig0", "fig0.toml", 720, 13),
     ]
