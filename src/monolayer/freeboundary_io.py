@@ -788,7 +788,8 @@ def run_config(
         f"{time.perf_counter() - t0:.1f} s; output in {out}",
         file=log,
     )
-    draw()
+    if not str(result.message).startswith("interrupted"):  # Ctrl-C/SIGTERM: exit promptly
+        draw()
     if result.status < 0:
         raise RunFailed(result.message)
     return result
@@ -851,7 +852,7 @@ def simulate(
     interrupted = False
     try:
         result = run_config(config, out_dir, resume=resume, **kwargs)
-        interrupted = result is not None and "interrupted" in str(result.message)
+        interrupted = result is not None and str(result.message).startswith("interrupted")
     except (ValueError, CheckpointError) as exc:
         print(f"monolayer simulate: error: {exc}", file=sys.stderr)
         return 2
