@@ -92,7 +92,7 @@ def test_bad_input_one_line_exit_2(argv, needle):
 def test_demo_writes_figures(tmp_path):
     from monolayer.demo import run
 
-    summary = run(tmp_path)
+    summary = run(tmp_path, simulate=False)
     assert summary["alpha_c(Lambda=1,beta=1)"] == pytest.approx(-0.9637, abs=1e-4)
     for name in ("baseflow.png", "dispersion.png", "summary.json"):
         assert (tmp_path / name).stat().st_size > 500

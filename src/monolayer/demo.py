@@ -1,13 +1,18 @@
-"""Flagship demo (``make demo``): base flow, wetting transition and short-time dispersion.
+"""Flagship demo (``make demo``): a finger grows on a spreading front, against linear theory.
 
 Writes to ``--out`` (default ``out/``):
 
-* ``baseflow.png``: L0(t) for the paper's cases, the flat-front velocity u0(y) below and
-  above the critical contractility, and the map of alpha_c(Lambda, beta) (Figs. 1a, 5a-c, 6a);
+* ``demo_run/``: a free-boundary simulation of ``examples/demo.toml`` (Lambda = 1,
+  beta = 0.1, k = 0.5, L1(0) = 0.02 to t = 9) run through ``monolayer simulate --out``:
+  ``timeseries.nc``, ``fields.pvd``, pictures and the movie;
+* ``nonlinear_vs_linear.png``: L1(t) of the simulation against the linear theory
+  ``perturbation_amplitude`` (and the mean front against ``front_position``);
+* ``baseflow.png``: L0(t) for the paper's cases, the flat-front velocity u0(y) around the
+  critical contractility, and the map of alpha_c(Lambda, beta) (Figs. 1a, 5a-c, 6a);
 * ``dispersion.png``: omega_S(k) for the cases of Fig. 3a and the (k_S,m, omega_S,m) points;
 * ``summary.json``: the numbers printed on screen.
 
-Runs in a few seconds.
+Runs in one to a few minutes on two cores (``--no-simulation``: a few seconds).
 """
 
 from __future__ import annotations
@@ -25,10 +30,60 @@ from monolayer.linear.stability import LinearStability
 from monolayer.parameters import Parameters
 from monolayer.plotting.style import figure, save
 
+DEMO_CONFIG = Path(__file__).resolve().parents[2] / "examples" / "demo.toml"
 
-def run(out: Path) -> dict:
+
+def run_simulation(out: Path, config: Path, summary: dict) -> None:
+    """The nonlinear run, through the CLI contract, and its comparison with linear theory."""
+    import xarray as xr
+
+    from monolayer.cli import main as cli_main
+    from monolayer.linear.amplitude import perturbation_amplitude
+
+    run_dir = out / "demo_run"
+    code = cli_main(["simulate", str(config), "--out", str(run_dir)])
+    summary["simulation_exit_code"] = code
+    ts_path = run_dir / "timeseries.nc"
+    if not ts_path.is_file():
+        summary["simulation"] = "no time series written"
+        return
+    with xr.open_dataset(ts_path, engine="h5netcdf") as ds:
+        ds = ds.load()
+    params = Parameters(float(ds.attrs.get("Lambda", ds.attrs.get("param_Lambda"))),
+                        float(ds.attrs.get("beta", ds.attrs.get("param_beta"))),
+                        float(ds.attrs.get("alpha", ds.attrs.get("param_alpha"))),
+                        float(ds.attrs.get("Ca", ds.attrs.get("param_Ca", 0.0))))
+    k = float(ds.attrs["k"])
+    t = ds.t.values
+    L10 = float(ds.L1.values[0])
+    lin = perturbation_amplitude([k], t, params.Lambda, params.beta, params.alpha, params.Ca)
+    front = front_position(t, params.Lambda, params.beta, params.alpha)
+    fig, ax = figure(1, 2, figsize=(10, 3.8))
+    ax[0].semilogy(t, ds.L1.values, "o", label="simulation (FEM)")
+    ax[0].semilogy(t, L10 * lin.amplitude[:, 0], "-", label="linear theory")
+    ax[0].set_xlabel("$t$")
+    ax[0].set_ylabel("$L_1(t)$")
+    ax[0].set_title(f"{params}, k = {k:g}")
+    ax[0].legend()
+    ax[1].plot(t, ds.L_mean.values, "o", label="simulation: mean front")
+    ax[1].plot(t, front.L0, "-", label="flat front $L_0(t)$")
+    ax[1].set_xlabel("$t$")
+    ax[1].set_ylabel("front position")
+    ax[1].legend()
+    save(fig, out / "nonlinear_vs_linear.png")
+    summary["simulation"] = {
+        "t_final": float(t[-1]), "L1_initial": L10, "L1_final": float(ds.L1.values[-1]),
+        "L1_linear_theory_final": float(L10 * lin.amplitude[-1, 0]),
+        "L_mean_final": float(ds.L_mean.values[-1]), "L0_flat_final": float(front.L0[-1]),
+        "files": sorted(p.name for p in run_dir.iterdir()),
+    }
+
+
+def run(out: Path, simulate: bool = True, config: Path = DEMO_CONFIG) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     summary: dict = {"monolayer_version": __version__}
+    if simulate:
+        run_simulation(out, config, summary)
 
     # Analysis: base flow
     t = np.linspace(0, 20, 401)
@@ -91,8 +146,16 @@ def run(out: Path) -> dict:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="out", help="output folder (default out/)")
+    parser.add_argument("--no-simulation", action="store_true",
+                        help="skip the free-boundary run (linear figures only)")
+    parser.add_argument("--config", default=str(DEMO_CONFIG), help="simulation config")
     args = parser.parse_args(argv)
-    summary = run(Path(args.out))
+    summary = run(Path(args.out), simulate=not args.no_simulation, config=Path(args.config))
+    if isinstance(summary.get("simulation"), dict):
+        s = summary["simulation"]
+        print(f"simulation: L1 {s['L1_initial']:.3g} -> {s['L1_final']:.4g} at t = "
+              f"{s['t_final']:g} (linear theory {s['L1_linear_theory_final']:.4g}); "
+              f"files in {args.out}/demo_run/")
     print(f"alpha_c(Lambda=1, beta=1) = {summary['alpha_c(Lambda=1,beta=1)']:.6f}")
     print(f"blow-up time (Lambda=beta=alpha=0) = "
           f"{summary['blow_up_time(Lambda=beta=alpha=0)']:.6f}")
