@@ -38,6 +38,7 @@ interrupted outside the time loop.
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import signal
 import sys
@@ -545,7 +546,7 @@ def make_pictures(
     if length_scale is None and "length_scale_um" in ds.attrs:
         length_scale = float(ds.attrs["length_scale_um"])
     edges = edges_from_dataset(ds)
-    written = []
+    written: list[Path] = []
     if not edges:
         return written
     unit = "" if length_scale is None else " (um)"
@@ -611,7 +612,7 @@ def make_pictures(
                     ylim=(0.0, ymax),
                 )
 
-            frames = [(lambda t=t, f=f: field_frame(t, f)) for t, f in entries]
+            frames = [functools.partial(field_frame, t, f) for t, f in entries]
             written.append(
                 write_movie(frames, out / "fields.mp4", fps=5, force_gif=force_gif, dpi=dpi)
             )
