@@ -95,6 +95,10 @@ RUNS = {
             "fig4e_q0.2", "fig4e.toml", 300, 11, {"remesh_quality": 0.2},
             "fig4e remeshing only below quality 0.2 (diagnosis of the grid-scale kinks)",
         ),
+        PaperRun(
+            "fig4e_h0.025", "fig4e.toml", 420, 11, {"h_edge": 0.025},
+            "fig4e with half the edge element size (diagnosis of the grid-scale kinks)",
+        ),
         PaperRun("fig4f", "fig4f.toml", 720, 12),
         PaperRun("fig0", "fig0.toml", 720, 13),
     ]
@@ -118,6 +122,10 @@ def run_one(run: PaperRun, raw: Path, budget: float | None = None) -> dict[str, 
         from dataclasses import replace
 
         params = replace(params, Ca=float(overrides.pop("Ca")))
+    if "h_edge" in overrides:
+        from dataclasses import replace
+
+        kw["mesh"] = replace(kw["mesh"], h_edge=float(overrides.pop("h_edge")))
     kw.update(overrides)
     kw["wall_time_limit"] = float(budget)
     sim = Simulation(params, **kw)
