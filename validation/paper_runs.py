@@ -101,6 +101,10 @@ RUNS = {
         ),
         PaperRun("fig4f", "fig4f.toml", 720, 12),
         PaperRun("fig0", "fig0.toml", 720, 13),
+        PaperRun(
+            "fig0_q0.2", "fig0.toml", 720, 14, {"remesh_quality": 0.2},
+            "fig0 remeshing only below quality 0.2 (its remeshes failed in netgen at t = 71)",
+        ),
     ]
 }
 
