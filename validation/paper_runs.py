@@ -102,6 +102,10 @@ RUNS = {
         PaperRun("fig4f", "fig4f.toml", 720, 12),
         PaperRun("fig0", "fig0.toml", 720, 13),
         PaperRun(
+            "fig0_k4", "fig0.toml", 720, 14, {"k": 4.0},
+            "fig0 at k = 4, near the fastest-growing wavenumber (wavelength 157 um)",
+        ),
+        PaperRun(
             "fig0_q0.2", "fig0.toml", 720, 14, {"remesh_quality": 0.2},
             "fig0 remeshing only below quality 0.2 (its remeshes failed in netgen at t = 71)",
         ),
