@@ -106,6 +106,10 @@ RUNS = {
             "fig0 at k = 4, near the fastest-growing wavenumber (wavelength 157 um)",
         ),
         PaperRun(
+            "fig0_k4_Ca1e-2", "fig0.toml", 300, 14, {"k": 4.0, "Ca": 1e-2},
+            "fig0 at k = 4 with a small surface tension Ca = 0.01 (does it round the cusps?)",
+        ),
+        PaperRun(
             "fig0_q0.2", "fig0.toml", 720, 14, {"remesh_quality": 0.2},
             "fig0 remeshing only below quality 0.2 (its remeshes failed in netgen at t = 71)",
         ),
