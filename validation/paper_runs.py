@@ -393,7 +393,9 @@ def linear_reference(r: dict[str, Any]) -> dict[str, float]:
     t = np.linspace(0.0, t_f, 400)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        amp = monolayer.perturbation_amplitude([r["k"]], t, p["Lambda"], p["beta"], p["alpha"])
+        amp = monolayer.perturbation_amplitude(
+            [r["k"]], t, p["Lambda"], p["beta"], p["alpha"], Ca=p.get("Ca", 0.0)
+        )
         front = monolayer.front_position(t, p["Lambda"], p["beta"], p["alpha"])
     return {"L1_linear": float(amp.amplitude[-1, 0]) * float(r["amplitude"]),
             "L0_flat": float(np.asarray(front.L0)[-1])}
@@ -428,8 +430,12 @@ def report(data: dict[str, Any]) -> dict[str, Any]:
         t_last = max(edges)
         h = float(r.get("h_edge", 0.05))
         r.update(linear_reference(r))
-        r["fingers_robust_final"] = crests(edges[t_last], prominence=h)
-        r["fingers_robust_max"] = max(crests(e, prominence=h) for e in edges.values())
+        final = RESULTS / name / "edge_final.npy"
+        last = np.load(final).astype(float) if final.is_file() else edges[t_last]
+        r["fingers_robust_final"] = crests(last, prominence=h)
+        r["fingers_robust_max"] = max(
+            [crests(e, prominence=h) for e in edges.values()] + [r["fingers_robust_final"]]
+        )
         for png in (RESULTS / name).glob("*.png"):
             if png.stat().st_size > 250_000:
                 shrink_png(png)
