@@ -104,7 +104,9 @@ def finger_count(points: NDArray[np.float64], prominence: float = 0.0) -> int:
         for _ in range(n):
             j = (j + 1) % n
             lo_r = min(lo_r, z[j])
-            if z[j] > z[i]:
+            # ties stop the search on this side only: of two equal crests (e.g. mirror
+            # images either side of a dip on a mirror line) exactly one keeps its prominence
+            if z[j] >= z[i] and j != i:
                 break
         if z[i] - max(lo_l, lo_r) > prominence:
             count += 1

@@ -139,6 +139,18 @@ def build_mesh(edge: EdgeCurve, spec: MeshSpec):  # noqa: ANN201 (ngsolve.Mesh)
     mean_height = float(np.trapezoid(edge.y, edge.x)) / W if edge.is_graph() else edge.y.mean()
     ngmesh = geo.GenerateMesh(maxh=spec.bulk_size(mean_height), grading=spec.grading)
     mesh = ngs.Mesh(ngmesh)
+    # netgen reports "Problem in Surface mesh generation / NOT ALL FACES HAVE BEEN MESHED" on
+    # stdout only and returns a partial mesh; the field solve on it then gives NaN velocities
+    # (seen as "remeshing failed ...: non-finite edge velocity"). Say what happened instead.
+    area = float(ngs.Integrate(ngs.CoefficientFunction(1.0), mesh)) if mesh.ne else 0.0
+    x = np.concatenate([pts[:, 0], [W, 0.0]])
+    y = np.concatenate([pts[:, 1], [0.0, 0.0]])
+    expected = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+    if not (mesh.ne and abs(area - expected) <= 1e-3 * expected):
+        raise RuntimeError(
+            f"netgen did not mesh the whole domain ({mesh.ne} elements, area {area:.6g} "
+            f"of {expected:.6g}; edge spline through {len(pts)} points)"
+        )
     names = set(mesh.GetBoundaries())
     if names != {"bottom", "left", "right", "edge"}:
         raise RuntimeError(f"meshing lost boundary names: {sorted(names)}")
