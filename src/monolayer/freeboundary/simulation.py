@@ -302,6 +302,18 @@ class Simulation:
             return f"edge segment {smin:.3g} < 0.2 h_edge"
         return None
 
+    def _remesh_if_needed(self) -> tuple[bool, str | None]:
+        """Remesh when :meth:`_needs_remesh` says so: ``(remeshed, failure message)``."""
+        reason = self._needs_remesh()
+        if reason is None:
+            return False, None
+        try:
+            self._remesh()
+        except Exception as exc:  # noqa: BLE001 - netgen raises its own NgException
+            return False, (f"remeshing ({reason}) failed at t = {self.t:.6g}: {exc}; "
+                           "last good state kept")
+        return True, None
+
     def _remesh(self) -> None:
         assert self.disc is not None
         old = self.disc
@@ -454,19 +466,11 @@ class Simulation:
             while self.t < t_end * (1 - 1e-14):
                 if pending:
                     pending = False
-                    reason = self._needs_remesh()
-                    if reason is not None:
-                        try:
-                            self._remesh()
-                        except Exception as exc:  # noqa: BLE001 - netgen raises its own NgException
-                            status, message = (
-                                -1,
-                                (
-                                    f"remeshing ({reason}) failed at t = {self.t:.6g}: {exc}; "
-                                    "last good state kept"
-                                ),
-                            )
-                            break
+                    remeshed, failure = self._remesh_if_needed()
+                    if failure is not None:
+                        status, message = -1, failure
+                        break
+                    if remeshed:
                         evaluations += 1
                         scale = float(np.max(np.abs(self._disc.edge0.points)))
                         keep(dt, scale)
@@ -551,19 +555,11 @@ class Simulation:
                 if stop:
                     status, message = 1, stop
                     break
-                reason = self._needs_remesh()
-                if reason is not None:
-                    try:
-                        self._remesh()
-                    except Exception as exc:  # noqa: BLE001 - netgen raises its own NgException
-                        status, message = (
-                            -1,
-                            (
-                                f"remeshing ({reason}) failed at t = {self.t:.6g}: {exc}; "
-                                "last good state kept"
-                            ),
-                        )
-                        break
+                remeshed, failure = self._remesh_if_needed()
+                if failure is not None:
+                    status, message = -1, failure
+                    break
+                if remeshed:
                     evaluations += 1
                     scale = float(np.max(np.abs(self._disc.edge0.points)))
                     keep(dt, scale)
