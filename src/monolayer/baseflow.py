@@ -39,7 +39,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import solve_ivp
 
 from monolayer.numerics.scalar import T1, T_divided1, expm1_1, sinhc1, tanhc1
-from monolayer.numerics.special import divided_difference, sinhc, tanhc, xcoth
+from monolayer.numerics.special import divided_difference, sinhc, tanhc
 from monolayer.parameters import Parameters
 
 __all__ = [
@@ -78,16 +78,32 @@ def _scale(a: NDArray, b: NDArray, L: NDArray) -> NDArray:
     return np.maximum(np.abs(a), np.abs(b)) + 1.0 / L**2
 
 
-def _coefficients(L: NDArray, Lambda: NDArray) -> tuple[NDArray, NDArray]:
+@njit(cache=True, nogil=True)
+def _coefficients1(L, Lambda):
     """:math:`\\Lambda\\coth(\\Lambda L)` and
-    :math:`\\Lambda^2\\cosh(2\\Lambda L)/\\sinh^2(\\Lambda L)`."""
+    :math:`\\Lambda^2\\cosh(2\\Lambda L)/\\sinh^2(\\Lambda L)` (scalar, overflow-free)."""
     x = Lambda * L
-    lam_coth = xcoth(x) / L
-    small = x < 1.0
-    xs = np.where(small, 1.0, x)
-    big = 2.0 * xs**2 * (1.0 + np.exp(-4.0 * xs)) / (-np.expm1(-2.0 * xs)) ** 2
-    c2 = np.where(small, np.cosh(np.where(small, 2 * x, 0.0)) / sinhc(x) ** 2, big) / L**2
-    return np.real(lam_coth), np.real(c2)
+    lam_coth = 1.0 / (tanhc1(x) * L)
+    if x < 1.0:
+        c2 = np.cosh(2.0 * x) / (sinhc1(x) ** 2 * L * L)
+    else:
+        c2 = 2.0 * Lambda**2 * (1.0 + np.exp(-4.0 * x)) / expm1_1(-2.0 * x) ** 2
+    return lam_coth, c2
+
+
+@vectorize(["float64(float64, float64)"], cache=True)
+def _lam_coth(L, Lambda):
+    return _coefficients1(L, Lambda)[0]
+
+
+@vectorize(["float64(float64, float64)"], cache=True)
+def _c2(L, Lambda):
+    return _coefficients1(L, Lambda)[1]
+
+
+def _coefficients(L: NDArray, Lambda: NDArray) -> tuple[NDArray, NDArray]:
+    """Array version of :func:`_coefficients1`."""
+    return _lam_coth(L, Lambda), _c2(L, Lambda)
 
 
 def _as_arrays(*values: ArrayLike) -> list[NDArray]:
@@ -163,12 +179,7 @@ def _edge_speed_parts1(L, Lambda, beta):
     """:math:`u_0(L_0) = E_0 + \\alpha E_1`: traction part and per-unit-alpha part (scalar)."""
     q2 = 0.5 * beta
     lam2 = Lambda * Lambda
-    x = Lambda * L
-    lam_coth = 1.0 / (tanhc1(x) * L)
-    if x < 1.0:
-        c2 = np.cosh(2.0 * x) / (sinhc1(x) ** 2 * L * L)
-    else:
-        c2 = 2.0 * Lambda**2 * (1.0 + np.exp(-4.0 * x)) / expm1_1(-2.0 * x) ** 2
+    lam_coth, c2 = _coefficients1(L, Lambda)
     E0 = -0.5 * lam_coth * T_divided1(lam2, q2, L)
     E1 = 0.5 * T1(q2, L) + c2 * T_divided1(4.0 * lam2, q2, L)
     return E0, E1

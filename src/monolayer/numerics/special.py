@@ -13,7 +13,10 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+from numba import vectorize
 from numpy.typing import ArrayLike, NDArray
+
+from monolayer.numerics.scalar import sinhc1, tanhc1
 
 __all__ = [
     "sinhc",
@@ -23,51 +26,21 @@ __all__ = [
     "divided_difference",
 ]
 
-# Taylor coefficients of tanh(x)/x in powers of x^2 (A. & S. 4.5.64).
-_TANHC = (1.0, -1 / 3, 2 / 15, -17 / 315, 62 / 2835, -1382 / 155925, 21844 / 6081075)
-# sinh(x)/x = sum x^(2n) / (2n+1)!
-_SINHC = tuple(1.0 / float(np.prod(np.arange(1, 2 * n + 2))) for n in range(8))
-
-
-def _series(coeffs: tuple[float, ...], w: NDArray) -> NDArray:
-    out = np.zeros_like(w) + coeffs[-1]
-    for c in coeffs[-2::-1]:
-        out = out * w + c
-    return out
-
-
-def _piecewise(z: NDArray, radius: float, series: tuple[float, ...], direct) -> NDArray:
-    """Series in ``z**2`` for ``|z| < radius``, ``direct(z)`` elsewhere (masks, no waste)."""
-    z = np.asarray(z)
-    out = np.empty(z.shape, dtype=np.result_type(z, 1.0))
-    small = np.abs(z) < radius
-    if np.any(small):
-        zs = z[small]
-        out[small] = _series(series, zs * zs)
-    big = ~small
-    if np.any(big):
-        out[big] = direct(z[big])
-    return out
-
-
-def _sinhc_direct(z: NDArray) -> NDArray:
-    with np.errstate(over="ignore"):
-        return np.sinh(z) / z
-
-
-def _tanhc_direct(z: NDArray) -> NDArray:
-    e = np.exp(-2.0 * z)
-    return (1.0 - e) / (1.0 + e) / z
+# NumPy ufuncs of the compiled scalar kernels: one implementation of each series/branch.
+_sinhc = vectorize(["float64(float64)", "complex128(complex128)"], cache=True)(
+    sinhc1.py_func)
+_tanhc = vectorize(["float64(float64)", "complex128(complex128)"], cache=True)(
+    tanhc1.py_func)
 
 
 def sinhc(z: ArrayLike) -> NDArray:
     """:math:`\\sinh(z)/z`, exact limit 1 at ``z = 0``; real or complex ``z``."""
-    return _piecewise(z, 0.3, _SINHC, _sinhc_direct)
+    return _sinhc(np.asarray(z))
 
 
 def tanhc(z: ArrayLike) -> NDArray:
     """:math:`\\tanh(z)/z` for ``Re z >= 0``, overflow-free, exact limit 1 at 0."""
-    return _piecewise(z, 0.1, _TANHC, _tanhc_direct)
+    return _tanhc(np.asarray(z))
 
 
 def xcoth(z: ArrayLike) -> NDArray:
