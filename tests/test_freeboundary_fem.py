@@ -231,27 +231,32 @@ def test_time_convergence_fixed_steps():
 
 
 def test_semi_implicit_surface_tension_is_not_step_limited():
-    """Strong edge tension: explicit rk45 is held to the capillary step, si-euler is not,
-    and both give the same damped amplitude (si-euler to its first-order accuracy)."""
-    p = Parameters(1, 0, 0, Ca=2.0)
+    """Strong edge tension: explicit rk45 is held to the capillary step (its work grows with
+    Ca), si-euler is not (its work stays put), and both give the same damped amplitude
+    (si-euler to its first-order accuracy)."""
     spec = MeshSpec(0.1, 0.2)
     out = {}
-    for name, rtol in (("rk45", 1e-4), ("si-euler", 1e-4)):
-        sim = Simulation(
-            p,
-            k=1.0,
-            amplitude=0.01,
-            modes={6: 0.002},
-            mesh=spec,
-            stepper=name,
-            rtol=rtol,
-            atol=rtol * 1e-3,
-        )
-        res = sim.run(0.5, output_times=[0.0, 0.5])
-        assert res.status == 0
-        out[name] = (res.stats["evaluations"], float(res.timeseries.L1_cos.values[-1]))
-    assert out["si-euler"][0] < out["rk45"][0] / 3
-    assert out["si-euler"][1] == pytest.approx(out["rk45"][1], rel=0.05)
+    for Ca in (2.0, 8.0):
+        # first order: si-euler needs a tighter tolerance for the same accuracy
+        for name, rtol in (("rk45", 1e-4), ("si-euler", 1e-5)):
+            sim = Simulation(
+                Parameters(1, 0, 0, Ca=Ca),
+                k=1.0,
+                amplitude=0.01,
+                modes={6: 0.002},
+                mesh=spec,
+                stepper=name,
+                rtol=rtol,
+                atol=rtol * 1e-3,
+            )
+            res = sim.run(0.5, output_times=[0.0, 0.5])
+            assert res.status == 0
+            out[name, Ca] = (res.stats["evaluations"], float(res.timeseries.L1_cos.values[-1]))
+        assert out["si-euler", Ca][1] == pytest.approx(out["rk45", Ca][1], rel=0.05)
+    rk_growth = out["rk45", 8.0][0] / out["rk45", 2.0][0]
+    si_growth = out["si-euler", 8.0][0] / out["si-euler", 2.0][0]
+    assert rk_growth > 2.5, out  # stability-limited: steps ~ 1/Ca (measured 3.6)
+    assert si_growth < 1.6, out  # accuracy-limited (measured 1.4)
 
 
 @pytest.mark.parametrize("solver", ["auto", "sparsecholesky", "umfpack"])

@@ -92,6 +92,7 @@ def test_default_config_parses_and_matches_documentation():
     [
         ({"initial": {"k": -1}}, "k must be > 0"),
         ({"time": {"stepper": "bdf"}}, "stepper must be one of"),
+        ({"mesh": {"tangential": "eulerian"}}, "tangential must be one of"),
         ({"mesh": {"h_edge": 0.5, "h_bulk": 0.1}}, "h_bulk"),
         ({"parameters": {"Lambda": -1, "beta": 0, "alpha": 0}}, "Lambda"),
         ({"output": {"colour": "red"}}, "unknown key"),
@@ -139,7 +140,9 @@ def test_cli_print_config_and_tiny_run(tmp_path, capsys):
 
     assert sorted(edges_from_dataset(ts)) == [0.0, 0.1, 0.2]
     steps = xr.load_dataset(out / "steps.nc")  # every accepted step
-    assert steps.sizes["t"] == 3 and steps.attrs["status"] == "ok"  # 2 steps and t = 0
+    # every accepted step and t = 0; the two output times are among them
+    assert steps.sizes["t"] == ts.attrs["steps"] + 1 >= 3 and steps.attrs["status"] == "ok"
+    assert set(ts.t.values) <= set(steps.t.values)
     assert not (out / "edges.nc").exists()  # [output] edges = "" by default
     for name in ("fields.pvd", "checkpoint.npz", "edges.png", "snapshot_final.png"):
         assert (out / name).is_file(), name

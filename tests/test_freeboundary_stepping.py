@@ -89,3 +89,17 @@ def test_failed_stage_is_rejected_with_smaller_step():
 def test_unknown_stepper():
     with pytest.raises(ValueError, match="rk45"):
         get_stepper("bdf9")
+
+
+def test_max_error_norm_is_not_diluted_by_the_edge_length():
+    """One defective coefficient among N: the max norm sees it whole, the RMS norm divides
+    it by sqrt(N) (the reason the solver uses the max norm on edge positions)."""
+    from monolayer.freeboundary.stepping import scaled_error
+
+    err = np.zeros(400)
+    err[123] = 3e-3
+    assert scaled_error(err, 1e-3, "max") == pytest.approx(3.0)
+    assert scaled_error(err, 1e-3, "rms") == pytest.approx(3.0 / 20.0)
+    assert scaled_error(np.zeros(0), 1e-3) == 0.0
+    with pytest.raises(ValueError, match="unknown error norm"):
+        scaled_error(err, 1e-3, "l1")

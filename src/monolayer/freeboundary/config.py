@@ -58,6 +58,7 @@ grading = 0.3           # netgen grading in (0, 1]
 bulk_growth = 0.5       # on remeshing, h_bulk * max(1, mean height)^bulk_growth (0 = fixed)
 order = 2               # polynomial order (P2)
 remesh_quality = 0.45   # remesh from the edge curve when element quality drops below this
+tangential = "lagrangian"  # edge nodes move with u ("lagrangian"), or "vertical", "normal"
 
 [time]
 t_end = 10.0            # final time (dimensionless); or t_end_hours with [physical]
@@ -102,6 +103,7 @@ _SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any]]] = {
         "bulk_growth": ((int, float), 0.5),
         "order": (int, 2),
         "remesh_quality": ((int, float), 0.45),
+        "tangential": (str, "lagrangian"),
     },
     "time": {
         "t_end": ((int, float), 10.0),
@@ -179,6 +181,7 @@ class RunConfig:
             "dt_initial": opt(tm["dt_initial"]),
             "dt_max": opt(tm["dt_max"]),
             "remesh_quality": self.remesh_quality,
+            "tangential": str(self.extra.get("tangential", "lagrangian")),
             "max_steps": int(tm["max_steps"]) or None,
             "wall_time_limit": opt(tm["wall_time_limit"]),
             "L1_max": opt(tm["L1_max"]),
@@ -322,6 +325,14 @@ def parse_config(
         raise _err(where, f"[mesh] {exc}") from None
     if not (0 < msh["remesh_quality"] < 1):
         raise _err(where, f"[mesh] remesh_quality must be in (0, 1), got {msh['remesh_quality']}")
+    from monolayer.freeboundary.simulation import TANGENTIAL_MOTIONS
+
+    if msh["tangential"] not in TANGENTIAL_MOTIONS:
+        raise _err(
+            where,
+            f"[mesh] tangential must be one of {', '.join(TANGENTIAL_MOTIONS)}, "
+            f"got {msh['tangential']!r}",
+        )
 
     if tm["t_end_hours"] > 0:
         if physical is None:
@@ -354,7 +365,16 @@ def parse_config(
         if min(times) < 0 or max(times) > tm["t_end"] * (1 + 1e-12):
             raise _err(where, "[output] output_times must lie in [0, t_end]")
     return RunConfig(
-        params, physical, ini, spec, float(msh["remesh_quality"]), tm, out, edge_points, where
+        params,
+        physical,
+        ini,
+        spec,
+        float(msh["remesh_quality"]),
+        tm,
+        out,
+        edge_points,
+        where,
+        extra={"tangential": msh["tangential"]},
     )
 
 

@@ -45,14 +45,18 @@ class Discretisation:
         Dimensionless groups.
     spec : MeshSpec
         Mesh sizes and element order.
-    tangential : {"vertical", "normal", "lagrangian"}
-        Tangential motion of the edge nodes: ``"vertical"`` (default) moves them vertically
-        where the edge is a moderate graph (node spacing kept) and normally where it is
-        steep; ``"normal"`` with :math:`(u\\cdot n)n`; ``"lagrangian"`` with :math:`u`.
+    tangential : {"lagrangian", "vertical", "normal"}
+        Tangential motion of the edge nodes: ``"lagrangian"`` (default) with :math:`u`;
+        ``"vertical"`` moves them vertically where the edge is a moderate graph (node spacing
+        kept) and normally where it is steep; ``"normal"`` with :math:`(u\\cdot n)n`.
     """
 
     def __init__(
-        self, edge: EdgeCurve, params: Parameters, spec: MeshSpec, tangential: str = "vertical"
+        self,
+        edge: EdgeCurve,
+        params: Parameters,
+        spec: MeshSpec,
+        tangential: str = "lagrangian",
     ) -> None:
         t0 = time.perf_counter()
         self.edge0 = edge

@@ -30,7 +30,7 @@ from monolayer.freeboundary.discretisation import Discretisation, InvalidMeshErr
 from monolayer.freeboundary.edge import EdgeCurve
 from monolayer.freeboundary.mesh import MeshSpec, default_mesh
 from monolayer.freeboundary.schedules import AtEnd, IterationInterval, Schedule
-from monolayer.freeboundary.stepping import get_stepper
+from monolayer.freeboundary.stepping import ERROR_NORMS, StepOutcome, get_stepper
 from monolayer.parameters import Parameters
 
 __all__ = ["Simulation", "SimulationResult", "SimulationError"]
@@ -48,6 +48,22 @@ DIAGNOSTICS = {
     "n_nodes": "mesh vertices",
     "remeshes": "remeshes so far",
 }
+
+
+#: Tangential motions of the edge nodes (see :class:`Discretisation`); the first is the default.
+TANGENTIAL_MOTIONS = ("lagrangian", "vertical", "normal")
+
+#: Smallest step (relative to max(1, t)) tried again after a step whose edge crossed itself.
+_GEOMETRIC_DT_MIN = 1e-5
+
+
+def _error_scale(points: NDArray[np.float64]) -> float:
+    """Length scale of the local error test: the largest edge height, at least 1.
+
+    Not the width pi/k: x up to pi/k would loosen the tolerance by 1/k on wide cells (31x at
+    k = 0.1).
+    """
+    return max(1.0, float(np.max(np.abs(points[:, 1]))))
 
 
 def _edge_problem(curve: EdgeCurve) -> str | None:
@@ -142,10 +158,15 @@ class Simulation:
         size has collapsed).
     remesh_quality : float
         Remesh when the smallest element quality drops below this.
-    tangential : {"vertical", "normal", "lagrangian"}
+    tangential : {"lagrangian", "vertical", "normal"}
         Tangential motion of the edge nodes (the normal speed is always :math:`u\\cdot n`):
-        vertical where the edge is a moderate graph, blending to normal where steep
-        (default); pure normal; or with the material velocity.
+        with the material velocity (default: nodes are material points of the edge); vertical
+        where the edge is a moderate graph, blending to normal where steep; or pure normal.
+        The Lagrangian default is the only one free of grid-scale (odd-even) growth of the
+        edge nodes in strongly nonlinear runs (docs/freeboundary.md, *Edge node motion*).
+    error_norm : {"max", "rms"}
+        Norm of the scaled local error: ``"max"`` (default) bounds every edge coefficient;
+        ``"rms"`` (SciPy's) lets a local defect reach ``sqrt(N)`` times the tolerance.
     capillary_implicit : bool
         Take surface tension at :math:`x + \\tau u` with :math:`\\tau` the stage offset
         (semi-implicit); only meaningful with ``Ca > 0``.
@@ -175,7 +196,8 @@ class Simulation:
         dt_max: float | None = None,
         dt_min: float | None = None,
         remesh_quality: float = 0.45,
-        tangential: str = "vertical",
+        tangential: str = "lagrangian",
+        error_norm: str = "max",
         max_steps: int | None = None,
         wall_time_limit: float | None = None,
         L1_max: float | None = None,
@@ -187,8 +209,10 @@ class Simulation:
             raise ValueError(f"wavenumber k must be a finite number > 0, got {k!r}")
         if not (rtol > 0 and atol > 0):
             raise ValueError("rtol and atol must be > 0")
-        if tangential not in ("vertical", "normal", "lagrangian"):
-            raise ValueError("tangential must be 'vertical', 'normal' or 'lagrangian'")
+        if tangential not in TANGENTIAL_MOTIONS:
+            raise ValueError(
+                f"tangential must be one of {', '.join(TANGENTIAL_MOTIONS)}, got {tangential!r}"
+            )
         if not (0 < remesh_quality < 1):
             raise ValueError("remesh_quality must be in (0, 1)")
         self.params = params
@@ -198,6 +222,11 @@ class Simulation:
             mesh = default_mesh(params.Lambda, order)
         self.mesh_spec = mesh
         self.stepper = get_stepper(stepper)
+        if error_norm not in ERROR_NORMS:
+            raise ValueError(
+                f"error_norm must be one of {', '.join(ERROR_NORMS)}, got {error_norm!r}"
+            )
+        self.stepper.norm = error_norm
         self.rtol, self.atol = float(rtol), float(atol)
         self.dt_initial, self.dt_max, self.dt_min = dt_initial, dt_max, dt_min
         self.remesh_quality = remesh_quality
@@ -449,7 +478,7 @@ class Simulation:
             record(0.0)
             if outs is None:
                 edges[0.0] = self._disc.edge_points()
-            scale = float(np.max(np.abs(self.initial_edge.points)))
+            scale = _error_scale(self.initial_edge.points)
             dt = self._initial_dt(scale)
             keep(dt, scale)
             # iteration 0: writers see the initial state (fields solved on the initial mesh)
@@ -472,7 +501,7 @@ class Simulation:
                         break
                     if remeshed:
                         evaluations += 1
-                        scale = float(np.max(np.abs(self._disc.edge0.points)))
+                        scale = _error_scale(self._disc.edge0.points)
                         keep(dt, scale)
                     continue
                 t_target = t_end
@@ -502,6 +531,25 @@ class Simulation:
                     self._disc.rhs, y_old, self._f, dt_try, self.rtol, self.atol, scale
                 )
                 evaluations += out.evaluations
+                if out.accepted:
+                    # a step whose edge crosses itself or a mirror is rejected like a failed
+                    # stage: near a forming cusp a smaller step may still be fine; when it
+                    # is not, the step size collapses and the run stops with this diagnosis
+                    self._disc.set_state(out.y, check=False)
+                    geometric = _edge_problem(self._disc.edge_curve())
+                    if geometric is not None:
+                        out = StepOutcome(y_old, None, np.inf, False, 0.5 * dt_try, 0)
+                        if dt_try < _GEOMETRIC_DT_MIN * max(1.0, self.t):
+                            status, message = (
+                                -1,
+                                (
+                                    f"{geometric} at t = {self.t + dt_try:.6g} for every step "
+                                    f"down to dt = {dt_try:.3g}: the edge is singular (e.g. a "
+                                    "cusp or a closing sulcus); last good state kept"
+                                ),
+                            )
+                            self._disc.set_state(y_old, check=False)
+                            break
                 if not out.accepted:
                     rejected += 1
                     dt = out.dt_next
@@ -561,7 +609,7 @@ class Simulation:
                     break
                 if remeshed:
                     evaluations += 1
-                    scale = float(np.max(np.abs(self._disc.edge0.points)))
+                    scale = _error_scale(self._disc.edge0.points)
                     keep(dt, scale)
         except KeyboardInterrupt:
             status, message = 1, f"interrupted at t = {self.t:.6g}; last good state kept"
@@ -681,6 +729,7 @@ class Simulation:
             "atol": self.atol,
             "monolayer_version": __version__,
             "tangential": self.tangential,
+            "error_norm": self.stepper.norm,
             "remesh_quality": self.remesh_quality,
             "bulk_growth": self.mesh_spec.bulk_growth,
             **self.metadata,

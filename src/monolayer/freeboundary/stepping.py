@@ -4,17 +4,18 @@ After discretisation in space the free-boundary problem is an autonomous ODE for
 displacement coefficients :math:`y` (each evaluation of :math:`F` solves the polarity and
 force-balance problems on the domain bounded by :math:`y`). The integrators are explicit
 embedded Runge-Kutta pairs with the first-same-as-last property, with the standard
-controller on the weighted RMS norm of the local error estimate,
+controller on the maximum norm (by default; :data:`ERROR_NORMS`) of the scaled local error
+estimate,
 
 .. math::
 
     \\mathrm{err} = \\Big\\| \\frac{y_{n+1} - \\hat y_{n+1}}{\\mathrm{atol} + \\mathrm{rtol}\\,
-    s} \\Big\\|_{\\mathrm{RMS}}, \\qquad
+    s} \\Big\\|_{\\infty}, \\qquad
     \\Delta t_{\\text{new}} = \\Delta t\\,\\min\\big(f_{\\max}, \\max(f_{\\min},
     0.9\\,\\mathrm{err}^{-1/(q+1)})\\big),
 
-where :math:`s` is the size of the domain (largest edge coordinate) and :math:`q` the lower
-order of the pair; a step is accepted when :math:`\\mathrm{err} \\le 1`.
+where :math:`s` is the height of the domain (largest edge height, at least 1) and :math:`q`
+the lower order of the pair; a step is accepted when :math:`\\mathrm{err} \\le 1`.
 
 Which method to pick: ``"rk45"`` (Dormand-Prince 5(4), 6 new evaluations per step) is the
 default and the most efficient at ``rtol <= 1e-4``; ``"rk23"`` (Bogacki-Shampine 3(2), 3 per
@@ -35,9 +36,33 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["EmbeddedRK", "SemiImplicitEuler", "STEPPERS", "get_stepper", "StepOutcome"]
+__all__ = [
+    "EmbeddedRK",
+    "ERROR_NORMS",
+    "SemiImplicitEuler",
+    "STEPPERS",
+    "StepOutcome",
+    "get_stepper",
+    "scaled_error",
+]
 
 Array = NDArray[np.float64]
+
+#: Norms of the scaled local error estimate. ``"max"`` bounds the error of every edge
+#: coefficient (a local defect, e.g. at one node of a sulcus, is not diluted by the length of
+#: the edge as in the RMS norm, where it could reach ``sqrt(N)`` times the tolerance).
+ERROR_NORMS = ("max", "rms")
+
+
+def scaled_error(err_vec: Array, sc: float, norm: str = "max") -> float:
+    """Size of the local error estimate ``err_vec`` in units of the tolerance ``sc``."""
+    if not len(err_vec):
+        return 0.0
+    if norm == "max":
+        return float(np.max(np.abs(err_vec))) / sc
+    if norm == "rms":
+        return float(np.sqrt(np.mean((err_vec / sc) ** 2)))
+    raise ValueError(f"unknown error norm {norm!r}; choose one of {ERROR_NORMS}")
 
 
 @dataclass
@@ -90,6 +115,7 @@ class EmbeddedRK:
         self.safety = 0.9
         self.min_factor = 0.2
         self.max_factor = 5.0
+        self.norm = "max"
 
     def step(
         self,
@@ -126,7 +152,7 @@ class EmbeddedRK:
             return StepOutcome(y, None, np.inf, False, 0.5 * dt, nev)
         err_vec = dt * (self.e @ K)
         sc = atol + rtol * scale
-        err = float(np.sqrt(np.mean((err_vec / sc) ** 2))) if len(y) else 0.0
+        err = scaled_error(err_vec, sc, self.norm)
         accepted = err <= 1.0
         if err == 0.0:
             factor = self.max_factor
@@ -195,6 +221,7 @@ class SemiImplicitEuler:
         self.safety = 0.9
         self.min_factor = 0.2
         self.max_factor = 5.0
+        self.norm = "max"
 
     def step(self, fun, y, f0, dt, rtol, atol, scale):  # noqa: ANN001, ANN201
         """Attempt one step (``f0`` is unused: the stage operator depends on ``dt``)."""
@@ -209,7 +236,7 @@ class SemiImplicitEuler:
         except (ArithmeticError, _StageFailure):
             return StepOutcome(y, None, np.inf, False, 0.5 * dt, nev)
         sc = atol + rtol * scale
-        err = float(np.sqrt(np.mean(((two - full) / sc) ** 2))) if len(y) else 0.0
+        err = scaled_error(two - full, sc, self.norm)
         accepted = err <= 1.0
         factor = self.max_factor if err == 0 else self.safety * err ** (-1.0 / 2.0)
         factor = min(self.max_factor, max(self.min_factor, factor))
