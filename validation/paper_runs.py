@@ -11,14 +11,14 @@ remeshes, final time, final L1, finger count and status/message in
 to ``validation/results/<name>/``. The raw outputs (NetCDF, VTU) stay in ``--raw`` (default
 ``/work/runs/paper``; not for git).
 
-``l10`` compares ``fig4e`` with ``fig4e_L3e-3`` (the same run from ``L10 = 3e-3``): the
+``l10`` compares ``fig4e`` with ``fig4e_L1e-2`` (the same run from ``L10 = 1e-2``): the
 smaller start lags by a time shift; at equal ``L1`` the finger count and the edge shape
 (heights relative to the mean, divided by ``L1``) should agree.
 
 Usage::
 
     nice -n 10 python validation/paper_runs.py fig5e fig5f fig5g --budget 180
-    nice -n 10 python validation/paper_runs.py fig4e fig4e_L3e-3 l10
+    nice -n 10 python validation/paper_runs.py fig4e fig4e_L1e-2 l10
     python validation/paper_runs.py --list
 
 Expected cost on the 2-core test machine: fig5*, fig7* 1-3 min each, fig4e ~5 min, fig4f and
@@ -76,30 +76,35 @@ RUNS = {
         PaperRun("fig7_L8_b0", "fig7_L8_b0.toml", 180, 9),
         PaperRun("fig4e", "fig4e.toml", 300, 10),
         PaperRun(
-            "fig4e_L3e-3", "fig4e.toml", 300, 11, {"amplitude": 3e-3},
-            "fig4e from L10 = 3e-3 (L10 independence check)",
+            "fig4e_L1e-2", "fig4e.toml", 300, 11, {"amplitude": 1e-2},
+            "fig4e from L10 = 1e-2: the trough at x = 0 pinches off before t = 31.6",
         ),
         PaperRun(
-            "fig4e_Ca1e-3", "fig4e.toml", 300, 11, {"Ca": 1e-3},
-            "fig4e with a small surface tension Ca = 1e-3 (diagnosis of the grid-scale kinks)",
+            "fig4e_L1e-2_h0.025", "fig4e.toml", 420, 11, {"amplitude": 1e-2, "h_edge": 0.025},
+            "fig4e_L1e-2 with half the edge element size: the pinch-off time converges",
         ),
         PaperRun(
-            "fig4e_rtol1e-5", "fig4e.toml", 300, 11, {"rtol": 1e-5},
-            "fig4e with the default tolerance rtol = 1e-5 (diagnosis of the grid-scale kinks)",
+            "fig4e_L3e-4", "fig4e.toml", 300, 11, {"amplitude": 3e-4},
+            "fig4e from L10 = 3e-4 (L10 independence check)",
         ),
         PaperRun(
-            "fig4e_normal", "fig4e.toml", 300, 11, {"tangential": "normal"},
-            "fig4e with pure normal edge-node motion (diagnosis of the grid-scale kinks)",
+            "fig4e_noise", "fig4e.toml", 300, 11,
+            {"random_modes": 16, "random_amplitude": 1e-5},
+            "fig4e plus random modes m = 1..16 of 1e-5: noise-seeded secondary fingers and cusps",
         ),
         PaperRun(
-            "fig4e_q0.2", "fig4e.toml", 300, 11, {"remesh_quality": 0.2},
-            "fig4e remeshing only below quality 0.2 (diagnosis of the grid-scale kinks)",
-        ),
-        PaperRun(
-            "fig4e_h0.025", "fig4e.toml", 420, 11, {"h_edge": 0.025},
-            "fig4e with half the edge element size (diagnosis of the grid-scale kinks)",
+            "fig4e_Ca5e-2", "fig4e.toml", 300, 11, {"amplitude": 1e-2, "Ca": 5e-2},
+            "fig4e_L1e-2 with Ca = 0.05 (top of Table 1): surface tension does not stop the pinch",
         ),
         PaperRun("fig4f", "fig4f.toml", 720, 12),
+        PaperRun(
+            "fig4f_L1e-3", "fig4f.toml", 300, 12, {"amplitude": 1e-3},
+            "fig4f from L10 = 1e-3: a sulcus closes at t = 110 (L10 check)",
+        ),
+        PaperRun(
+            "fig4f_L1e-2", "fig4f.toml", 300, 12, {"amplitude": 1e-2},
+            "fig4f from L10 = 1e-2: the trough at x = 0 pinches off at t = 75",
+        ),
         PaperRun("fig0", "fig0.toml", 720, 13),
         PaperRun(
             "fig0_k4", "fig0.toml", 720, 14, {"k": 4.0},
@@ -242,7 +247,7 @@ def _shape(edge: np.ndarray, n: int = 400) -> np.ndarray:
     return y - y.mean()
 
 
-def l10_check(a: str = "fig4e", b: str = "fig4e_L3e-3") -> dict[str, Any]:
+def l10_check(a: str = "fig4e", b: str = "fig4e_L1e-2") -> dict[str, Any]:
     """Compare two runs from different L10 at equal L1 (time-shifted); summary dict."""
     from monolayer.freeboundary import diagnostics as diag
 
@@ -339,8 +344,9 @@ def markdown(data: dict[str, Any]) -> str:
     chk = data.get("l10")
     if chk:
         lines += [
-            "", f"## L10 independence: {chk['a']} (L10 = 1e-2) vs {chk['b']} (L10 = 3e-3)", "",
-            "| L1 level | t (1e-2) | t (3e-3) | shift (outputs) | shift (interpolated) | fingers "
+            "", f"## L10 independence: {chk['a']} vs {chk['b']} at equal L1", "",
+            f"| L1 level | t ({chk['a']}) | t ({chk['b']}) | shift (outputs) "
+            "| shift (interpolated) | fingers "
             "| max diff of (y - mean)/L1 |",
             "|---|---|---|---|---|---|---|",
         ]
@@ -439,7 +445,7 @@ def report(data: dict[str, Any]) -> dict[str, Any]:
         for png in (RESULTS / name).glob("*.png"):
             if png.stat().st_size > 250_000:
                 shrink_png(png)
-    if all((RESULTS / n / "edges.npz").is_file() for n in ("fig4e", "fig4e_L3e-3")):
+    if all((RESULTS / n / "edges.npz").is_file() for n in ("fig4e", "fig4e_L1e-2")):
         data["l10"] = l10_check()
     return data
 
