@@ -98,8 +98,8 @@ RUNS = {
         ),
         PaperRun("fig4f", "fig4f.toml", 720, 12),
         PaperRun(
-            "fig4f_L1e-3", "fig4f.toml", 300, 12, {"amplitude": 1e-3},
-            "fig4f from L10 = 1e-3: a sulcus closes at t = 110 (L10 check)",
+            "fig4f_L3e-4", "fig4f.toml", 300, 12, {"amplitude": 3e-4},
+            "fig4f from L10 = 3e-4: a secondary sulcus still closes at t ~ 110 (L10 check)",
         ),
         PaperRun(
             "fig4f_L1e-2", "fig4f.toml", 300, 12, {"amplitude": 1e-2},
