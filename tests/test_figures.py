@@ -33,7 +33,7 @@ def _check_png(path: Path) -> None:
 def quick_linear(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("figures")
     code = main(["figures", "--quick", "--no-nonlinear", "--out", str(out),
-                 "--cache", str(out / "cache")])
+                 "--cache", str(out / "cache"), "--gallery", str(out / "docs" / "gallery.md")])
     assert code == 0
     return out
 
@@ -45,6 +45,21 @@ def test_every_figure_written(quick_linear: Path, name: str) -> None:
     _check_png(png)
     assert pdf.stat().st_size > 5_000
     assert pdf.read_bytes()[:5] == b"%PDF-"
+
+
+def test_gallery_page_links_every_figure(quick_linear: Path) -> None:
+    """--gallery writes a page with every figure (links resolve), its caption, the runs'
+    status and the statements table."""
+    page = quick_linear / "docs" / "gallery.md"
+    text = page.read_text()
+    for name in FIGURES:
+        link = f"](../{name}.png)"
+        assert link in text, name
+        assert (page.parent / f"../{name}.png").resolve().is_file()
+    assert text.count("**The paper's figure.**") == len(FIGURES)
+    assert "--gallery" in text and "quick mode" in text
+    assert "unavailable" in text  # --no-nonlinear: the runs say so
+    assert "| Fig. | The paper says |" in text and "alpha_c" in text
 
 
 def test_summary_records_unavailable_runs(quick_linear: Path) -> None:

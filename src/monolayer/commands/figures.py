@@ -31,6 +31,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "panel says so; default: none, runs go to the paper's times)")
     f.add_argument("--statements", action="store_true",
                    help="also write statements.md/.json: the paper's numbers next to ours")
+    f.add_argument("--gallery", metavar="FILE", default=None,
+                   help="also write the gallery page FILE (e.g. docs/gallery.md): every "
+                        "figure with its caption, our findings, the runs and the statements")
     f.set_defaults(func=run_figures)
 
 
@@ -57,7 +60,7 @@ def run_figures(args: argparse.Namespace) -> int:
                              "files": [str(p) for p in r.files],
                              "runs": r.run_summary()} for r in reports},
     }
-    if args.statements:
+    if args.statements or args.gallery:
         from monolayer.figures.statements import (
             compute_statements,
             nonlinear_statements,
@@ -70,6 +73,15 @@ def run_figures(args: argparse.Namespace) -> int:
         (out / "statements.md").write_text(statements_markdown(rows))
         (out / "statements.json").write_text(json.dumps(rows, indent=2))
         log(f"wrote {out / 'statements.md'}")
+        if args.gallery:
+            from monolayer.figures.gallery import gallery_markdown
+
+            page = Path(args.gallery)
+            page.parent.mkdir(parents=True, exist_ok=True)
+            command = _command_line(args)
+            page.write_text(gallery_markdown(reports, statements_markdown(rows), page=page,
+                                             image_dir=out, mode=mode, command=command))
+            log(f"wrote {page}")
     Path(args.out, "figures_summary.json").write_text(json.dumps(summary, indent=2))
     computed = sum(1 for r in reports for x in r.runs if not x.cached and
                    x.status != "unavailable")
@@ -77,3 +89,20 @@ def run_figures(args: argparse.Namespace) -> int:
     print(f"{len(reports)} figures in {args.out}/ ({time.perf_counter() - t0:.1f} s; "
           f"nonlinear runs: {computed} computed, {cached} cached)")
     return 0
+
+
+def _command_line(args: argparse.Namespace) -> str:
+    """The ``monolayer figures`` call equivalent to ``args`` (printed on the gallery page)."""
+    parts = ["monolayer", "figures", "--out", str(args.out), "--cache", str(args.cache)]
+    if args.quick:
+        parts.append("--quick")
+    for name in args.only or []:
+        parts += ["--only", name]
+    if args.no_nonlinear:
+        parts.append("--no-nonlinear")
+    if args.max_run_seconds is not None:
+        parts += ["--max-run-seconds", f"{args.max_run_seconds:g}"]
+    if args.statements:
+        parts.append("--statements")
+    parts += ["--gallery", str(args.gallery)]
+    return " ".join(parts)

@@ -81,11 +81,13 @@ class Context:
         t_end_quick: float,
         snapshots: bool = False,
         n_out: int | None = None,
+        amplitude: float = 0.01,
     ) -> RunSpec:
         """The run for a panel, with the numerics of the current mode.
 
         ``snapshots=True`` samples the fields at the final time (the "last computed time"
-        of the paper's snapshots).
+        of the paper's snapshots). ``amplitude`` is the initial ``L1`` of the full-quality
+        run (the quick run always starts from 0.02).
         """
         if self.quick:
             h_edge = 0.25 if Lambda < 2 else 0.1
@@ -98,7 +100,7 @@ class Context:
             )
         h_edge, h_bulk = _default_mesh(Lambda)
         return RunSpec(
-            Lambda, beta, alpha, k, amplitude=0.01, t_end=t_end, n_out=n_out or 21,
+            Lambda, beta, alpha, k, amplitude=amplitude, t_end=t_end, n_out=n_out or 21,
             snapshots=(t_end,) if snapshots else (), h_edge=h_edge, h_bulk=h_bulk,
             rtol=1e-5, dt_max=t_end / 50, wall_time_limit=self.max_run_seconds,
         )

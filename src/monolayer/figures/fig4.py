@@ -30,6 +30,9 @@ CASES = {  # Lambda: (k values, snapshot k, snapshot time = t_max of the panel)
     1.0: ((0.1, 0.25, 0.5, 1.0, 2.0), 0.25, 31.613),
     8.0: ((0.1, 0.5, 1.0, 2.0, 5.0), 0.5, 116.960),
 }
+# initial amplitude of the snapshot runs, as examples/fig4e.toml and fig4f.toml: from 1e-2 the
+# trough pinches off (a finite-time singularity at Ca = 0) long before the paper's times
+SNAPSHOT_L10 = 1e-3
 
 
 def compute(ctx: Context) -> dict:
@@ -45,7 +48,7 @@ def compute(ctx: Context) -> dict:
         amp = ml.perturbation_amplitude(ks, t, lam, BETA, 0.0, **ctx.tolerance)
         quick_t = 5.0 if lam < 2 else 10.0
         rec = ctx.run(ctx.spec(lam, BETA, 0.0, k_snap, t_end=t_snap, t_end_quick=quick_t,
-                               snapshots=True))
+                               snapshots=True, amplitude=SNAPSHOT_L10))
         out["cases"][lam] = {"t": t, "k": np.asarray(ks), "amp": amp.amplitude, "run": rec,
                              "t_snap": t_snap}
     return out
