@@ -274,3 +274,44 @@ def test_print_config_lists_every_key_with_its_default():
     out = parse_config(data).output
     assert out["checkpoint_every_steps"] == 50 and out["checkpoint_every_seconds"] == 600.0
     assert out["pictures"] is True and out["movie"] is True
+
+
+def test_remesh_retries_when_netgen_fails_once(monkeypatch):
+    """A netgen failure on one point set is retried with another edge spacing; the remesh
+    then succeeds and keeps the edge (same area)."""
+    import monolayer.freeboundary.discretisation as disc
+
+    sim = Simulation(Parameters(1, 0.1, 0), k=1.0, amplitude=0.05, mesh=MeshSpec(0.15, 0.3))
+    sim.run(0.2, output_times=[0.0, 0.2])
+    area = sim._disc.area()
+    real = disc.build_mesh
+    calls = []
+
+    def flaky(edge, spec):
+        calls.append(len(edge.points))
+        if len(calls) == 1:
+            raise RuntimeError("netgen did not mesh the whole domain (simulated)")
+        return real(edge, spec)
+
+    monkeypatch.setattr(disc, "build_mesh", flaky)
+    before = sim._remeshes
+    sim._remesh()
+    assert len(calls) == 2 and calls[0] != calls[1]  # a second, different point set
+    assert sim._remeshes == before + 1
+    assert sim._disc.area() == pytest.approx(area, rel=1e-4)
+
+
+def test_remesh_gives_up_after_every_spacing_failed(monkeypatch):
+    import monolayer.freeboundary.discretisation as disc
+
+    sim = Simulation(Parameters(1, 0.1, 0), k=1.0, amplitude=0.05, mesh=MeshSpec(0.15, 0.3))
+    sim.run(0.1, output_times=[0.0, 0.1])
+    old = sim._disc
+
+    def broken(edge, spec):
+        raise RuntimeError("netgen did not mesh the whole domain (simulated)")
+
+    monkeypatch.setattr(disc, "build_mesh", broken)
+    with pytest.raises(RuntimeError, match="simulated"):
+        sim._remesh()
+    assert sim._disc is old  # the last good state is kept

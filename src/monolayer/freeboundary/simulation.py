@@ -53,6 +53,9 @@ DIAGNOSTICS = {
 #: Tangential motions of the edge nodes (see :class:`Discretisation`); the first is the default.
 TANGENTIAL_MOTIONS = ("lagrangian", "vertical", "normal")
 
+#: Edge-point spacings (in h_edge) tried in turn when netgen fails to remesh.
+_REMESH_SPACINGS = (0.5, 0.45, 0.55, 0.4)
+
 #: Smallest step (relative to max(1, t)) tried again after a step whose edge crossed itself.
 _GEOMETRIC_DT_MIN = 1e-5
 
@@ -347,15 +350,21 @@ class Simulation:
         assert self.disc is not None
         old = self.disc
         y_old, f_old = self._y, self._f
-        # a smooth spline through the P2 edge points, equally spaced at h_edge/2
-        curve = old.edge_curve().resampled(spacing=0.5 * self.mesh_spec.h_edge)
-        try:
-            self._build(curve)
-        except Exception:
-            # keep the last good state on the old mesh
-            self.disc, self._y, self._f = old, y_old, f_old
-            old.set_state(y_old, check=False)
-            raise
+        # a smooth spline through the P2 edge points, equally spaced at h_edge/2; netgen
+        # occasionally fails on one particular point set ("not all faces meshed", or a mesh
+        # whose fields are NaN): then try slightly different spacings before giving up
+        current = old.edge_curve()
+        for attempt, factor in enumerate(_REMESH_SPACINGS):
+            curve = current.resampled(spacing=factor * self.mesh_spec.h_edge)
+            try:
+                self._build(curve)
+                break
+            except Exception:
+                # keep the last good state on the old mesh
+                self.disc, self._y, self._f = old, y_old, f_old
+                old.set_state(y_old, check=False)
+                if attempt == len(_REMESH_SPACINGS) - 1:
+                    raise
         self._accumulate_timings(old)
         self._remeshes += 1
 
