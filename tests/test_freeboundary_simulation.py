@@ -315,3 +315,47 @@ def test_remesh_gives_up_after_every_spacing_failed(monkeypatch):
     with pytest.raises(RuntimeError, match="simulated"):
         sim._remesh()
     assert sim._disc is old  # the last good state is kept
+
+
+def _contact_config(tmp_path, stop: bool, t_end: float):
+    """A run whose trough pinches at the mirror x = 0 at t ~ 4.2 (L10 = 0.3, k = 1)."""
+    cfg = DEFAULT_CONFIG.replace("t_end = 10.0 ", f"t_end = {t_end} ")
+    cfg = cfg.replace("k = 0.5 ", "k = 1.0 ").replace("amplitude = 0.01 ", "amplitude = 0.3 ")
+    cfg = cfg.replace('h_edge = "auto"', "h_edge = 0.1").replace('h_bulk = "auto"', "h_bulk = 0.2")
+    cfg = cfg.replace("rtol = 1e-5 ", "rtol = 1e-4 ")
+    cfg = cfg.replace("stop = true ", f"stop = {str(stop).lower()} ")
+    for a, b in (("pictures = true", "pictures = false"), ("movie = true", "movie = false"),
+                 ('vtk = "fields"', 'vtk = ""'), ("progress = true", "progress = false")):
+        cfg = cfg.replace(a, b)
+    path = tmp_path / f"contact_{stop}.toml"
+    path.write_text(cfg)
+    return path
+
+
+def test_simulate_stops_at_edge_contact_by_default(tmp_path, capsys):
+    path = _contact_config(tmp_path, stop=True, t_end=6.0)
+    assert cli_main(["simulate", str(path), "-o", str(tmp_path / "a")]) == 0
+    err = capsys.readouterr().err
+    assert "edge self-contact at t = 4." in err and "mirror x=0" in err
+    ts = xr.load_dataset(tmp_path / "a" / "timeseries.nc")
+    assert ts.attrs["status"] != "ok" and 4.0 < ts.attrs["last_t"] < 4.5
+    assert "self-contact" in ts.attrs["message"]
+
+
+def test_simulate_records_contact_and_goes_on_when_asked(tmp_path, capsys):
+    path = _contact_config(tmp_path, stop=False, t_end=4.25)
+    assert cli_main(["simulate", str(path), "-o", str(tmp_path / "b")]) == 0
+    err = capsys.readouterr().err
+    assert "contact recorded: edge self-contact at t = 4." in err
+    assert xr.load_dataset(tmp_path / "b" / "timeseries.nc").attrs["status"] == "ok"
+
+
+def test_bad_contact_table_is_rejected():
+    data = tomllib.loads(DEFAULT_CONFIG)
+    data["contact"]["max_turn"] = 270
+    with pytest.raises(ValueError, match="max_turn"):
+        parse_config(data)
+    data["contact"]["max_turn"] = 45
+    data["contact"]["rel_distance"] = 0
+    with pytest.raises(ValueError, match="rel_distance"):
+        parse_config(data)

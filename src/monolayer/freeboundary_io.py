@@ -744,6 +744,15 @@ def run_config(
         steps_name=opts["steps"] or None,
         edges_name=opts["edges"] or None,
     )
+    contact_opts = cfg.extra.get("contact", {"stop": True, "rel_distance": 2.0, "max_turn": 45.0})
+    from monolayer.freeboundary.contact import attach_contact_stop
+
+    contact = attach_contact_stop(
+        sim,
+        rel_distance=float(contact_opts["rel_distance"]),
+        continue_on_contact=not contact_opts["stop"],
+        options={"max_turn": float(contact_opts["max_turn"])},
+    )
     if step_delay > 0:
         sim.add_callback("step_delay", lambda s: time.sleep(step_delay))
     print(f"monolayer simulate: {sim} -> {out}" + (" (resumed)" if state else ""), file=log)
@@ -789,6 +798,9 @@ def run_config(
         f"{time.perf_counter() - t0:.1f} s; output in {out}",
         file=log,
     )
+    # the contacts of a run that was told to go on ([contact] stop = false)
+    for t_c, res_c in contact.events if contact.continue_on_contact else ():
+        print(f"monolayer simulate: contact recorded: {res_c.describe(t_c)}", file=log)
     if not str(result.message).startswith("interrupted"):  # Ctrl-C/SIGTERM: exit promptly
         draw()
     if result.status < 0:

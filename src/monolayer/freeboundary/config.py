@@ -71,6 +71,12 @@ max_steps = 0           # 0 = unlimited
 wall_time_limit = 0.0   # seconds, 0 = unlimited
 L1_max = 0.0            # stop when |L1| exceeds this, 0 = never
 
+[contact]               # edge self-contact: a sulcus closing, fingers touching, an unresolved
+                        # corner (monolayer.freeboundary.contact); topology change is not modelled
+stop = true             # stop with a diagnosis at the first contact (false: record it and go on)
+rel_distance = 2.0      # contact: non-neighbouring parts of the edge closer than this many h_edge
+max_turn = 45.0         # a kink: the edge turns by more than this (degrees) at one point
+
 [output]                # monolayer simulate CONFIG.toml --out DIR writes these into DIR
 directory = "out"       # default DIR (relative to the config file); created if missing
 n_outputs = 21          # output times linspace(0, t_end, n_outputs) ...
@@ -116,6 +122,11 @@ _SCHEMA: dict[str, dict[str, tuple[type | tuple[type, ...], Any]]] = {
         "max_steps": (int, 0),
         "wall_time_limit": ((int, float), 0.0),
         "L1_max": ((int, float), 0.0),
+    },
+    "contact": {
+        "stop": (bool, True),
+        "rel_distance": ((int, float), 2.0),
+        "max_turn": ((int, float), 45.0),
     },
     "output": {
         "directory": (str, "out"),
@@ -272,6 +283,12 @@ def parse_config(
     msh = _table(data, "mesh", where)
     tm = _table(data, "time", where)
     out = _table(data, "output", where)
+    contact = _table(data, "contact", where)
+    _positive(where, "contact", "rel_distance", contact["rel_distance"])
+    if not (0 < contact["max_turn"] <= 180):
+        raise _err(
+            where, f"[contact] max_turn must be in (0, 180] degrees, got {contact['max_turn']}"
+        )
 
     _positive(where, "initial", "k", ini["k"])
     for m, a in ini["modes"].items():
@@ -374,7 +391,7 @@ def parse_config(
         out,
         edge_points,
         where,
-        extra={"tangential": msh["tangential"]},
+        extra={"tangential": msh["tangential"], "contact": contact},
     )
 
 
