@@ -60,6 +60,7 @@ class PaperRun:
     cost: int  # order of cost (cheapest first)
     overrides: dict[str, Any] = field(default_factory=dict)
     note: str = ""
+    go_on: bool = False  # record edge contacts and go on (the solver's own stops still apply)
 
 
 RUNS = {
@@ -96,7 +97,9 @@ RUNS = {
             "fig4e_Ca5e-2", "fig4e.toml", 300, 11, {"amplitude": 1e-2, "Ca": 5e-2},
             "fig4e_L1e-2 with Ca = 0.05 (top of Table 1): surface tension does not stop the pinch",
         ),
-        PaperRun("fig4f", "fig4f.toml", 720, 12),
+        PaperRun("fig4f", "fig4f.toml", 720, 12,
+                 note="contacts recorded, not stopping (the sulci get narrower than 2 h_edge)",
+                 go_on=True),
         PaperRun(
             "fig4f_L3e-4", "fig4f.toml", 300, 12, {"amplitude": 3e-4},
             "fig4f from L10 = 3e-4: a secondary sulcus still closes at t ~ 110 (L10 check)",
@@ -105,7 +108,8 @@ RUNS = {
             "fig4f_L1e-2", "fig4f.toml", 300, 12, {"amplitude": 1e-2},
             "fig4f from L10 = 1e-2: the trough at x = 0 pinches off at t = 75",
         ),
-        PaperRun("fig0", "fig0.toml", 720, 13),
+        PaperRun("fig0", "fig0.toml", 1500, 13, note="contacts recorded, not stopping",
+                 go_on=True),
         PaperRun(
             "fig0_k4", "fig0.toml", 720, 14, {"k": 4.0},
             "fig0 at k = 4, near the fastest-growing wavenumber (wavelength 157 um)",
@@ -158,7 +162,7 @@ def run_one(run: PaperRun, raw: Path, budget: float | None = None) -> dict[str, 
         attrs["time_scale_h"] = float(cfg.physical.time_scale)
     attach_outputs(sim, out, times, checkpoint_every_steps=None,
                    checkpoint_every_seconds=None, attrs=attrs)
-    contact = attach_contact_stop(sim)
+    contact = attach_contact_stop(sim, continue_on_contact=run.go_on)
     summary: dict[str, Any] = {
         "name": run.name, "config": f"examples/{run.config}", "overrides": run.overrides,
         "note": run.note, "params": params.to_dict(), "k": sim.k,
@@ -191,6 +195,8 @@ def run_one(run: PaperRun, raw: Path, budget: float | None = None) -> dict[str, 
         status = "stopped (kink)"
     else:
         status = "stopped"
+    if run.go_on and contact.events:
+        status += f" (contact from t = {contact.events[0][0]:.4g})"
     last = contact.last
     summary.update(
         status=status, solver_status=int(res.status), message=res.message, wall_s=wall,
