@@ -113,3 +113,26 @@ def test_resampling_a_steep_wall_does_not_cross_the_mirror():
     r = e.resampled(spacing=0.02)
     assert np.all(r.x >= 0.0) and np.all(r.x <= W)
     assert r.is_graph()
+
+
+@pytest.mark.parametrize("gap", [0.02, 0.005])
+def test_resampling_a_hairpin_never_makes_it_cross_itself(gap):
+    """A thin tongue folding back near the mirror (seen before a failed remesh in a Fig. 0
+    run): the cubic spline through it crosses itself, the resampled edge must not."""
+    from scipy.interpolate import CubicSpline
+
+    from monolayer.freeboundary.edge import _self_intersects
+
+    top = np.column_stack([np.linspace(0, 0.2, 9), np.full(9, 1.0)])
+    back = np.column_stack([np.linspace(0.18, 0.06, 6), np.full(6, 1.0 - gap)])
+    xs = np.linspace(0.07, 1.0, 30)
+    down = np.column_stack([xs, 1.0 - gap - 0.3 * np.sin(np.linspace(0, np.pi, 30))])
+    c = EdgeCurve(np.vstack([top, back, down]), 1.0)
+    assert not c.is_graph() and not c.self_intersects()
+    ext = c._mirror_extended(3)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(ext, axis=0), axis=1))])
+    assert _self_intersects(CubicSpline(s, ext, axis=0)(np.linspace(s[3], s[-4], 600)))
+    r = c.resampled(spacing=0.01)
+    assert not r.self_intersects()
+    seg = np.linalg.norm(np.diff(r.points, axis=0), axis=1)
+    assert seg.max() < 0.0105 and abs(r.length() - c.length()) < 1e-9 + 0.02 * c.length()

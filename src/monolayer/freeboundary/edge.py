@@ -132,18 +132,7 @@ class EdgeCurve:
 
     def self_intersects(self) -> bool:
         """Whether two non-adjacent segments of the polyline cross (an O(N^2) check)."""
-        p = self.points
-        a, b = p[:-1], p[1:]
-        n = len(a)
-        for i in range(n - 2):
-            c, d = a[i + 2 :], b[i + 2 :]
-            d1 = _cross(b[i] - a[i], c - a[i])
-            d2 = _cross(b[i] - a[i], d - a[i])
-            d3 = _cross(d - c, a[i] - c)
-            d4 = _cross(d - c, b[i] - c)
-            if np.any((d1 * d2 < 0) & (d3 * d4 < 0)):
-                return True
-        return False
+        return _self_intersects(self.points)
 
     def curvature(self) -> NDArray[np.float64]:
         """Curvature :math:`\\kappa = \\nabla_s \\cdot n` at the points (positive at a crest).
@@ -188,17 +177,27 @@ class EdgeCurve:
             if spacing is None:
                 raise ValueError("give spacing or n")
             n = max(3, int(np.ceil((s1 - s0) / spacing)) + 1)
-        for kind in (CubicSpline, PchipInterpolator):
-            spline = kind(s, ext, axis=0)
+        was_graph = self.is_graph()
+        was_simple = was_graph or not self.self_intersects()
+        tol = 1e-9 * self.width
+
+        def linear(x: NDArray[np.float64]) -> NDArray[np.float64]:
+            return np.column_stack([np.interp(x, s, ext[:, 0]), np.interp(x, s, ext[:, 1])])
+
+        # the cubic first; PCHIP where it overshoots; the polyline itself (never a new
+        # crossing) where both do, e.g. a steep wall ending at a mirror, which the
+        # right-angle end condition would turn into a loop
+        for kind in (CubicSpline, PchipInterpolator, None):
+            spline = linear if kind is None else kind(s, ext, axis=0)
             # equal spacing in the arclength of the interpolant itself
             u = np.linspace(s0, s1, 4 * n)
             q = spline(u)
             su = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
             new = spline(np.interp(np.linspace(0.0, su[-1], n), su, u))
-            tol = 1e-9 * self.width
             inside = np.all(new[1:-1, 0] > -tol) and np.all(new[1:-1, 0] < self.width + tol)
-            graph_kept = not self.is_graph() or bool(np.all(np.diff(new[:, 0]) > 0))
-            if inside and graph_kept:
+            graph_kept = not was_graph or bool(np.all(np.diff(new[:, 0]) > 0))
+            simple_kept = was_graph or not was_simple or not _self_intersects(new)
+            if inside and graph_kept and simple_kept:
                 break
         new[:, 0] = np.clip(new[:, 0], 0.0, self.width)
         return EdgeCurve(new, self.width)
@@ -212,6 +211,21 @@ class EdgeCurve:
             f"EdgeCurve({len(self.points)} points, width={self.width:.6g}, "
             f"y in [{self.y.min():.6g}, {self.y.max():.6g}])"
         )
+
+
+def _self_intersects(p: NDArray[np.float64]) -> bool:
+    """Whether two non-adjacent segments of the polyline ``p`` cross."""
+    a, b = p[:-1], p[1:]
+    n = len(a)
+    for i in range(n - 2):
+        c, d = a[i + 2 :], b[i + 2 :]
+        d1 = _cross(b[i] - a[i], c - a[i])
+        d2 = _cross(b[i] - a[i], d - a[i])
+        d3 = _cross(d - c, a[i] - c)
+        d4 = _cross(d - c, b[i] - c)
+        if np.any((d1 * d2 < 0) & (d3 * d4 < 0)):
+            return True
+    return False
 
 
 def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -357,6 +357,9 @@ class Simulation:
         for attempt, factor in enumerate(_REMESH_SPACINGS):
             curve = current.resampled(spacing=factor * self.mesh_spec.h_edge)
             try:
+                problem = _edge_problem(curve)
+                if problem is not None:
+                    raise RuntimeError(f"the resampled edge is invalid: {problem}")
                 self._build(curve)
                 break
             except Exception:
