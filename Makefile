@@ -23,6 +23,8 @@ lint: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_growth_rate.py
+	$(BIN)/python benchmarks/bench_freeboundary.py
+	$(BIN)/python benchmarks/bench_fig4e.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache
