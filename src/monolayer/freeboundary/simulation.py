@@ -361,6 +361,10 @@ class Simulation:
                 if problem is not None:
                     raise RuntimeError(f"the resampled edge is invalid: {problem}")
                 self._build(curve)
+                # netgen places its own boundary vertices on the spline: check them too
+                problem = _edge_problem(self._disc.edge_curve())
+                if problem is not None:
+                    raise RuntimeError(f"the new mesh's edge is invalid: {problem}")
                 break
             except Exception:
                 # keep the last good state on the old mesh
