@@ -63,8 +63,14 @@ def omega_solve_bvp(k, L0, Lambda, beta, alpha):
         return np.vstack([dA, ddA, dB, ddB])
 
     def bc(za, zb):
-        return np.array([za[1], za[2], zb[1] - k * zb[2] - alpha * k,
-                         2 * zb[3] - (1 - beta * u0L - 2 * alpha * lam_coth)])
+        return np.array(
+            [
+                za[1],
+                za[2],
+                zb[1] - k * zb[2] - alpha * k,
+                2 * zb[3] - (1 - beta * u0L - 2 * alpha * lam_coth),
+            ]
+        )
 
     y = np.linspace(0, L0, 200)
     sol = solve_bvp(rhs, bc, y, np.zeros((4, y.size)), tol=1e-8, max_nodes=100000)
@@ -73,8 +79,11 @@ def omega_solve_bvp(k, L0, Lambda, beta, alpha):
 
 def main() -> None:
     rng = np.random.default_rng(0)
-    out: dict = {"monolayer_version": monolayer.__version__, "machine": platform.platform(),
-                 "date": time.strftime("%Y-%m-%d %H:%M:%S")}
+    out: dict = {
+        "monolayer_version": monolayer.__version__,
+        "machine": platform.platform(),
+        "date": time.strftime("%Y-%m-%d %H:%M:%S"),
+    }
 
     # (a) closed form, 10^6 points (first call compiles: timed separately)
     n = 10**6
@@ -95,13 +104,13 @@ def main() -> None:
     # (b) Chebyshev per point, and (c) solve_bvp per point, on subsets
     m = 200
     t0 = time.perf_counter()
-    wb = np.array([growth_rate_chebyshev(k[i], L0[i], Lambda[i], beta[i], alpha[i])
-                   for i in range(m)])
+    wb = np.array(
+        [growth_rate_chebyshev(k[i], L0[i], Lambda[i], beta[i], alpha[i]) for i in range(m)]
+    )
     tb = time.perf_counter() - t0
     out["b_points"] = m
     out["b_points_per_s"] = m / tb
-    out["b_max_rel_diff_vs_a"] = float(np.max(np.abs(wb - w[:m]) / np.maximum(np.abs(w[:m]),
-                                                                              1e-3)))
+    out["b_max_rel_diff_vs_a"] = float(np.max(np.abs(wb - w[:m]) / np.maximum(np.abs(w[:m]), 1e-3)))
     # solve_bvp struggles with the thinnest layers: restrict the baseline to kL0, Lambda L0 < 60
     ok = np.where((k * L0 < 60) & (Lambda * L0 < 60))[0][:20]
     t0 = time.perf_counter()
@@ -109,8 +118,7 @@ def main() -> None:
     tc = time.perf_counter() - t0
     out["c_points"] = int(ok.size)
     out["c_points_per_s"] = ok.size / tc
-    out["c_max_rel_diff_vs_a"] = float(np.max(np.abs(wc - w[ok]) / np.maximum(np.abs(w[ok]),
-                                                                              1e-3)))
+    out["c_max_rel_diff_vs_a"] = float(np.max(np.abs(wc - w[ok]) / np.maximum(np.abs(w[ok]), 1e-3)))
     out["ratio_a_over_b"] = out["a_points_per_s"] / out["b_points_per_s"]
     out["ratio_a_over_c"] = out["a_points_per_s"] / out["c_points_per_s"]
 

@@ -140,7 +140,8 @@ def test_critical_alpha_value_and_sign_erratum():
     # The printed closed form has the opposite overall sign.
     for Lambda, beta in [(1.0, 1.0), (8.0, 0.1), (2.0, 3.2), (1.0, 0.04)]:
         assert _printed_alpha_c(Lambda, beta) == pytest.approx(
-            -float(critical_alpha(Lambda, beta)), rel=1e-10)
+            -float(critical_alpha(Lambda, beta)), rel=1e-10
+        )
 
 
 def test_critical_alpha_root_find_and_limits():
@@ -149,8 +150,7 @@ def test_critical_alpha_root_find_and_limits():
     ac = critical_alpha(Lambda, beta)
     assert np.all(np.isfinite(ac)) and np.all(ac < 0)
     for a, lam, b in zip(ac, Lambda, beta, strict=True):
-        root = brentq(lambda x, lam=lam, b=b: edge_speed(1.0, lam, b, x), -50.0, 0.0,
-                      xtol=1e-14)
+        root = brentq(lambda x, lam=lam, b=b: edge_speed(1.0, lam, b, x), -50.0, 0.0, xtol=1e-14)
         assert a == pytest.approx(root, rel=1e-10)
     # alpha_c -> 0 as beta -> infinity; |alpha_c| decreases with beta, increases with Lambda.
     betas = np.array([0.04, 0.4, 4.0, 40.0, 4e4])
@@ -196,10 +196,16 @@ def test_front_retracts_below_critical_contractility_and_events():
     assert crit.status == "completed" and crit.L0[-1] == pytest.approx(1.0, abs=1e-6)
 
 
-@pytest.mark.parametrize("kwargs", [
-    dict(t=[1.0, 0.5]), dict(t=[-1.0]), dict(t=[np.nan]), dict(L0_initial=0.0),
-    dict(Lambda=-1.0),
-])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        dict(t=[1.0, 0.5]),
+        dict(t=[-1.0]),
+        dict(t=[np.nan]),
+        dict(L0_initial=0.0),
+        dict(Lambda=-1.0),
+    ],
+)
 def test_front_position_bad_input(kwargs):
     args = dict(t=[0, 1], Lambda=1.0, beta=0.1, alpha=0.0)
     args.update(kwargs)

@@ -28,8 +28,9 @@ def run_json(capsys, argv):
 
 
 def test_base_flow_json(capsys):
-    out = run_json(capsys, ["base-flow", "--Lambda", "1", "--beta", "1", "--alpha", "-0.9",
-                            "--json"])
+    out = run_json(
+        capsys, ["base-flow", "--Lambda", "1", "--beta", "1", "--alpha", "-0.9", "--json"]
+    )
     assert out["edge_speed"] == pytest.approx(float(edge_speed(1, 1, 1, -0.9)), rel=1e-12)
     assert out["alpha_c"] == pytest.approx(float(critical_alpha(1, 1)), rel=1e-12)
     assert out["state"] == "spreading" and out["long_time_speed"] is None
@@ -53,9 +54,24 @@ def test_critical_alpha_command(capsys):
 
 def test_dispersion_outputs(capsys, tmp_path):
     nc, png = tmp_path / "d.nc", tmp_path / "d.png"
-    out = run_json(capsys, ["dispersion", "--Lambda", "0", "--beta", "0", "--k",
-                            "0.01:10:50", "--log", "--out", str(nc), "--plot", str(png),
-                            "--json"])
+    out = run_json(
+        capsys,
+        [
+            "dispersion",
+            "--Lambda",
+            "0",
+            "--beta",
+            "0",
+            "--k",
+            "0.01:10:50",
+            "--log",
+            "--out",
+            str(nc),
+            "--plot",
+            str(png),
+            "--json",
+        ],
+    )
     assert out["k_max"] == pytest.approx(1.474, abs=2e-3)
     ds = load_dataset(nc)
     np.testing.assert_allclose(ds.k, np.geomspace(0.01, 10, 50))
@@ -64,26 +80,61 @@ def test_dispersion_outputs(capsys, tmp_path):
 
 
 def test_amplitude_and_map(capsys, tmp_path):
-    out = run_json(capsys, ["amplitude", "--Lambda", "0", "--beta", "0", "--k", "0.1,1",
-                            "--t", "0:7:15", "--json", "--plot", str(tmp_path / "a.png")])
+    out = run_json(
+        capsys,
+        [
+            "amplitude",
+            "--Lambda",
+            "0",
+            "--beta",
+            "0",
+            "--k",
+            "0.1,1",
+            "--t",
+            "0:7:15",
+            "--json",
+            "--plot",
+            str(tmp_path / "a.png"),
+        ],
+    )
     assert out["status"] == "blow-up" and out["t_last"] == pytest.approx(5.5)
     nc = tmp_path / "m.nc"
-    assert main(["map", "--Lambda", "0:8:4", "--beta", "0:3.2:3", "--alpha", "-1",
-                 "--out", str(nc), "--plot", str(tmp_path / "m.png")]) == 0
+    assert (
+        main(
+            [
+                "map",
+                "--Lambda",
+                "0:8:4",
+                "--beta",
+                "0:3.2:3",
+                "--alpha",
+                "-1",
+                "--out",
+                str(nc),
+                "--plot",
+                str(tmp_path / "m.png"),
+            ]
+        )
+        == 0
+    )
     ds = load_dataset(nc)
     assert ds.k_max.shape == (4, 3) and ds.attrs["alpha"] == -1.0
 
 
-@pytest.mark.parametrize("argv, needle", [
-    (["base-flow", "--Lambda", "-1", "--beta", "1"], "Lambda"),
-    (["base-flow", "--beta", "1"], "--Lambda"),
-    (["dispersion", "--Lambda", "1", "--beta", "0", "--k", "1:x"], "--k"),
-    (["dispersion", "--Lambda", "1", "--beta", "0", "--k=-1:1:3", "--log"], "positive"),
-    (["critical-alpha", "--physical", "/nonexistent.toml"], "does not exist"),
-])
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["base-flow", "--Lambda", "-1", "--beta", "1"], "Lambda"),
+        (["base-flow", "--beta", "1"], "--Lambda"),
+        (["dispersion", "--Lambda", "1", "--beta", "0", "--k", "1:x"], "--k"),
+        (["dispersion", "--Lambda", "1", "--beta", "0", "--k=-1:1:3", "--log"], "positive"),
+        (["critical-alpha", "--physical", "/nonexistent.toml"], "does not exist"),
+    ],
+)
 def test_bad_input_one_line_exit_2(argv, needle):
-    proc = subprocess.run([sys.executable, "-m", "monolayer.cli", *argv],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "monolayer.cli", *argv], capture_output=True, text=True, timeout=120
+    )
     assert proc.returncode == 2
     assert needle in proc.stderr and "Traceback" not in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1

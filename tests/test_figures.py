@@ -32,8 +32,19 @@ def _check_png(path: Path) -> None:
 @pytest.fixture(scope="module")
 def quick_linear(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("figures")
-    code = main(["figures", "--quick", "--no-nonlinear", "--out", str(out),
-                 "--cache", str(out / "cache"), "--gallery", str(out / "docs" / "gallery.md")])
+    code = main(
+        [
+            "figures",
+            "--quick",
+            "--no-nonlinear",
+            "--out",
+            str(out),
+            "--cache",
+            str(out / "cache"),
+            "--gallery",
+            str(out / "docs" / "gallery.md"),
+        ]
+    )
     assert code == 0
     return out
 
@@ -75,8 +86,16 @@ def test_summary_records_unavailable_runs(quick_linear: Path) -> None:
 def test_nonlinear_run_then_cache_hit(tmp_path: Path) -> None:
     pytest.importorskip("ngsolve")
     pytest.importorskip("monolayer.freeboundary")
-    args = ["figures", "--quick", "--only", "fig1", "--out", str(tmp_path / "f"),
-            "--cache", str(tmp_path / "cache")]
+    args = [
+        "figures",
+        "--quick",
+        "--only",
+        "fig1",
+        "--out",
+        str(tmp_path / "f"),
+        "--cache",
+        str(tmp_path / "cache"),
+    ]
     before = SOLVER_CALLS["count"]
     assert main(args) == 0
     first = SOLVER_CALLS["count"] - before
@@ -96,10 +115,17 @@ def test_cache_round_trip(tmp_path: Path) -> None:
     def fake(s: RunSpec) -> RunRecord:
         calls.append(s)
         f = {n: np.arange(12.0).reshape(2, 6) + i for i, n in enumerate("xyup")}
-        return RunRecord(s, "ok", "reached", t=np.array([0.0, 0.5, 1.0]),
-                         L1=np.array([0.01, 0.011, 0.012]), L1_cos=np.array([0.01, np.nan, 0.012]),
-                         L_mean=np.ones(3), edges={0.0: np.zeros((4, 2)), 1.0: np.ones((3, 2))},
-                         fields={1.0: f})
+        return RunRecord(
+            s,
+            "ok",
+            "reached",
+            t=np.array([0.0, 0.5, 1.0]),
+            L1=np.array([0.01, 0.011, 0.012]),
+            L1_cos=np.array([0.01, np.nan, 0.012]),
+            L_mean=np.ones(3),
+            edges={0.0: np.zeros((4, 2)), 1.0: np.ones((3, 2))},
+            fields={1.0: f},
+        )
 
     cache = RunCache(tmp_path, runner=fake)
     a = cache.run(spec)
@@ -149,8 +175,9 @@ def test_nonlinear_statements_and_table() -> None:
     spec = RunSpec(1.0, 0.0, 0.0, k=0.5, amplitude=0.01, t_end=2.0, n_out=3)
     t = np.array([0.0, 1.0, 2.0])
     lin = ml.perturbation_amplitude([0.5], t, 1.0, 0.0, 0.0).amplitude[:, 0]
-    rec = RunRecord(spec, "ok", "reached", t=t, L1=0.01 * lin, L1_cos=0.01 * lin * 1.001,
-                    L_mean=np.ones(3))
+    rec = RunRecord(
+        spec, "ok", "reached", t=t, L1=0.01 * lin, L1_cos=0.01 * lin * 1.001, L_mean=np.ones(3)
+    )
     rows = nonlinear_statements([("fig2", rec)], "quick")
     assert len(rows) == 1 and rows[0]["verdict"] == "agree"
     assert rows[0]["figure"].startswith("2")

@@ -324,8 +324,12 @@ def _contact_config(tmp_path, stop: bool, t_end: float):
     cfg = cfg.replace('h_edge = "auto"', "h_edge = 0.1").replace('h_bulk = "auto"', "h_bulk = 0.2")
     cfg = cfg.replace("rtol = 1e-5 ", "rtol = 1e-4 ")
     cfg = cfg.replace("stop = true ", f"stop = {str(stop).lower()} ")
-    for a, b in (("pictures = true", "pictures = false"), ("movie = true", "movie = false"),
-                 ('vtk = "fields"', 'vtk = ""'), ("progress = true", "progress = false")):
+    for a, b in (
+        ("pictures = true", "pictures = false"),
+        ("movie = true", "movie = false"),
+        ('vtk = "fields"', 'vtk = ""'),
+        ("progress = true", "progress = false"),
+    ):
         cfg = cfg.replace(a, b)
     path = tmp_path / f"contact_{stop}.toml"
     path.write_text(cfg)

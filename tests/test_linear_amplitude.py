@@ -17,8 +17,13 @@ def test_amplitude_matches_quadrature_of_growth_rate():
     res = perturbation_amplitude(k, t, 0.0, 0.0, 0.0)
     for j, kj in enumerate(k):
         for i, ti in enumerate(t):
-            val, _ = quad(lambda s, kj=kj: float(growth_rate(kj, 1 / (1 - s / 6), 0, 0, 0)),
-                          0, ti, epsabs=1e-13, epsrel=1e-12)
+            val, _ = quad(
+                lambda s, kj=kj: float(growth_rate(kj, 1 / (1 - s / 6), 0, 0, 0)),
+                0,
+                ti,
+                epsabs=1e-13,
+                epsrel=1e-12,
+            )
             assert res.amplitude[i, j] == pytest.approx(np.exp(val), rel=1e-8)
     np.testing.assert_allclose(res.L0, 1 / (1 - t / 6), rtol=1e-9)
     np.testing.assert_allclose(res.omega_inst, growth_rate(k[None], res.L0[:, None], 0, 0, 0))
@@ -43,8 +48,7 @@ def test_retracting_front_stabilises():
 
 def test_short_time_rate_and_most_unstable():
     ls = LinearStability(Parameters(0.0, 0.0, 0.0))
-    np.testing.assert_allclose(ls.short_time_rate([0.5, 2.0]), growth_rate([0.5, 2.0], 1, 0,
-                                                                           0, 0))
+    np.testing.assert_allclose(ls.short_time_rate([0.5, 2.0]), growth_rate([0.5, 2.0], 1, 0, 0, 0))
     mu = ls.most_unstable()
     assert mu.k == pytest.approx(1.48, abs=0.01) and not mu.at_boundary
     grid = np.linspace(mu.k * 0.99, mu.k * 1.01, 201)
@@ -82,8 +86,7 @@ def test_datasets_round_trip_netcdf(tmp_path):
     assert ds.attrs["Lambda"] == 1.0 and ds.attrs["Ca"] == 0.01 and "monolayer_version" in ds.attrs
     back = load_dataset(save_dataset(ds, tmp_path / "amp.nc"))
     assert back.identical(ds)
-    disp = LinearStability(Parameters(1.0, 0.1, 0.0)).dispersion(np.logspace(-2, 1, 5),
-                                                                 [1.0, 2.0])
+    disp = LinearStability(Parameters(1.0, 0.1, 0.0)).dispersion(np.logspace(-2, 1, 5), [1.0, 2.0])
     assert load_dataset(save_dataset(disp, tmp_path / "d.nc")).identical(disp)
     m = most_unstable_map([1.0, 2.0], [0.1, 0.2])
     assert load_dataset(save_dataset(m, tmp_path / "m.nc")).identical(m)

@@ -20,16 +20,26 @@ def test_long_wave_limit_is_base_flow_stretching():
     """As k -> 0 the mode is a uniform shift of the front: omega -> d u0(L0)/d L0."""
     from monolayer import edge_speed
 
-    for Lambda, beta, alpha, L0 in [(1.0, 0.1, 0.0, 1.0), (8.0, 1.5, -0.14, 2.0),
-                                    (1.0, 1.0, -0.9, 1.0)]:
+    for Lambda, beta, alpha, L0 in [
+        (1.0, 0.1, 0.0, 1.0),
+        (8.0, 1.5, -0.14, 2.0),
+        (1.0, 1.0, -0.9, 1.0),
+    ]:
         h = 1e-5 * L0
-        du = (edge_speed(L0 + h, Lambda, beta, alpha) - edge_speed(L0 - h, Lambda, beta,
-                                                                    alpha)) / (2 * h)
+        du = (edge_speed(L0 + h, Lambda, beta, alpha) - edge_speed(L0 - h, Lambda, beta, alpha)) / (
+            2 * h
+        )
         assert growth_rate(1e-4, L0, Lambda, beta, alpha) == pytest.approx(du, rel=1e-5)
 
 
 RESONANT = [  # (Lambda, beta): beta = Lambda^2, 2 Lambda^2, beta = 0, Lambda = 0, both
-    (1.0, 1.0), (1.0, 2.0), (2.0, 4.0), (1.0, 0.0), (0.0, 0.5), (0.0, 0.0), (3.0, 18.0),
+    (1.0, 1.0),
+    (1.0, 2.0),
+    (2.0, 4.0),
+    (1.0, 0.0),
+    (0.0, 0.5),
+    (0.0, 0.0),
+    (3.0, 18.0),
 ]
 
 
@@ -52,8 +62,14 @@ def test_smooth_through_removable_singularities(Lambda, beta):
 
 
 def test_no_overflow_for_thin_layers():
-    w = growth_rate(np.array([1e2, 1e2, 50.0]), 20.0, np.array([8.0, 0.0, 8.0]),
-                    np.array([3.2, 0.0, 0.04]), -10.0, 0.05)
+    w = growth_rate(
+        np.array([1e2, 1e2, 50.0]),
+        20.0,
+        np.array([8.0, 0.0, 8.0]),
+        np.array([3.2, 0.0, 0.04]),
+        -10.0,
+        0.05,
+    )
     assert np.all(np.isfinite(w))
 
 
@@ -77,8 +93,18 @@ def test_broadcasting():
     assert np.ndim(growth_rate(1.0, 1.0, 1.0, 0.1, 0.0)) == 0
 
 
-@pytest.mark.parametrize("bad", [dict(k=0.0), dict(k=-1.0), dict(L0=0.0), dict(Lambda=-1.0),
-                                 dict(beta=-0.1), dict(Ca=-1.0), dict(k=np.nan)])
+@pytest.mark.parametrize(
+    "bad",
+    [
+        dict(k=0.0),
+        dict(k=-1.0),
+        dict(L0=0.0),
+        dict(Lambda=-1.0),
+        dict(beta=-0.1),
+        dict(Ca=-1.0),
+        dict(k=np.nan),
+    ],
+)
 def test_bad_input(bad):
     args = dict(k=1.0, L0=1.0, Lambda=1.0, beta=0.1, alpha=0.0, Ca=0.0)
     args.update(bad)

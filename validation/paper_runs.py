@@ -77,49 +77,92 @@ RUNS = {
         PaperRun("fig7_L8_b0", "fig7_L8_b0.toml", 180, 9),
         PaperRun("fig4e", "fig4e.toml", 300, 10),
         PaperRun(
-            "fig4e_L1e-2", "fig4e.toml", 300, 11, {"amplitude": 1e-2},
+            "fig4e_L1e-2",
+            "fig4e.toml",
+            300,
+            11,
+            {"amplitude": 1e-2},
             "fig4e from L10 = 1e-2: the trough at x = 0 pinches off before t = 31.6",
         ),
         PaperRun(
-            "fig4e_L1e-2_h0.025", "fig4e.toml", 420, 11, {"amplitude": 1e-2, "h_edge": 0.025},
+            "fig4e_L1e-2_h0.025",
+            "fig4e.toml",
+            420,
+            11,
+            {"amplitude": 1e-2, "h_edge": 0.025},
             "fig4e_L1e-2 with half the edge element size: the pinch-off time converges",
         ),
         PaperRun(
-            "fig4e_L3e-4", "fig4e.toml", 300, 11, {"amplitude": 3e-4},
+            "fig4e_L3e-4",
+            "fig4e.toml",
+            300,
+            11,
+            {"amplitude": 3e-4},
             "fig4e from L10 = 3e-4 (L10 independence check)",
         ),
         PaperRun(
-            "fig4e_noise", "fig4e.toml", 300, 11,
+            "fig4e_noise",
+            "fig4e.toml",
+            300,
+            11,
             {"random_modes": 16, "random_amplitude": 1e-5},
             "fig4e plus random modes m = 1..16 of 1e-5: noise-seeded secondary fingers and cusps",
         ),
         PaperRun(
-            "fig4e_Ca5e-2", "fig4e.toml", 300, 11, {"amplitude": 1e-2, "Ca": 5e-2},
+            "fig4e_Ca5e-2",
+            "fig4e.toml",
+            300,
+            11,
+            {"amplitude": 1e-2, "Ca": 5e-2},
             "fig4e_L1e-2 with Ca = 0.05 (top of Table 1): surface tension does not stop the pinch",
         ),
-        PaperRun("fig4f", "fig4f.toml", 720, 12,
-                 note="contacts recorded, not stopping (the sulci get narrower than 2 h_edge)",
-                 go_on=True),
         PaperRun(
-            "fig4f_L3e-4", "fig4f.toml", 300, 12, {"amplitude": 3e-4},
+            "fig4f",
+            "fig4f.toml",
+            720,
+            12,
+            note="contacts recorded, not stopping (the sulci get narrower than 2 h_edge)",
+            go_on=True,
+        ),
+        PaperRun(
+            "fig4f_L3e-4",
+            "fig4f.toml",
+            300,
+            12,
+            {"amplitude": 3e-4},
             "fig4f from L10 = 3e-4: a secondary sulcus still closes at t ~ 110 (L10 check)",
         ),
         PaperRun(
-            "fig4f_L1e-2", "fig4f.toml", 300, 12, {"amplitude": 1e-2},
+            "fig4f_L1e-2",
+            "fig4f.toml",
+            300,
+            12,
+            {"amplitude": 1e-2},
             "fig4f from L10 = 1e-2: the trough at x = 0 pinches off at t = 75",
         ),
-        PaperRun("fig0", "fig0.toml", 1500, 13, note="contacts recorded, not stopping",
-                 go_on=True),
+        PaperRun("fig0", "fig0.toml", 1500, 13, note="contacts recorded, not stopping", go_on=True),
         PaperRun(
-            "fig0_k4", "fig0.toml", 720, 14, {"k": 4.0},
+            "fig0_k4",
+            "fig0.toml",
+            720,
+            14,
+            {"k": 4.0},
             "fig0 at k = 4, near the fastest-growing wavenumber (wavelength 157 um)",
         ),
         PaperRun(
-            "fig0_k4_Ca1e-2", "fig0.toml", 300, 14, {"k": 4.0, "Ca": 1e-2},
+            "fig0_k4_Ca1e-2",
+            "fig0.toml",
+            300,
+            14,
+            {"k": 4.0, "Ca": 1e-2},
             "fig0 at k = 4 with a small surface tension Ca = 0.01 (does it round the cusps?)",
         ),
         PaperRun(
-            "fig0_q0.2", "fig0.toml", 720, 14, {"remesh_quality": 0.2},
+            "fig0_q0.2",
+            "fig0.toml",
+            720,
+            14,
+            {"remesh_quality": 0.2},
             "fig0 remeshing only below quality 0.2 (its remeshes failed in netgen at t = 71)",
         ),
     ]
@@ -160,25 +203,38 @@ def run_one(run: PaperRun, raw: Path, budget: float | None = None) -> dict[str, 
         length = float(cfg.physical.length_scale)
         attrs["length_scale_um"] = length
         attrs["time_scale_h"] = float(cfg.physical.time_scale)
-    attach_outputs(sim, out, times, checkpoint_every_steps=None,
-                   checkpoint_every_seconds=None, attrs=attrs)
+    attach_outputs(
+        sim, out, times, checkpoint_every_steps=None, checkpoint_every_seconds=None, attrs=attrs
+    )
     contact = attach_contact_stop(sim, continue_on_contact=run.go_on)
     summary: dict[str, Any] = {
-        "name": run.name, "config": f"examples/{run.config}", "overrides": run.overrides,
-        "note": run.note, "params": params.to_dict(), "k": sim.k,
-        "amplitude": kw["amplitude"], "t_end": cfg.t_end, "budget_s": budget,
-        "h_edge": sim.mesh_spec.h_edge, "h_bulk": sim.mesh_spec.h_bulk, "rtol": sim.rtol,
+        "name": run.name,
+        "config": f"examples/{run.config}",
+        "overrides": run.overrides,
+        "note": run.note,
+        "params": params.to_dict(),
+        "k": sim.k,
+        "amplitude": kw["amplitude"],
+        "t_end": cfg.t_end,
+        "budget_s": budget,
+        "h_edge": sim.mesh_spec.h_edge,
+        "h_bulk": sim.mesh_spec.h_bulk,
+        "rtol": sim.rtol,
         "started_utc": time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime()),
     }
-    print(f"[paper_runs] {run.name}: {sim} to t = {cfg.t_end:g}, budget {budget:g} s",
-          flush=True)
+    print(f"[paper_runs] {run.name}: {sim} to t = {cfg.t_end:g}, budget {budget:g} s", flush=True)
     t0 = time.perf_counter()
     try:
         res = sim.run(cfg.t_end, output_times=times)
     except Exception as exc:  # noqa: BLE001 - recorded, next run goes on
-        summary.update(status="crashed", message=f"{type(exc).__name__}: {exc}",
-                       traceback=traceback.format_exc(), wall_s=time.perf_counter() - t0,
-                       t_final=float(sim.t), steps=int(sim.n_steps))
+        summary.update(
+            status="crashed",
+            message=f"{type(exc).__name__}: {exc}",
+            traceback=traceback.format_exc(),
+            wall_s=time.perf_counter() - t0,
+            t_final=float(sim.t),
+            steps=int(sim.n_steps),
+        )
         return summary
     wall = time.perf_counter() - t0
     st = res.stats
@@ -199,10 +255,17 @@ def run_one(run: PaperRun, raw: Path, budget: float | None = None) -> dict[str, 
         status += f" (contact from t = {contact.events[0][0]:.4g})"
     last = contact.last
     summary.update(
-        status=status, solver_status=int(res.status), message=res.message, wall_s=wall,
-        steps=int(st["steps"]), rejected=int(st["rejected"]), remeshes=int(st["remeshes"]),
-        evaluations=int(st["evaluations"]), n_nodes_final=int(st["n_nodes_final"]),
-        t_final=float(res.t), L1_final=float(steps.L1.values[-1]),
+        status=status,
+        solver_status=int(res.status),
+        message=res.message,
+        wall_s=wall,
+        steps=int(st["steps"]),
+        rejected=int(st["rejected"]),
+        remeshes=int(st["remeshes"]),
+        evaluations=int(st["evaluations"]),
+        n_nodes_final=int(st["n_nodes_final"]),
+        t_final=float(res.t),
+        L1_final=float(steps.L1.values[-1]),
         L1_cos_final=float(steps.L1_cos.values[-1]),
         L_mean_final=float(steps.L_mean.values[-1]),
         fingers_final=int(steps.fingers.values[-1]),
@@ -274,16 +337,23 @@ def l10_check(a: str = "fig4e", b: str = "fig4e_L1e-2") -> dict[str, Any]:
         tb = min(lb, key=lambda t: abs(lb[t] - level))
         sa, sb = _shape(ea[ta]), _shape(eb[tb])
         amp = max(np.ptp(sa), np.ptp(sb)) / 2
-        rows.append({
-            "L1_level": level, "t_a": ta, "t_b": tb, "time_shift": tb - ta,
-            "time_shift_interp": t_at(lb, level) - t_at(la, level),
-            "L1_a": la[ta], "L1_b": lb[tb],
-            "fingers_a": crests(ea[ta], 0.05),
-            "fingers_b": crests(eb[tb], 0.05),
-            "shape_diff_rel": float(np.max(np.abs(sa / max(la[ta], 1e-12)
-                                                  - sb / max(lb[tb], 1e-12)))),
-            "half_ptp": float(amp),
-        })
+        rows.append(
+            {
+                "L1_level": level,
+                "t_a": ta,
+                "t_b": tb,
+                "time_shift": tb - ta,
+                "time_shift_interp": t_at(lb, level) - t_at(la, level),
+                "L1_a": la[ta],
+                "L1_b": lb[tb],
+                "fingers_a": crests(ea[ta], 0.05),
+                "fingers_b": crests(eb[tb], 0.05),
+                "shape_diff_rel": float(
+                    np.max(np.abs(sa / max(la[ta], 1e-12) - sb / max(lb[tb], 1e-12)))
+                ),
+                "half_ptp": float(amp),
+            }
+        )
     return {"name": "l10", "a": a, "b": b, "levels": rows}
 
 
@@ -321,16 +391,19 @@ def _f(v: Any, fmt: str = ".4g") -> str:
 def markdown(data: dict[str, Any]) -> str:
     """The results table (and the L10 check) as markdown."""
     lines = [
-        "# Paper runs (validation/paper_runs.py)", "",
+        "# Paper runs (validation/paper_runs.py)",
+        "",
         f"Updated {data.get('updated_utc', '')} UTC, monolayer {data.get('monolayer_version')}.",
-        "", "| run | Lambda | beta | alpha | k | L10 | t_end | t reached | wall (s) | steps |"
+        "",
+        "| run | Lambda | beta | alpha | k | L10 | t_end | t reached | wall (s) | steps |"
         " rejected | remeshes | nodes | final L1 | linear L1 | final L_mean | flat L0 |"
         " fingers (final/max) |"
         " fingers > h_edge (final/max) | status |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    runs = sorted(data["runs"].values(), key=lambda r: RUNS[r["name"]].cost
-                  if r["name"] in RUNS else 99)
+    runs = sorted(
+        data["runs"].values(), key=lambda r: RUNS[r["name"]].cost if r["name"] in RUNS else 99
+    )
     for r in runs:
         p = r.get("params", {})
         lines.append(
@@ -350,7 +423,9 @@ def markdown(data: dict[str, Any]) -> str:
     chk = data.get("l10")
     if chk:
         lines += [
-            "", f"## L10 independence: {chk['a']} vs {chk['b']} at equal L1", "",
+            "",
+            f"## L10 independence: {chk['a']} vs {chk['b']} at equal L1",
+            "",
             f"| L1 level | t ({chk['a']}) | t ({chk['b']}) | shift (outputs) "
             "| shift (interpolated) | fingers "
             "| max diff of (y - mean)/L1 |",
@@ -373,8 +448,9 @@ def shrink_png(path: Path, max_width: int = 1000) -> None:
     with Image.open(path) as im:
         im = im.convert("RGB")
         if im.width > max_width:
-            im = im.resize((max_width, round(im.height * max_width / im.width)),
-                           Image.Resampling.LANCZOS)
+            im = im.resize(
+                (max_width, round(im.height * max_width / im.width)), Image.Resampling.LANCZOS
+            )
         im.quantize(256).save(path, optimize=True)
 
 
@@ -409,8 +485,10 @@ def linear_reference(r: dict[str, Any]) -> dict[str, float]:
             [r["k"]], t, p["Lambda"], p["beta"], p["alpha"], Ca=p.get("Ca", 0.0)
         )
         front = monolayer.front_position(t, p["Lambda"], p["beta"], p["alpha"])
-    return {"L1_linear": float(amp.amplitude[-1, 0]) * float(r["amplitude"]),
-            "L0_flat": float(np.asarray(front.L0)[-1])}
+    return {
+        "L1_linear": float(amp.amplitude[-1, 0]) * float(r["amplitude"]),
+        "L0_flat": float(np.asarray(front.L0)[-1]),
+    }
 
 
 def report(data: dict[str, Any]) -> dict[str, Any]:
@@ -433,12 +511,17 @@ def report(data: dict[str, Any]) -> dict[str, Any]:
             continue
         edges = _load_edges(name)
         if npz.stat().st_size > 300_000 and any(e.dtype != np.float32 for e in edges.values()):
-            np.savez_compressed(npz, **{
-                k: v for k, v in zip(
-                    (f"t={t:.6g}" for t in edges), (e.astype(np.float32) for e in edges.values()),
-                    strict=True,
-                )
-            })
+            np.savez_compressed(
+                npz,
+                **{
+                    k: v
+                    for k, v in zip(
+                        (f"t={t:.6g}" for t in edges),
+                        (e.astype(np.float32) for e in edges.values()),
+                        strict=True,
+                    )
+                },
+            )
         t_last = max(edges)
         h = float(r.get("h_edge", 0.05))
         r.update(linear_reference(r))
@@ -463,8 +546,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--deadline", help="UTC HH:MM: no run may go past it (budget shortened)")
     ap.add_argument("--raw", type=Path, default=RAW, help="directory of the raw outputs")
     ap.add_argument("--list", action="store_true")
-    ap.add_argument("--report", action="store_true",
-                    help="only recompute robust finger counts, shrink pictures, rewrite the table")
+    ap.add_argument(
+        "--report",
+        action="store_true",
+        help="only recompute robust finger counts, shrink pictures, rewrite the table",
+    )
     args = ap.parse_args(argv)
     if args.list:
         for r in sorted(RUNS.values(), key=lambda r: r.cost):
@@ -495,9 +581,12 @@ def main(argv: list[str] | None = None) -> int:
         summary = run_one(RUNS[name], args.raw, budget)
         data["runs"][name] = summary
         _save(data)
-        print(f"[paper_runs] {name}: {summary['status']} t = {summary.get('t_final')}, "
-              f"{summary.get('steps')} steps, {summary.get('wall_s', 0):.0f} s: "
-              f"{summary.get('message')}", flush=True)
+        print(
+            f"[paper_runs] {name}: {summary['status']} t = {summary.get('t_final')}, "
+            f"{summary.get('steps')} steps, {summary.get('wall_s', 0):.0f} s: "
+            f"{summary.get('message')}",
+            flush=True,
+        )
     if "l10" in names:
         data["l10"] = l10_check()
         _save(data)

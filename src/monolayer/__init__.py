@@ -55,8 +55,10 @@ __all__ = [
 ]
 
 # The free-boundary solver imports NGSolve (about a second): load it on first use only.
-_LAZY = {name: "monolayer.freeboundary" for name in
-         ("Simulation", "SimulationResult", "SimulationError", "MeshSpec", "EdgeCurve")}
+_LAZY = {
+    name: "monolayer.freeboundary"
+    for name in ("Simulation", "SimulationResult", "SimulationError", "MeshSpec", "EdgeCurve")
+}
 
 
 def __getattr__(name: str):

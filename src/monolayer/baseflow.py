@@ -388,10 +388,24 @@ def front_position(
 
     t_final = float(t[-1])
     if t_final == 0.0:
-        return FrontTrajectory(t, np.full_like(t, L0_initial), "completed", 0.0,
-                               "no time to integrate", sol=lambda tt: L0_initial + 0 * tt)
-    sol = solve_ivp(rhs, (0.0, t_final), [np.log(L0_initial)], method="DOP853",
-                    dense_output=True, events=events, rtol=rtol, atol=atol)
+        return FrontTrajectory(
+            t,
+            np.full_like(t, L0_initial),
+            "completed",
+            0.0,
+            "no time to integrate",
+            sol=lambda tt: L0_initial + 0 * tt,
+        )
+    sol = solve_ivp(
+        rhs,
+        (0.0, t_final),
+        [np.log(L0_initial)],
+        method="DOP853",
+        dense_output=True,
+        events=events,
+        rtol=rtol,
+        atol=atol,
+    )
     if sol.status < 0:
         raise RuntimeError(f"front_position: integrator failed: {sol.message}")
     t_end = float(sol.t[-1])
@@ -409,8 +423,10 @@ def front_position(
         if p > 1.01:
             status = "blow-up"
             t_sing = t_end + L_max / ((p - 1.0) * u[1])
-            message = (f"finite-time blow-up: L0 reached {L_max:g} at t = {t_end:.6g}; "
-                       f"singularity at t* ~ {t_sing:.6g} (u0 ~ L0^{p:.3g})")
+            message = (
+                f"finite-time blow-up: L0 reached {L_max:g} at t = {t_end:.6g}; "
+                f"singularity at t* ~ {t_sing:.6g} (u0 ~ L0^{p:.3g})"
+            )
         else:
             message = f"L0 exceeded L_max = {L_max:g} at t = {t_end:.6g}"
     elif status == "retracted":

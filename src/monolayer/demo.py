@@ -49,10 +49,12 @@ def run_simulation(out: Path, config: Path, summary: dict) -> None:
         return
     with xr.open_dataset(ts_path, engine="h5netcdf") as ds:
         ds = ds.load()
-    params = Parameters(float(ds.attrs.get("Lambda", ds.attrs.get("param_Lambda"))),
-                        float(ds.attrs.get("beta", ds.attrs.get("param_beta"))),
-                        float(ds.attrs.get("alpha", ds.attrs.get("param_alpha"))),
-                        float(ds.attrs.get("Ca", ds.attrs.get("param_Ca", 0.0))))
+    params = Parameters(
+        float(ds.attrs.get("Lambda", ds.attrs.get("param_Lambda"))),
+        float(ds.attrs.get("beta", ds.attrs.get("param_beta"))),
+        float(ds.attrs.get("alpha", ds.attrs.get("param_alpha"))),
+        float(ds.attrs.get("Ca", ds.attrs.get("param_Ca", 0.0))),
+    )
     k = float(ds.attrs["k"])
     t = ds.t.values
     L10 = float(ds.L1.values[0])
@@ -72,9 +74,12 @@ def run_simulation(out: Path, config: Path, summary: dict) -> None:
     ax[1].legend()
     save(fig, out / "nonlinear_vs_linear.png")
     summary["simulation"] = {
-        "t_final": float(t[-1]), "L1_initial": L10, "L1_final": float(ds.L1.values[-1]),
+        "t_final": float(t[-1]),
+        "L1_initial": L10,
+        "L1_final": float(ds.L1.values[-1]),
         "L1_linear_theory_final": float(L10 * lin.amplitude[-1, 0]),
-        "L_mean_final": float(ds.L_mean.values[-1]), "L0_flat_final": float(front.L0[-1]),
+        "L_mean_final": float(ds.L_mean.values[-1]),
+        "L0_flat_final": float(front.L0[-1]),
         "files": sorted(p.name for p in run_dir.iterdir()),
     }
 
@@ -87,10 +92,13 @@ def run(out: Path, simulate: bool = True, config: Path = DEMO_CONFIG) -> dict:
 
     # Analysis: base flow
     t = np.linspace(0, 20, 401)
-    cases = {r"$\Lambda=\beta=\alpha=0$": (0, 0, 0), r"$\Lambda=1$": (1, 0, 0),
-             r"$\Lambda=1,\beta=0.1$": (1, 0.1, 0),
-             r"$\Lambda=1,\beta=1,\alpha=-0.9$": (1, 1, -0.9),
-             r"$\Lambda=1,\beta=1,\alpha=-1$": (1, 1, -1.0)}
+    cases = {
+        r"$\Lambda=\beta=\alpha=0$": (0, 0, 0),
+        r"$\Lambda=1$": (1, 0, 0),
+        r"$\Lambda=1,\beta=0.1$": (1, 0.1, 0),
+        r"$\Lambda=1,\beta=1,\alpha=-0.9$": (1, 1, -0.9),
+        r"$\Lambda=1,\beta=1,\alpha=-1$": (1, 1, -1.0),
+    }
     fronts = {lab: front_position(t, *c, L_max=50.0) for lab, c in cases.items()}
     ac = float(critical_alpha(1.0, 1.0))
     summary["alpha_c(Lambda=1,beta=1)"] = ac
@@ -124,11 +132,17 @@ def run(out: Path, simulate: bool = True, config: Path = DEMO_CONFIG) -> dict:
     k = np.geomspace(1e-2, 30, 400)
     fig, ax = figure(figsize=(5.5, 3.8))
     summary["most_unstable"] = {}
-    for lam, beta, alpha in [(0, 0, 0), (1, 0, 0), (8, 0, 0), (1, 0.1, 0), (8, 0.1, 0),
-                             (1, 1, -0.9)]:
+    for lam, beta, alpha in [
+        (0, 0, 0),
+        (1, 0, 0),
+        (8, 0, 0),
+        (1, 0.1, 0),
+        (8, 0.1, 0),
+        (1, 1, -0.9),
+    ]:
         p = Parameters(lam, beta, alpha)
         w = growth_rate(k, 1.0, lam, beta, alpha)
-        line, = ax.plot(k, w, label=rf"$\Lambda={lam},\beta={beta},\alpha={alpha}$")
+        (line,) = ax.plot(k, w, label=rf"$\Lambda={lam},\beta={beta},\alpha={alpha}$")
         mu = LinearStability(p).most_unstable()
         ax.plot(mu.k, mu.omega, "o", color=line.get_color())
         summary["most_unstable"][str(p)] = {"k_S_m": mu.k, "omega_S_m": mu.omega}
@@ -146,19 +160,25 @@ def run(out: Path, simulate: bool = True, config: Path = DEMO_CONFIG) -> dict:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="out", help="output folder (default out/)")
-    parser.add_argument("--no-simulation", action="store_true",
-                        help="skip the free-boundary run (linear figures only)")
+    parser.add_argument(
+        "--no-simulation",
+        action="store_true",
+        help="skip the free-boundary run (linear figures only)",
+    )
     parser.add_argument("--config", default=str(DEMO_CONFIG), help="simulation config")
     args = parser.parse_args(argv)
     summary = run(Path(args.out), simulate=not args.no_simulation, config=Path(args.config))
     if isinstance(summary.get("simulation"), dict):
         s = summary["simulation"]
-        print(f"simulation: L1 {s['L1_initial']:.3g} -> {s['L1_final']:.4g} at t = "
-              f"{s['t_final']:g} (linear theory {s['L1_linear_theory_final']:.4g}); "
-              f"files in {args.out}/demo_run/")
+        print(
+            f"simulation: L1 {s['L1_initial']:.3g} -> {s['L1_final']:.4g} at t = "
+            f"{s['t_final']:g} (linear theory {s['L1_linear_theory_final']:.4g}); "
+            f"files in {args.out}/demo_run/"
+        )
     print(f"alpha_c(Lambda=1, beta=1) = {summary['alpha_c(Lambda=1,beta=1)']:.6f}")
-    print(f"blow-up time (Lambda=beta=alpha=0) = "
-          f"{summary['blow_up_time(Lambda=beta=alpha=0)']:.6f}")
+    print(
+        f"blow-up time (Lambda=beta=alpha=0) = {summary['blow_up_time(Lambda=beta=alpha=0)']:.6f}"
+    )
     for name, v in summary["most_unstable"].items():
         print(f"{name}: k_S,m = {v['k_S_m']:.4f}, omega_S,m = {v['omega_S_m']:.5f}")
     print(f"figures and summary.json written to {args.out}/")

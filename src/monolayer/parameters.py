@@ -55,9 +55,7 @@ def _check_bound(name: str, value: float, *, lower: float, strict: bool, unit: s
     if bad:
         relation = ">" if strict else ">="
         suffix = f" {unit}" if unit else ""
-        raise ValueError(
-            f"parameter {name!r} must be {relation} {lower:g}{suffix}, got {value!r}"
-        )
+        raise ValueError(f"parameter {name!r} must be {relation} {lower:g}{suffix}, got {value!r}")
 
 
 def _warn_range(name: str, value: float, low: float, high: float, unit: str) -> None:
@@ -154,9 +152,7 @@ class Parameters:
         Path(path).write_text(tomli_w.dumps({"parameters": self.to_dict()}))
 
     def __str__(self) -> str:
-        return (
-            f"Lambda={self.Lambda:g}, beta={self.beta:g}, alpha={self.alpha:g}, Ca={self.Ca:g}"
-        )
+        return f"Lambda={self.Lambda:g}, beta={self.beta:g}, alpha={self.alpha:g}, Ca={self.Ca:g}"
 
 
 # Table 1 of the paper: (low, high, unit) of each physical parameter.
@@ -209,11 +205,13 @@ class PhysicalParameters:
         for f in fields(self):
             object.__setattr__(self, f.name, _check_real(f.name, getattr(self, f.name)))
         for name in ("ell", "mu", "h", "T", "Lc"):
-            _check_bound(name, getattr(self, name), lower=0.0, strict=True,
-                         unit=TABLE1_RANGES[name][2])
+            _check_bound(
+                name, getattr(self, name), lower=0.0, strict=True, unit=TABLE1_RANGES[name][2]
+            )
         for name in ("xi", "gamma"):
-            _check_bound(name, getattr(self, name), lower=0.0, strict=False,
-                         unit=TABLE1_RANGES[name][2])
+            _check_bound(
+                name, getattr(self, name), lower=0.0, strict=False, unit=TABLE1_RANGES[name][2]
+            )
         for name, (low, high, unit) in TABLE1_RANGES.items():
             if name == "gamma" and self.gamma == 0.0:
                 continue  # no edge tension is the paper's own default

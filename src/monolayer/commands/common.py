@@ -13,21 +13,27 @@ import numpy as np
 from monolayer.parameters import Parameters, PhysicalParameters, load_parameters
 
 
-def add_parameter_options(parser: argparse.ArgumentParser, *, alpha: bool = True,
-                          ca: bool = True) -> None:
+def add_parameter_options(
+    parser: argparse.ArgumentParser, *, alpha: bool = True, ca: bool = True
+) -> None:
     """``--Lambda --beta --alpha --Ca`` (dimensionless) or ``--physical FILE.toml``."""
     group = parser.add_argument_group("parameters (dimensionless, or --physical)")
     group.add_argument("--Lambda", type=float, help="ell / L_c (>= 0)")
     group.add_argument("--beta", type=float, help="xi ell^2 / mu (>= 0)")
     if alpha:
-        group.add_argument("--alpha", type=float, default=0.0,
-                           help="zeta h / (ell T); contractile < 0 (default 0)")
+        group.add_argument(
+            "--alpha", type=float, default=0.0, help="zeta h / (ell T); contractile < 0 (default 0)"
+        )
     if ca:
-        group.add_argument("--Ca", type=float, default=0.0,
-                           help="gamma h / (ell^2 T) >= 0 (default 0)")
-    group.add_argument("--physical", metavar="FILE.toml",
-                       help="read physical parameters ([physical] table) or a [parameters] "
-                            "table from a TOML file instead of the flags")
+        group.add_argument(
+            "--Ca", type=float, default=0.0, help="gamma h / (ell^2 T) >= 0 (default 0)"
+        )
+    group.add_argument(
+        "--physical",
+        metavar="FILE.toml",
+        help="read physical parameters ([physical] table) or a [parameters] "
+        "table from a TOML file instead of the flags",
+    )
 
 
 def parameters_from_args(args: argparse.Namespace) -> tuple[Parameters, PhysicalParameters | None]:
@@ -37,12 +43,14 @@ def parameters_from_args(args: argparse.Namespace) -> tuple[Parameters, Physical
     missing = [name for name in ("Lambda", "beta") if getattr(args, name) is None]
     if missing:
         raise ValueError(f"give --{' and --'.join(missing)} (or --physical FILE.toml)")
-    return Parameters(args.Lambda, args.beta, getattr(args, "alpha", 0.0),
-                      getattr(args, "Ca", 0.0)), None
+    return Parameters(
+        args.Lambda, args.beta, getattr(args, "alpha", 0.0), getattr(args, "Ca", 0.0)
+    ), None
 
 
-def parse_range(text: str, *, log: bool = False, name: str = "range",
-                positive: bool = False) -> np.ndarray:
+def parse_range(
+    text: str, *, log: bool = False, name: str = "range", positive: bool = False
+) -> np.ndarray:
     """``START:STOP:NUM`` (linear, or log-spaced with ``log``), a comma list, or a number."""
     try:
         if ":" in text:
@@ -63,8 +71,9 @@ def parse_range(text: str, *, log: bool = False, name: str = "range",
     except ValueError as exc:
         if str(exc).startswith("--"):
             raise
-        raise ValueError(f"--{name}: expected START:STOP:NUM or a comma list, got {text!r}") \
-            from None
+        raise ValueError(
+            f"--{name}: expected START:STOP:NUM or a comma list, got {text!r}"
+        ) from None
     if not np.all(np.isfinite(values)):
         raise ValueError(f"--{name}: values must be finite")
     if positive and np.any(values <= 0):

@@ -12,28 +12,57 @@ from pathlib import Path
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``figures`` subcommand."""
     f = subparsers.add_parser(
-        "figures", help="regenerate every figure of the paper (fig0..fig8, PNG and PDF)",
+        "figures",
+        help="regenerate every figure of the paper (fig0..fig8, PNG and PDF)",
         description="Regenerate Figs. 0 (b, c) and 1-8 of the paper from the library: "
-                    "linear theory from the base-flow and stability code, nonlinear panels "
-                    "from the free-boundary solver (runs cached by their inputs).")
-    f.add_argument("--out", default="figures", metavar="DIR",
-                   help="output folder (default figures/)")
-    f.add_argument("--quick", action="store_true",
-                   help="reduced resolution and short nonlinear runs (a few minutes)")
-    f.add_argument("--only", action="append", metavar="figN",
-                   help="only these figures (repeatable or a comma list, e.g. fig1,fig4)")
-    f.add_argument("--cache", default="figures_cache", metavar="DIR",
-                   help="folder of cached nonlinear runs (default figures_cache/)")
-    f.add_argument("--no-nonlinear", action="store_true",
-                   help="skip the free-boundary runs (linear theory alone, with a note)")
-    f.add_argument("--max-run-seconds", type=float, default=None, metavar="S",
-                   help="wall-time limit of each nonlinear run (it stops early and the "
-                        "panel says so; default: none, runs go to the paper's times)")
-    f.add_argument("--statements", action="store_true",
-                   help="also write statements.md/.json: the paper's numbers next to ours")
-    f.add_argument("--gallery", metavar="FILE", default=None,
-                   help="also write the gallery page FILE (e.g. docs/gallery.md): every "
-                        "figure with its caption, our findings, the runs and the statements")
+        "linear theory from the base-flow and stability code, nonlinear panels "
+        "from the free-boundary solver (runs cached by their inputs).",
+    )
+    f.add_argument(
+        "--out", default="figures", metavar="DIR", help="output folder (default figures/)"
+    )
+    f.add_argument(
+        "--quick",
+        action="store_true",
+        help="reduced resolution and short nonlinear runs (a few minutes)",
+    )
+    f.add_argument(
+        "--only",
+        action="append",
+        metavar="figN",
+        help="only these figures (repeatable or a comma list, e.g. fig1,fig4)",
+    )
+    f.add_argument(
+        "--cache",
+        default="figures_cache",
+        metavar="DIR",
+        help="folder of cached nonlinear runs (default figures_cache/)",
+    )
+    f.add_argument(
+        "--no-nonlinear",
+        action="store_true",
+        help="skip the free-boundary runs (linear theory alone, with a note)",
+    )
+    f.add_argument(
+        "--max-run-seconds",
+        type=float,
+        default=None,
+        metavar="S",
+        help="wall-time limit of each nonlinear run (it stops early and the "
+        "panel says so; default: none, runs go to the paper's times)",
+    )
+    f.add_argument(
+        "--statements",
+        action="store_true",
+        help="also write statements.md/.json: the paper's numbers next to ours",
+    )
+    f.add_argument(
+        "--gallery",
+        metavar="FILE",
+        default=None,
+        help="also write the gallery page FILE (e.g. docs/gallery.md): every "
+        "figure with its caption, our findings, the runs and the statements",
+    )
     f.set_defaults(func=run_figures)
 
 
@@ -49,16 +78,27 @@ def run_figures(args: argparse.Namespace) -> int:
         print(msg, file=sys.stderr, flush=True)
 
     t0 = time.perf_counter()
-    reports = make_figures(args.out, quick=args.quick, only=names, cache=args.cache,
-                           nonlinear=not args.no_nonlinear, log=log,
-                           max_run_seconds=args.max_run_seconds)
+    reports = make_figures(
+        args.out,
+        quick=args.quick,
+        only=names,
+        cache=args.cache,
+        nonlinear=not args.no_nonlinear,
+        log=log,
+        max_run_seconds=args.max_run_seconds,
+    )
     mode = "quick" if args.quick else "full"
     summary = {
         "mode": mode,
         "nonlinear": not args.no_nonlinear,
-        "figures": {r.name: {"seconds": round(r.seconds, 2),
-                             "files": [str(p) for p in r.files],
-                             "runs": r.run_summary()} for r in reports},
+        "figures": {
+            r.name: {
+                "seconds": round(r.seconds, 2),
+                "files": [str(p) for p in r.files],
+                "runs": r.run_summary(),
+            }
+            for r in reports
+        },
     }
     if args.statements or args.gallery:
         from monolayer.figures.statements import (
@@ -68,7 +108,8 @@ def run_figures(args: argparse.Namespace) -> int:
         )
 
         rows = compute_statements() + nonlinear_statements(
-            [(r.name, x) for r in reports for x in r.runs], mode)
+            [(r.name, x) for r in reports for x in r.runs], mode
+        )
         out = Path(args.out)
         (out / "statements.md").write_text(statements_markdown(rows))
         (out / "statements.json").write_text(json.dumps(rows, indent=2))
@@ -79,15 +120,24 @@ def run_figures(args: argparse.Namespace) -> int:
             page = Path(args.gallery)
             page.parent.mkdir(parents=True, exist_ok=True)
             command = _command_line(args)
-            page.write_text(gallery_markdown(reports, statements_markdown(rows), page=page,
-                                             image_dir=out, mode=mode, command=command))
+            page.write_text(
+                gallery_markdown(
+                    reports,
+                    statements_markdown(rows),
+                    page=page,
+                    image_dir=out,
+                    mode=mode,
+                    command=command,
+                )
+            )
             log(f"wrote {page}")
     Path(args.out, "figures_summary.json").write_text(json.dumps(summary, indent=2))
-    computed = sum(1 for r in reports for x in r.runs if not x.cached and
-                   x.status != "unavailable")
+    computed = sum(1 for r in reports for x in r.runs if not x.cached and x.status != "unavailable")
     cached = sum(1 for r in reports for x in r.runs if x.cached)
-    print(f"{len(reports)} figures in {args.out}/ ({time.perf_counter() - t0:.1f} s; "
-          f"nonlinear runs: {computed} computed, {cached} cached)")
+    print(
+        f"{len(reports)} figures in {args.out}/ ({time.perf_counter() - t0:.1f} s; "
+        f"nonlinear runs: {computed} computed, {cached} cached)"
+    )
     return 0
 
 

@@ -26,9 +26,11 @@ def _outputs(p: argparse.ArgumentParser) -> None:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     d = subparsers.add_parser(
-        "dispersion", help="growth rate omega(k, L0) of edge modes on the flat front",
+        "dispersion",
+        help="growth rate omega(k, L0) of edge modes on the flat front",
         description="omega(k, L0) with the most amplified short-time mode (k_S,m, omega_S,m). "
-                    "Ranges: START:STOP:NUM (log-spaced with --log) or a comma list.")
+        "Ranges: START:STOP:NUM (log-spaced with --log) or a comma list.",
+    )
     add_parameter_options(d)
     d.add_argument("--k", default="0.01:10:200", help="wavenumbers (default 0.01:10:200)")
     d.add_argument("--log", action="store_true", help="log-spaced --k range")
@@ -37,8 +39,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     d.set_defaults(func=run_dispersion)
 
     a = subparsers.add_parser(
-        "amplitude", help="perturbation amplitude L1(t)/L1(0) along the moving front",
-        description="L1(t)/L1(0) = exp(int omega(k, L0(t)) dt) and omega_inst(t).")
+        "amplitude",
+        help="perturbation amplitude L1(t)/L1(0) along the moving front",
+        description="L1(t)/L1(0) = exp(int omega(k, L0(t)) dt) and omega_inst(t).",
+    )
     add_parameter_options(a)
     a.add_argument("--k", default="0.1,0.5,1,2", help="wavenumbers (default 0.1,0.5,1,2)")
     a.add_argument("--log", action="store_true", help="log-spaced --k range")
@@ -47,15 +51,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     a.set_defaults(func=run_amplitude)
 
     m = subparsers.add_parser(
-        "map", help="maps of k_S,m and omega_S,m over (Lambda, beta)",
+        "map",
+        help="maps of k_S,m and omega_S,m over (Lambda, beta)",
         description="Most amplified short-time wavenumber and growth rate over a "
-                    "(Lambda, beta) grid at fixed alpha (paper Figs. 3, 8).")
+        "(Lambda, beta) grid at fixed alpha (paper Figs. 3, 8).",
+    )
     m.add_argument("--Lambda", default="0:8:41", help="Lambda range (default 0:8:41)")
     m.add_argument("--beta", default="0:3.2:41", help="beta range (default 0:3.2:41)")
     m.add_argument("--alpha", type=float, default=0.0, help="contractility (default 0)")
     m.add_argument("--Ca", type=float, default=0.0, help="capillary number (default 0)")
-    m.add_argument("--physical", metavar="FILE.toml",
-                   help="take alpha and Ca from physical parameters in a TOML file")
+    m.add_argument(
+        "--physical",
+        metavar="FILE.toml",
+        help="take alpha and Ca from physical parameters in a TOML file",
+    )
     _outputs(m)
     m.set_defaults(func=run_map)
 
@@ -74,15 +83,26 @@ def run_dispersion(args: argparse.Namespace) -> int:
         from monolayer.plotting.linear import plot_dispersion
 
         plot_dispersion(ds, args.plot, log=args.log)
-    out = {"parameters": params.to_dict(), "L0": float(L0[0]), "k_max": best.k,
-           "omega_max": best.omega, "k_max_at_boundary": best.at_boundary}
+    out = {
+        "parameters": params.to_dict(),
+        "L0": float(L0[0]),
+        "k_max": best.k,
+        "omega_max": best.omega,
+        "k_max_at_boundary": best.at_boundary,
+    }
     if args.json:
         out["k"] = k
         out["omega"] = ds.omega.values[:, 0]
         emit_json(out)
     else:
-        print_table([("parameters", str(params), ""), ("L0", float(L0[0]), ""),
-                     ("k_S,m", best.k, ""), ("omega_S,m", best.omega, "")])
+        print_table(
+            [
+                ("parameters", str(params), ""),
+                ("L0", float(L0[0]), ""),
+                ("k_S,m", best.k, ""),
+                ("omega_S,m", best.omega, ""),
+            ]
+        )
         print(f"{'k':>14}{'omega':>18}")
         for kk, w in zip(k, ds.omega.values[:, 0], strict=True):
             print(f"{kk:14.6g}{w:18.10g}")
@@ -104,14 +124,28 @@ def run_amplitude(args: argparse.Namespace) -> int:
 
         plot_amplitude(ds, args.plot)
     last = np.where(np.isfinite(res.L0))[0][-1]
-    out = {"parameters": params.to_dict(), "status": res.status, "message": res.message,
-           "t_end": res.t_end, "t_last": float(t[last]), "L0_last": float(res.L0[last]),
-           "k": k, "amplitude_last": res.amplitude[last], "omega_inst_last": res.omega_inst[last]}
+    out = {
+        "parameters": params.to_dict(),
+        "status": res.status,
+        "message": res.message,
+        "t_end": res.t_end,
+        "t_last": float(t[last]),
+        "L0_last": float(res.L0[last]),
+        "k": k,
+        "amplitude_last": res.amplitude[last],
+        "omega_inst_last": res.omega_inst[last],
+    }
     if args.json:
         emit_json(out)
     else:
-        print_table([("parameters", str(params), ""), ("status", res.status, res.message),
-                     ("t (last finite)", float(t[last]), ""), ("L0", float(res.L0[last]), "")])
+        print_table(
+            [
+                ("parameters", str(params), ""),
+                ("status", res.status, res.message),
+                ("t (last finite)", float(t[last]), ""),
+                ("L0", float(res.L0[last]), ""),
+            ]
+        )
         print(f"{'k':>12}{'L1/L1(0)':>18}{'omega_inst':>16}")
         for kk, amp, w in zip(k, res.amplitude[last], res.omega_inst[last], strict=True):
             print(f"{kk:12.6g}{amp:18.10g}{w:16.8g}")
@@ -134,17 +168,33 @@ def run_map(args: argparse.Namespace) -> int:
 
         plot_map(ds, args.plot)
     i = np.unravel_index(int(np.argmax(ds.omega_max.values)), ds.omega_max.shape)
-    out = {"alpha": alpha, "Ca": Ca, "n_Lambda": Lambda.size, "n_beta": beta.size,
-           "omega_max_overall": float(ds.omega_max.values[i]),
-           "at": {"Lambda": float(Lambda[i[0]]), "beta": float(beta[i[1]]),
-                  "k_max": float(ds.k_max.values[i])}}
+    out = {
+        "alpha": alpha,
+        "Ca": Ca,
+        "n_Lambda": Lambda.size,
+        "n_beta": beta.size,
+        "omega_max_overall": float(ds.omega_max.values[i]),
+        "at": {
+            "Lambda": float(Lambda[i[0]]),
+            "beta": float(beta[i[1]]),
+            "k_max": float(ds.k_max.values[i]),
+        },
+    }
     if args.json:
         emit_json(out)
     else:
-        print_table([("alpha", alpha, ""), ("Ca", Ca, ""),
-                     ("grid", f"{Lambda.size} x {beta.size}", "(Lambda x beta)"),
-                     ("largest omega_S,m", out["omega_max_overall"],
-                      f"at Lambda={out['at']['Lambda']:g}, beta={out['at']['beta']:g}")])
+        print_table(
+            [
+                ("alpha", alpha, ""),
+                ("Ca", Ca, ""),
+                ("grid", f"{Lambda.size} x {beta.size}", "(Lambda x beta)"),
+                (
+                    "largest omega_S,m",
+                    out["omega_max_overall"],
+                    f"at Lambda={out['at']['Lambda']:g}, beta={out['at']['beta']:g}",
+                ),
+            ]
+        )
         if not args.out:
             print("(use --out FILE.nc for the full map)")
     return 0

@@ -45,8 +45,10 @@ class FigureReport:
             where = "cached" if r.cached else "computed"
             if r.status == "unavailable":
                 where = "not run"
-            out.append(f"{r.spec.label()}: {r.status} (t_last={r.t_last:.4g}, {where}, "
-                       f"{r.wall_time:.1f} s) {r.message}")
+            out.append(
+                f"{r.spec.label()}: {r.status} (t_last={r.t_last:.4g}, {where}, "
+                f"{r.wall_time:.1f} s) {r.message}"
+            )
         return out
 
 
@@ -115,8 +117,13 @@ def make_figures(
     names = parse_only(only)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    ctx = Context(quick=quick, nonlinear=nonlinear, cache=RunCache(cache, log=log), log=log,
-                  max_run_seconds=max_run_seconds)
+    ctx = Context(
+        quick=quick,
+        nonlinear=nonlinear,
+        cache=RunCache(cache, log=log),
+        log=log,
+        max_run_seconds=max_run_seconds,
+    )
     reports = []
     for name in names:
         module = importlib.import_module(f"monolayer.figures.{name}")
@@ -126,8 +133,10 @@ def make_figures(
         data = module.compute(ctx)
         with plt.rc_context(RC):  # type: ignore[arg-type]
             fig = module.plot(data)
-            fig.suptitle(f"Fig. {name[3:]}: {module.TITLE}"
-                         + ("  [quick mode]" if quick else ""), fontsize=10)
+            fig.suptitle(
+                f"Fig. {name[3:]}: {module.TITLE}" + ("  [quick mode]" if quick else ""),
+                fontsize=10,
+            )
             files = []
             for fmt in formats:
                 path = out / f"{name}.{fmt}"

@@ -94,15 +94,35 @@ class Context:
             h_bulk = 0.5
             t = t_end_quick
             return RunSpec(
-                Lambda, beta, alpha, k, amplitude=0.02, t_end=t, n_out=n_out or 5,
-                snapshots=(t,) if snapshots else (), h_edge=h_edge, h_bulk=h_bulk,
-                rtol=1e-3, dt_max=t / 4, wall_time_limit=self.max_run_seconds,
+                Lambda,
+                beta,
+                alpha,
+                k,
+                amplitude=0.02,
+                t_end=t,
+                n_out=n_out or 5,
+                snapshots=(t,) if snapshots else (),
+                h_edge=h_edge,
+                h_bulk=h_bulk,
+                rtol=1e-3,
+                dt_max=t / 4,
+                wall_time_limit=self.max_run_seconds,
             )
         h_edge, h_bulk = _default_mesh(Lambda)
         return RunSpec(
-            Lambda, beta, alpha, k, amplitude=amplitude, t_end=t_end, n_out=n_out or 21,
-            snapshots=(t_end,) if snapshots else (), h_edge=h_edge, h_bulk=h_bulk,
-            rtol=1e-5, dt_max=t_end / 50, wall_time_limit=self.max_run_seconds,
+            Lambda,
+            beta,
+            alpha,
+            k,
+            amplitude=amplitude,
+            t_end=t_end,
+            n_out=n_out or 21,
+            snapshots=(t_end,) if snapshots else (),
+            h_edge=h_edge,
+            h_bulk=h_bulk,
+            rtol=1e-5,
+            dt_max=t_end / 50,
+            wall_time_limit=self.max_run_seconds,
         )
 
     def run(self, spec: RunSpec) -> RunRecord:

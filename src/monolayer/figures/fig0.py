@@ -36,10 +36,17 @@ def compute(ctx: Context) -> dict:
     phys = physical()
     p = phys.to_dimensionless()
     t_end = T_HOURS / phys.time_scale
-    rec = ctx.run(ctx.spec(p.Lambda, p.beta, p.alpha, K, t_end=t_end, t_end_quick=5.0,
-                           snapshots=True))
-    return {"params": p, "length": phys.length_scale, "velocity": phys.velocity_scale,
-            "time": phys.time_scale, "t_end": t_end, "run": rec}
+    rec = ctx.run(
+        ctx.spec(p.Lambda, p.beta, p.alpha, K, t_end=t_end, t_end_quick=5.0, snapshots=True)
+    )
+    return {
+        "params": p,
+        "length": phys.length_scale,
+        "velocity": phys.velocity_scale,
+        "time": phys.time_scale,
+        "t_end": t_end,
+        "run": rec,
+    }
 
 
 def plot(d: dict) -> Figure:
@@ -47,18 +54,31 @@ def plot(d: dict) -> Figure:
     rec = d["run"]
     p = d["params"]
     for ax, name, letter in zip(axes, ("u", "p"), "bc", strict=True):
-        draw_snapshot(ax, rec, fields=(name,), n_wavelengths=1, length_scale=d["length"],
-                      value_scale={"u": d["velocity"]}, fig=fig,
-                      cbar_labels={"u": r"$|\tilde{\mathbf{u}}|$ (µm/h)",
-                                   "p": r"$|\mathbf{p}|$"})
+        draw_snapshot(
+            ax,
+            rec,
+            fields=(name,),
+            n_wavelengths=1,
+            length_scale=d["length"],
+            value_scale={"u": d["velocity"]},
+            fig=fig,
+            cbar_labels={"u": r"$|\tilde{\mathbf{u}}|$ (µm/h)", "p": r"$|\mathbf{p}|$"},
+        )
         shown = rec.t_last * d["time"] if rec.usable else float("nan")
-        ax.set_title(rf"$\Lambda = {p.Lambda:g}$, $\beta = {p.beta:g}$, "
-                     rf"$\alpha = {p.alpha:g}$, $k = {K:g}$ (ours), "
-                     rf"$\tilde t = {shown:.3g}$ h (paper: 18 h)", fontsize=8)
+        ax.set_title(
+            rf"$\Lambda = {p.Lambda:g}$, $\beta = {p.beta:g}$, "
+            rf"$\alpha = {p.alpha:g}$, $k = {K:g}$ (ours), "
+            rf"$\tilde t = {shown:.3g}$ h (paper: 18 h)",
+            fontsize=8,
+        )
         ax.set_xlabel(r"$\tilde x$ (µm)")
         ax.set_ylabel(r"$\tilde y$ (µm)")
         panel_label(ax, letter)
     if rec.usable and rec.t_last < 0.99 * d["t_end"]:
-        note(axes[0], f"run ends at t = {rec.t_last:.4g} (dimensionless), "
-                      f"paper's 18 h is t = {d['t_end']:.4g}", loc="upper right")
+        note(
+            axes[0],
+            f"run ends at t = {rec.t_last:.4g} (dimensionless), "
+            f"paper's 18 h is t = {d['t_end']:.4g}",
+            loc="upper right",
+        )
     return fig

@@ -35,12 +35,23 @@ def compute(ctx: Context) -> dict:
     amp = ml.perturbation_amplitude(K_LINEAR, t, 0.0, 0.0, 0.0, **ctx.tolerance)
     ks = np.geomspace(1e-2, 1e2, ctx.pick(300, 80))
     ls = ml.LinearStability(ml.Parameters(0, 0, 0))
-    runs = [ctx.run(ctx.spec(0, 0, 0, k, t_end=5.0, t_end_quick=2.0)) for k in
-            ctx.pick(K_NONLINEAR, K_NONLINEAR[1:])]
-    return {"t": t, "L0": front.L0, "t_singular": front.t_singular, "profiles": profiles,
-            "edge_u": edge_u, "amp": amp.amplitude, "k": np.asarray(K_LINEAR),
-            "ks": ks, "omega_s": ls.short_time_rate(ks), "most": ls.most_unstable(),
-            "runs": runs}
+    runs = [
+        ctx.run(ctx.spec(0, 0, 0, k, t_end=5.0, t_end_quick=2.0))
+        for k in ctx.pick(K_NONLINEAR, K_NONLINEAR[1:])
+    ]
+    return {
+        "t": t,
+        "L0": front.L0,
+        "t_singular": front.t_singular,
+        "profiles": profiles,
+        "edge_u": edge_u,
+        "amp": amp.amplitude,
+        "k": np.asarray(K_LINEAR),
+        "ks": ks,
+        "omega_s": ls.short_time_rate(ks),
+        "most": ls.most_unstable(),
+        "runs": runs,
+    }
 
 
 def plot(d: dict) -> Figure:
@@ -75,8 +86,13 @@ def plot(d: dict) -> Figure:
     ax[2].set_yscale("log")
     ax[2].set_xlabel("$t$")
     ax[2].set_ylabel("$L_1/L_{1,0}$")
-    ax[2].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0),
-                 title="lines: linear theory\ncircles: simulation", title_fontsize=6)
+    ax[2].legend(
+        fontsize=7,
+        loc="upper left",
+        bbox_to_anchor=(1.0, 1.0),
+        title="lines: linear theory\ncircles: simulation",
+        title_fontsize=6,
+    )
     ins = ax[2].inset_axes([0.1, 0.6, 0.36, 0.33])
     ins.plot(d["ks"], d["omega_s"], color="k")
     ins.plot(d["most"].k, d["most"].omega, "o", color="C3", ms=3)

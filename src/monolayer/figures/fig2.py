@@ -32,10 +32,17 @@ def compute(ctx: Context) -> dict:
     for lam, (ks, tmax, k_nl, t_end) in CASES.items():
         t = np.linspace(0.0, tmax, ctx.pick(500, 120))
         amp = ml.perturbation_amplitude(ks, t, lam, 0.0, 0.0, **ctx.tolerance)
-        runs = [ctx.run(ctx.spec(lam, 0, 0, k, t_end=t_end, t_end_quick=3.0 if lam < 2 else 6.0))
-                for k in ctx.pick(k_nl, k_nl[:1])]
-        out["cases"][lam] = {"t": t, "k": np.asarray(ks), "amp": amp.amplitude,
-                             "omega": amp.omega_inst, "runs": runs}
+        runs = [
+            ctx.run(ctx.spec(lam, 0, 0, k, t_end=t_end, t_end_quick=3.0 if lam < 2 else 6.0))
+            for k in ctx.pick(k_nl, k_nl[:1])
+        ]
+        out["cases"][lam] = {
+            "t": t,
+            "k": np.asarray(ks),
+            "amp": amp.amplitude,
+            "omega": amp.omega_inst,
+            "runs": runs,
+        }
     return out
 
 

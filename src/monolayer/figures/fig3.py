@@ -28,15 +28,23 @@ def compute(ctx: Context) -> dict:
         t_max = ctx.pick(100.0, 40.0)
         front = ml.front_position([0.0, t_max], lam, 0.0, 0.0, L_max=1e5)
         if front.status == "blow-up":  # no plateau can exist (Lambda = 0: t* = 6)
-            rates[lam] = (ls.short_time_rate(k), np.full(k.size, np.nan),
-                          [f"no long-time plateau: {front.message}"] * k.size)
+            rates[lam] = (
+                ls.short_time_rate(k),
+                np.full(k.size, np.nan),
+                [f"no long-time plateau: {front.message}"] * k.size,
+            )
             continue
         lt = ls.long_time_rate(k, t_max=t_max, n_t=ctx.pick(2001, 601))
         rates[lam] = (ls.short_time_rate(k), lt.omega, lt.reason)
     lam_grid = np.linspace(0.0, 8.0, ctx.pick(81, 17))
     mp = ml.most_unstable_map(lam_grid, [0.0], alpha=0.0)
-    return {"k": k, "rates": rates, "Lambda": lam_grid,
-            "k_max": mp.k_max.values[:, 0], "omega_max": mp.omega_max.values[:, 0]}
+    return {
+        "k": k,
+        "rates": rates,
+        "Lambda": lam_grid,
+        "k_max": mp.k_max.values[:, 0],
+        "omega_max": mp.omega_max.values[:, 0],
+    }
 
 
 def plot(d: dict) -> Figure:

@@ -40,17 +40,31 @@ def compute(ctx: Context) -> dict:
     ta = np.linspace(0.0, 60.0, ctx.pick(400, 120))
     out: dict = {"ta": ta, "fronts": {}, "cases": {}}
     for lam in CASES:
-        out["fronts"][lam] = {b: ml.front_position(ta, lam, b, 0.0, L_max=1e6).L0
-                              for b in BETAS}
+        out["fronts"][lam] = {b: ml.front_position(ta, lam, b, 0.0, L_max=1e6).L0 for b in BETAS}
         out["fronts"][lam]["V"] = {b: float(ml.long_time_speed(lam, b)) for b in BETAS if b}
     for lam, (ks, k_snap, t_snap) in CASES.items():
         t = np.linspace(0.0, t_snap, ctx.pick(500, 150))
         amp = ml.perturbation_amplitude(ks, t, lam, BETA, 0.0, **ctx.tolerance)
         quick_t = 5.0 if lam < 2 else 10.0
-        rec = ctx.run(ctx.spec(lam, BETA, 0.0, k_snap, t_end=t_snap, t_end_quick=quick_t,
-                               snapshots=True, amplitude=SNAPSHOT_L10))
-        out["cases"][lam] = {"t": t, "k": np.asarray(ks), "amp": amp.amplitude, "run": rec,
-                             "t_snap": t_snap}
+        rec = ctx.run(
+            ctx.spec(
+                lam,
+                BETA,
+                0.0,
+                k_snap,
+                t_end=t_snap,
+                t_end_quick=quick_t,
+                snapshots=True,
+                amplitude=SNAPSHOT_L10,
+            )
+        )
+        out["cases"][lam] = {
+            "t": t,
+            "k": np.asarray(ks),
+            "amp": amp.amplitude,
+            "run": rec,
+            "t_snap": t_snap,
+        }
     return out
 
 
@@ -89,8 +103,11 @@ def plot(d: dict) -> Figure:
         ax = fig.add_subplot(gs[2, col])
         draw_snapshot(ax, rec, fields=("u", "p"), n_wavelengths=2, fig=fig)
         shown = rec.t_last if rec.usable else float("nan")
-        ax.set_title(rf"$\Lambda = {lam:g}$, $k = {rec.spec.k:g}$, $t = {shown:.5g}$"
-                     f" (paper: $t = {c['t_snap']:.5g}$)", fontsize=9)
+        ax.set_title(
+            rf"$\Lambda = {lam:g}$, $k = {rec.spec.k:g}$, $t = {shown:.5g}$"
+            f" (paper: $t = {c['t_snap']:.5g}$)",
+            fontsize=9,
+        )
         ax.set_xlabel("$x$")
         ax.set_ylabel("$y$")
         panel_label(ax, "ef"[col])

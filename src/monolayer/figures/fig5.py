@@ -30,8 +30,11 @@ T_END = 30.0
 
 def alphas() -> dict[str, float]:
     """Expanding, critical (library alpha_c) and contracting contractility."""
-    return {"expanding": -0.9, "critical": float(ml.critical_alpha(LAMBDA, BETA)),
-            "contracting": -1.0}
+    return {
+        "expanding": -0.9,
+        "critical": float(ml.critical_alpha(LAMBDA, BETA)),
+        "contracting": -1.0,
+    }
 
 
 def compute(ctx: Context) -> dict:
@@ -39,10 +42,10 @@ def compute(ctx: Context) -> dict:
     cases = {}
     for name, alpha in alphas().items():
         front = ml.front_position(t, LAMBDA, BETA, alpha)
-        amp = ml.perturbation_amplitude([K], t, LAMBDA, BETA, alpha,
-                                         **ctx.tolerance)
-        rec = ctx.run(ctx.spec(LAMBDA, BETA, alpha, K, t_end=T_END, t_end_quick=6.0,
-                               snapshots=True))
+        amp = ml.perturbation_amplitude([K], t, LAMBDA, BETA, alpha, **ctx.tolerance)
+        rec = ctx.run(
+            ctx.spec(LAMBDA, BETA, alpha, K, t_end=T_END, t_end_quick=6.0, snapshots=True)
+        )
         cases[name] = {"alpha": alpha, "L0": front.L0, "amp": amp.amplitude[:, 0], "run": rec}
     profiles = {}
     for alpha in (-0.9, -1.0):
@@ -91,8 +94,7 @@ def plot(d: dict) -> Figure:
     axd.set_yscale("log")
     axd.set_xlabel("$t$")
     axd.set_ylabel("$L_1/L_{1,0}$ ($k = 0.1$)")
-    nonlinear_notes(axd, [c["run"] for c in d["cases"].values()], loc="upper left",
-                    name="alpha")
+    nonlinear_notes(axd, [c["run"] for c in d["cases"].values()], loc="upper left", name="alpha")
     panel_label(axc, "c")
     panel_label(axd, "d")
     for col, (name, c) in enumerate(d["cases"].items()):

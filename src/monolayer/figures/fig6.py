@@ -26,7 +26,9 @@ def compute(ctx: Context) -> dict:
     beta = np.linspace(0.0, 3.2, ctx.pick(161, 41))
     b_line = np.linspace(0.0, 10.0, ctx.pick(201, 51))
     return {
-        "Lambda": lam, "beta": beta, "map": ml.critical_alpha(lam[:, None], beta[None, :]),
+        "Lambda": lam,
+        "beta": beta,
+        "map": ml.critical_alpha(lam[:, None], beta[None, :]),
         "vs_Lambda": {b: ml.critical_alpha(lam, b) for b in BETAS},
         "beta_line": b_line,
         "vs_beta": {L: ml.critical_alpha(L, b_line) for L in LAMBDAS},
@@ -36,8 +38,9 @@ def compute(ctx: Context) -> dict:
 def plot(d: dict) -> Figure:
     fig, ax = figure(1, 3, figsize=(13, 3.9))
     m = ax[0].contourf(d["beta"], d["Lambda"], d["map"], levels=24, cmap="viridis")
-    cs = ax[0].contour(d["beta"], d["Lambda"], d["map"], levels=[-1.5, -1.0, -0.5],
-                       colors="w", linewidths=0.6)
+    cs = ax[0].contour(
+        d["beta"], d["Lambda"], d["map"], levels=[-1.5, -1.0, -0.5], colors="w", linewidths=0.6
+    )
     ax[0].clabel(cs, fontsize=7)
     fig.colorbar(m, ax=ax[0], label=r"$\alpha_c$")
     ax[0].set_xlabel(r"$\beta$")
@@ -55,6 +58,13 @@ def plot(d: dict) -> Figure:
     ax[2].legend(fontsize=8)
     for a, letter in zip(ax, "abc", strict=True):
         panel_label(a, letter)
-    ax[0].text(0.97, 0.03, "wets for $\\alpha > \\alpha_c$", transform=ax[0].transAxes,
-               ha="right", fontsize=7, color="w")
+    ax[0].text(
+        0.97,
+        0.03,
+        "wets for $\\alpha > \\alpha_c$",
+        transform=ax[0].transAxes,
+        ha="right",
+        fontsize=7,
+        color="w",
+    )
     return fig

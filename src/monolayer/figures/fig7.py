@@ -28,8 +28,9 @@ def compute(ctx: Context) -> dict:
             runs[(lam, b)] = {
                 "alpha": alpha,
                 "alpha_c": float(ml.critical_alpha(lam, b)),
-                "run": ctx.run(ctx.spec(lam, b, alpha, K, t_end=t_end, t_end_quick=4.0,
-                                        snapshots=True)),
+                "run": ctx.run(
+                    ctx.spec(lam, b, alpha, K, t_end=t_end, t_end_quick=4.0, snapshots=True)
+                ),
             }
     return {"runs": runs}
 
@@ -44,8 +45,11 @@ def plot(d: dict) -> Figure:
             rec = item["run"]
             draw_snapshot(ax, rec, fields=("u",), n_wavelengths=1, fig=fig)
             shown = f"{rec.t_last:.4g}" if rec.usable else "-"
-            ax.set_title(rf"$\Lambda = {lam:g}$, $\beta = {b:g}$, $\alpha = {item['alpha']:g}$"
-                         rf" ($\alpha_c = {item['alpha_c']:.3f}$), $t = {shown}$", fontsize=8)
+            ax.set_title(
+                rf"$\Lambda = {lam:g}$, $\beta = {b:g}$, $\alpha = {item['alpha']:g}$"
+                rf" ($\alpha_c = {item['alpha_c']:.3f}$), $t = {shown}$",
+                fontsize=8,
+            )
             ax.set_xlabel("$x$")
             ax.set_ylabel("$y$")
             panel_label(ax, next(letters))

@@ -23,9 +23,13 @@ def compute(ctx: Context) -> dict:
     lam = np.linspace(0.0, 8.0, ctx.pick(121, 25))
     beta = np.linspace(0.0, 3.2, ctx.pick(121, 25))
     maps = {a: ml.most_unstable_map(lam, beta, alpha=a) for a in ALPHAS}
-    return {"Lambda": lam, "beta": beta,
-            "maps": {a: (m.omega_max.values, m.k_max.values, m.at_boundary.values)
-                     for a, m in maps.items()}}
+    return {
+        "Lambda": lam,
+        "beta": beta,
+        "maps": {
+            a: (m.omega_max.values, m.k_max.values, m.at_boundary.values) for a, m in maps.items()
+        },
+    }
 
 
 def plot(d: dict) -> Figure:
@@ -34,15 +38,16 @@ def plot(d: dict) -> Figure:
     for row, (alpha, (w, k, edge)) in enumerate(d["maps"].items()):
         for col, (z, label) in enumerate(((w, r"$\omega_{S,m}$"), (k, r"$k_{S,m}$"))):
             a = ax[row, col]
-            m = a.pcolormesh(d["beta"], d["Lambda"], z, shading="auto", cmap=CMAP_SPEED,
-                             rasterized=True)
+            m = a.pcolormesh(
+                d["beta"], d["Lambda"], z, shading="auto", cmap=CMAP_SPEED, rasterized=True
+            )
             fig.colorbar(m, ax=a, label=label)
             if np.nanmin(w) < 0 < np.nanmax(w):
-                a.contour(d["beta"], d["Lambda"], w, levels=[0.0], colors="w",
-                          linewidths=1.0)
+                a.contour(d["beta"], d["Lambda"], w, levels=[0.0], colors="w", linewidths=1.0)
             if col == 1 and np.any(edge):
-                a.contourf(d["beta"], d["Lambda"], edge, levels=[0.5, 1.5], colors="none",
-                           hatches=["///"])
+                a.contourf(
+                    d["beta"], d["Lambda"], edge, levels=[0.5, 1.5], colors="none", hatches=["///"]
+                )
             a.set_xlabel(r"$\beta$")
             a.set_ylabel(r"$\Lambda$")
             a.set_title(rf"{label}, $\alpha = {alpha:g}$", fontsize=9)

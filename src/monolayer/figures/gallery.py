@@ -69,9 +69,14 @@ def gallery_markdown(
     ]
     for rep in reports:
         module = importlib.import_module(f"monolayer.figures.{rep.name}")
-        out += [f"## Fig. {rep.name[3:]}: {module.TITLE}", "",
-                f"![{rep.name}]({(rel / f'{rep.name}.png').as_posix()})", "",
-                f"**The paper's figure.** {_caption(module)}", ""]
+        out += [
+            f"## Fig. {rep.name[3:]}: {module.TITLE}",
+            "",
+            f"![{rep.name}]({(rel / f'{rep.name}.png').as_posix()})",
+            "",
+            f"**The paper's figure.** {_caption(module)}",
+            "",
+        ]
         notes = getattr(module, "NOTES", "").strip()
         if notes:
             out += [f"**Ours.** {notes}", ""]

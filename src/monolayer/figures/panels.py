@@ -25,17 +25,33 @@ __all__ = ["note", "overlay_amplitude", "draw_snapshot", "panel_label", "unavail
 
 def panel_label(ax: Axes, letter: str) -> None:
     """``(a)``, ``(b)``, ... in the upper left corner, as in the paper."""
-    ax.text(-0.02, 1.02, f"({letter})", transform=ax.transAxes, ha="right", va="bottom",
-            fontweight="bold")
+    ax.text(
+        -0.02,
+        1.02,
+        f"({letter})",
+        transform=ax.transAxes,
+        ha="right",
+        va="bottom",
+        fontweight="bold",
+    )
 
 
 def note(ax: Axes, text: str, loc: str = "lower right", width: int = 48) -> None:
     """A visible boxed note (e.g. "nonlinear run unavailable: ...") on a panel."""
     x, ha = (0.98, "right") if "right" in loc else (0.02, "left")
     y, va = (0.02, "bottom") if "lower" in loc else (0.98, "top")
-    ax.text(x, y, textwrap.fill(text, width), transform=ax.transAxes, ha=ha, va=va,
-            fontsize=6.5, color="0.15", zorder=10,
-            bbox={"boxstyle": "round,pad=0.3", "fc": "#fff4d6", "ec": "#c9a227", "lw": 0.6})
+    ax.text(
+        x,
+        y,
+        textwrap.fill(text, width),
+        transform=ax.transAxes,
+        ha=ha,
+        va=va,
+        fontsize=6.5,
+        color="0.15",
+        zorder=10,
+        bbox={"boxstyle": "round,pad=0.3", "fc": "#fff4d6", "ec": "#c9a227", "lw": 0.6},
+    )
 
 
 def unavailable_reason(rec: RunRecord) -> str:
@@ -44,20 +60,31 @@ def unavailable_reason(rec: RunRecord) -> str:
     return msg[:160]
 
 
-def overlay_amplitude(ax: Axes, rec: RunRecord, color: str, label: str | None = None,
-                      time_scale: float = 1.0) -> bool:
+def overlay_amplitude(
+    ax: Axes, rec: RunRecord, color: str, label: str | None = None, time_scale: float = 1.0
+) -> bool:
     """Filled circles of the run's :math:`L_1(t)/L_{1,0}`; returns False if none drawn."""
     if not rec.usable:
         return False
     a = rec.amplitude_ratio()
     ok = np.isfinite(a) & (a > 0)
-    ax.plot(rec.t[ok] * time_scale, a[ok], "o", color=color, ms=4, mec="k", mew=0.4,
-            label=label, zorder=5)
+    ax.plot(
+        rec.t[ok] * time_scale,
+        a[ok],
+        "o",
+        color=color,
+        ms=4,
+        mec="k",
+        mew=0.4,
+        label=label,
+        zorder=5,
+    )
     return True
 
 
-def nonlinear_notes(ax: Axes, recs: list[RunRecord], loc: str = "lower right",
-                    name: str = "k") -> None:
+def nonlinear_notes(
+    ax: Axes, recs: list[RunRecord], loc: str = "lower right", name: str = "k"
+) -> None:
     """One note listing the runs that are unavailable or ended before their final time.
 
     ``name`` is the parameter that tells the runs of a panel apart (``"k"`` or ``"alpha"``).
@@ -68,8 +95,10 @@ def nonlinear_notes(ax: Axes, recs: list[RunRecord], loc: str = "lower right",
         if not rec.usable:
             lines.append(f"{who}: nonlinear run unavailable: {unavailable_reason(rec)}")
         elif rec.status in ("failed", "stopped"):
-            lines.append(f"{who}: run {rec.status} at t={rec.t_last:.3g} of "
-                         f"{rec.spec.t_end:.4g} ({unavailable_reason(rec)})")
+            lines.append(
+                f"{who}: run {rec.status} at t={rec.t_last:.3g} of "
+                f"{rec.spec.t_end:.4g} ({unavailable_reason(rec)})"
+            )
     if lines:
         note(ax, "; ".join(dict.fromkeys(lines)), loc=loc, width=60)
 
@@ -129,8 +158,11 @@ def draw_snapshot(
         f = rec.fields[t_snap]
         copies_x = _mirror_copies(f["x"], width, n_wavelengths)
         ncop = len(copies_x)
-        groups = {fields[0]: range(ncop)} if len(fields) == 1 else {
-            fields[0]: range(ncop // 2), fields[1]: range(ncop // 2, ncop)}
+        groups = (
+            {fields[0]: range(ncop)}
+            if len(fields) == 1
+            else {fields[0]: range(ncop // 2), fields[1]: range(ncop // 2, ncop)}
+        )
         for name, idx in groups.items():
             xs = np.concatenate([copies_x[i] for i in idx]).ravel() * s
             ys = np.concatenate([f["y"]] * len(idx)).ravel() * s
@@ -152,13 +184,13 @@ def draw_snapshot(
         cm = __import__("matplotlib").colormaps[CMAP_SPEED]
         for i, t in enumerate(pick):
             ex, ey = _edge_line(rec.edges[t], width, n_wavelengths)
-            ax.plot(ex * s, ey * s, color=cm(i / max(1, len(pick) - 1)), lw=1.0,
-                    label=f"t = {t:.3g}")
+            ax.plot(
+                ex * s, ey * s, color=cm(i / max(1, len(pick) - 1)), lw=1.0, label=f"t = {t:.3g}"
+            )
         ax.legend(fontsize=6, loc="lower right")
         note(ax, "fields not sampled: edge curves only", loc="upper left")
     for j in range(1, 2 * n_wavelengths):
-        ax.axvline((j - 1) * width * s, color="w" if drawn == "fields" else "0.7", lw=0.3,
-                   ls=":")
+        ax.axvline((j - 1) * width * s, color="w" if drawn == "fields" else "0.7", lw=0.3, ls=":")
     ax.set_xlim(-width * s, (2 * n_wavelengths - 1) * width * s)
     y_top = max(float(np.nanmax(e[:, 1])) for e in rec.edges.values()) if rec.edges else 1.0
     ax.set_ylim(0, 1.05 * y_top * s)
@@ -166,7 +198,15 @@ def draw_snapshot(
     if ratio >= 0.25:
         ax.set_aspect("equal", adjustable="box")
     else:  # a long flat front: keep it readable and say so
-        ax.text(0.99, 0.01, f"not to scale: height/width = {ratio:.2g}", transform=ax.transAxes,
-                ha="right", va="bottom", fontsize=6.5, color="w" if drawn == "fields" else "k")
+        ax.text(
+            0.99,
+            0.01,
+            f"not to scale: height/width = {ratio:.2g}",
+            transform=ax.transAxes,
+            ha="right",
+            va="bottom",
+            fontsize=6.5,
+            color="w" if drawn == "fields" else "k",
+        )
     ax.grid(False)
     return drawn

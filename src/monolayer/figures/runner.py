@@ -102,8 +102,12 @@ class RunSpec:
     def key(self) -> str:
         """Hash of the inputs, the package version and the solver's source fingerprint."""
         blob = json.dumps(
-            {"spec": self.to_dict(), "version": __version__, "solver": solver_fingerprint(),
-             "record": RECORD_VERSION},
+            {
+                "spec": self.to_dict(),
+                "version": __version__,
+                "solver": solver_fingerprint(),
+                "record": RECORD_VERSION,
+            },
             sort_keys=True,
         )
         return hashlib.sha256(blob.encode()).hexdigest()[:20]
@@ -274,8 +278,7 @@ def run_simulation(spec: RunSpec) -> RunRecord:
     keep = np.array([np.any(np.abs(spec.output_times - ti) <= 1e-9 * max(1.0, ti)) for ti in t])
     if t.size and not keep[-1]:
         keep[-1] = True
-    series = {name: np.asarray(ts[name].values, float)[keep] for name in ("L1", "L1_cos",
-                                                                          "L_mean")}
+    series = {name: np.asarray(ts[name].values, float)[keep] for name in ("L1", "L1_cos", "L_mean")}
     t = t[keep]
     edges = {float(k): np.asarray(v, float) for k, v in res.edges.items()}
     if res.status != 0:
@@ -304,5 +307,3 @@ def run_simulation(spec: RunSpec) -> RunRecord:
         wall_time=time.perf_counter() - wall0,
         **series,
     )
-
-

@@ -237,8 +237,13 @@ def _inside_tissue(points: NDArray[np.float64], q: NDArray[np.float64]) -> NDArr
 
 
 def _classify_gap(
-    points: NDArray[np.float64], i: int, j: int, p1: NDArray[np.float64],
-    p2: NDArray[np.float64], d: float, width_factor: float,
+    points: NDArray[np.float64],
+    i: int,
+    j: int,
+    p1: NDArray[np.float64],
+    p2: NDArray[np.float64],
+    d: float,
+    width_factor: float,
 ) -> str:
     mid = 0.5 * (p1 + p2)
     if d > 0:
@@ -335,14 +340,21 @@ def detect_contact(
         lam = float(_cross(c - a, d - c) / den) if den != 0 else 0.0
         x = a + lam * (b - a)
         return ContactResult(
-            "self-intersection", 0.0, float(x[0]), float(x[1]),
-            float(s[i] + lam * seg[i]), math.nan, 0.0, len(crossings),
+            "self-intersection",
+            0.0,
+            float(x[0]),
+            float(x[1]),
+            float(s[i] + lam * seg[i]),
+            math.nan,
+            0.0,
+            len(crossings),
         )
 
     # 2. approaching contact between segments (exact segment-segment distances)
     best: dict[str, Any] = {"score": math.inf, "distance": math.inf}
     d_search = (
-        float(contact_distance) if contact_distance is not None
+        float(contact_distance)
+        if contact_distance is not None
         else rel_distance * max(float(seg.max()), spacing_floor)
     )
     pairs = _candidate_pairs(p, 4.0 * d_search + float(seg.max()))
@@ -350,8 +362,10 @@ def detect_contact(
         i, j = pairs[:, 0], pairs[:, 1]
         a, b, c, e = p[i], p[i + 1], p[j], p[j + 1]
         cands = [
-            (_point_segment(a, c, e), "ij0"), (_point_segment(b, c, e), "ij1"),
-            (_point_segment(c, a, b), "ji0"), (_point_segment(e, a, b), "ji1"),
+            (_point_segment(a, c, e), "ij0"),
+            (_point_segment(b, c, e), "ij1"),
+            (_point_segment(c, a, b), "ji0"),
+            (_point_segment(e, a, b), "ji1"),
         ]
         dist = np.stack([c_[0][0] for c_ in cands])
         lams = np.stack([c_[0][1] for c_ in cands])
@@ -372,9 +386,16 @@ def detect_contact(
             pa = np.interp(s_a[m], s, p[:, 0]), np.interp(s_a[m], s, p[:, 1])
             pb = np.interp(s_b[m], s, p[:, 0]), np.interp(s_b[m], s, p[:, 1])
             best = {
-                "score": float(score[m]), "distance": float(dmin[m]), "i": int(i[m]),
-                "j": int(j[m]), "p1": np.array(pa), "p2": np.array(pb), "s1": float(s_a[m]),
-                "s2": float(s_b[m]), "thr": float(thr[m]), "kind": "pair",
+                "score": float(score[m]),
+                "distance": float(dmin[m]),
+                "i": int(i[m]),
+                "j": int(j[m]),
+                "p1": np.array(pa),
+                "p2": np.array(pb),
+                "s1": float(s_a[m]),
+                "s2": float(s_b[m]),
+                "thr": float(thr[m]),
+                "kind": "pair",
             }
 
     # 3. the mirror lines (through the mirror images: distance to the image is 2 d)
@@ -392,20 +413,34 @@ def detect_contact(
         score = np.where(ok, dist_m / thr_pt, np.inf)
         m = int(np.argmin(score))
         if score[m] < best["score"]:
-            s2 = math.nan if kind == "mirror y=0" else float(
-                2 * s[-1] - s[m] if kind == "mirror x=pi/k" else -s[m]
+            s2 = (
+                math.nan
+                if kind == "mirror y=0"
+                else float(2 * s[-1] - s[m] if kind == "mirror x=pi/k" else -s[m])
             )
             best = {
-                "score": float(score[m]), "distance": float(dist_m[m]), "p1": p[m],
-                "s1": float(s[m]), "s2": s2, "thr": float(thr_pt[m]), "kind": kind,
+                "score": float(score[m]),
+                "distance": float(dist_m[m]),
+                "p1": p[m],
+                "s1": float(s[m]),
+                "s2": s2,
+                "thr": float(thr_pt[m]),
+                "kind": kind,
             }
 
     if best["score"] >= 1.0:
         if max_turn is not None and turn_max > max_turn:
             q = i_turn + 1
             return ContactResult(
-                "kink", best["distance"], float(p[q, 0]), float(p[q, 1]), float(s[q]),
-                math.nan, math.nan, 0, turn_max,
+                "kink",
+                best["distance"],
+                float(p[q, 0]),
+                float(p[q, 1]),
+                float(s[q]),
+                math.nan,
+                math.nan,
+                0,
+                turn_max,
             )
         return ContactResult("none", best["distance"], max_turn=turn_max)
     if best["kind"] == "pair":
@@ -417,8 +452,15 @@ def detect_contact(
         kind = best["kind"]
         loc = best["p1"]
     return ContactResult(
-        kind, best["distance"], float(loc[0]), float(loc[1]), best["s1"], best["s2"],
-        best["thr"], 0, turn_max,
+        kind,
+        best["distance"],
+        float(loc[0]),
+        float(loc[1]),
+        best["s1"],
+        best["s2"],
+        best["thr"],
+        0,
+        turn_max,
     )
 
 
@@ -465,13 +507,17 @@ class ContactStop:
 
     def check(self, sim: Any) -> ContactResult:
         """Run the detection on the simulation's current edge."""
-        pts = sim.disc.edge_points() if getattr(sim, "disc", None) is not None else (
-            sim.edge.points
+        pts = (
+            sim.disc.edge_points() if getattr(sim, "disc", None) is not None else (sim.edge.points)
         )
         h = float(sim.mesh_spec.h_edge) if hasattr(sim, "mesh_spec") else None
         return detect_contact(
-            pts, float(sim.width), contact_distance=self.contact_distance,
-            rel_distance=self.rel_distance, h=h, **self.options,
+            pts,
+            float(sim.width),
+            contact_distance=self.contact_distance,
+            rel_distance=self.rel_distance,
+            h=h,
+            **self.options,
         )
 
     def __call__(self, sim: Any) -> bool | str:

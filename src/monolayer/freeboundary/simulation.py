@@ -342,8 +342,9 @@ class Simulation:
         try:
             self._remesh()
         except Exception as exc:  # noqa: BLE001 - netgen raises its own NgException
-            return False, (f"remeshing ({reason}) failed at t = {self.t:.6g}: {exc}; "
-                           "last good state kept")
+            return False, (
+                f"remeshing ({reason}) failed at t = {self.t:.6g}: {exc}; last good state kept"
+            )
         return True, None
 
     def _remesh(self) -> None:

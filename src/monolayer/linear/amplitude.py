@@ -72,10 +72,16 @@ class AmplitudeResult:
 
         return make_dataset(
             {
-                "amplitude": (("t", "k"), self.amplitude,
-                              {"long_name": "L1(t)/L1(0)", "units": "1"}),
-                "omega_inst": (("t", "k"), self.omega_inst,
-                               {"long_name": "instantaneous growth rate d ln L1/dt"}),
+                "amplitude": (
+                    ("t", "k"),
+                    self.amplitude,
+                    {"long_name": "L1(t)/L1(0)", "units": "1"},
+                ),
+                "omega_inst": (
+                    ("t", "k"),
+                    self.omega_inst,
+                    {"long_name": "instantaneous growth rate d ln L1/dt"},
+                ),
                 "L0": (("t",), self.L0, {"long_name": "base-flow half-width L0(t)"}),
             },
             coords={"t": self.t, "k": self.k},
@@ -147,8 +153,9 @@ def perturbation_amplitude(
     sol = None
     if t_end > 0:
         state0 = np.concatenate([[np.log(L0_initial)], np.zeros(nk)])
-        sol = solve_ivp(rhs, (0.0, t_end), state0, method="DOP853", dense_output=True,
-                        rtol=rtol, atol=atol)
+        sol = solve_ivp(
+            rhs, (0.0, t_end), state0, method="DOP853", dense_output=True, rtol=rtol, atol=atol
+        )
         if sol.status < 0:
             raise RuntimeError(f"perturbation_amplitude: integrator failed: {sol.message}")
         states = sol.sol(t[ok])
@@ -159,5 +166,6 @@ def perturbation_amplitude(
         amplitude[ok] = 1.0
     if np.any(ok):
         omega_inst[ok] = growth_rate(k[None, :], L0[ok, None], Lambda, beta, alpha, Ca)
-    return AmplitudeResult(t, k, amplitude, omega_inst, L0, front.status, t_end,
-                           front.message, params, sol=sol)
+    return AmplitudeResult(
+        t, k, amplitude, omega_inst, L0, front.status, t_end, front.message, params, sol=sol
+    )

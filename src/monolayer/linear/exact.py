@@ -107,15 +107,30 @@ def edge_response(k, L, lam2, beta, alpha):
     ak = alpha * k
 
     # -P in x, -Q in y (traction of the perturbed polarity)
-    bx, by, bL = _particular(K, -k + 0.0 * K, lam_coth * cothK, k, beta, s1sq, s2sq,
-                             (1.0 - eK) / (1.0 + eK))
+    bx, by, bL = _particular(
+        K, -k + 0.0 * K, lam_coth * cothK, k, beta, s1sq, s2sq, (1.0 - eK) / (1.0 + eK)
+    )
     # alpha (p0 P)' in x; alpha k p0 P + 2 alpha (p0 Q)' in y, exponents K + Lambda, K - Lambda
-    x2, y2, l2 = _particular(m_p, 0.5 * ak * m_p * rho_p,
-                             (0.5 * ak * k - alpha * lam_coth * m_p * cothK) * rho_p,
-                             k, beta, s1sq, s2sq, tanh1(m_p * L))
-    x3, y3, l3 = _particular(m_m, -0.5 * ak * m_m * rho_m,
-                             (-0.5 * ak * k + alpha * lam_coth * m_m * cothK) * rho_m,
-                             k, beta, s1sq, s2sq, tanh1(m_m * L))
+    x2, y2, l2 = _particular(
+        m_p,
+        0.5 * ak * m_p * rho_p,
+        (0.5 * ak * k - alpha * lam_coth * m_p * cothK) * rho_p,
+        k,
+        beta,
+        s1sq,
+        s2sq,
+        tanh1(m_p * L),
+    )
+    x3, y3, l3 = _particular(
+        m_m,
+        -0.5 * ak * m_m * rho_m,
+        (-0.5 * ak * k + alpha * lam_coth * m_m * cothK) * rho_m,
+        k,
+        beta,
+        s1sq,
+        s2sq,
+        tanh1(m_m * L),
+    )
     bx += x2 + x3
     by += y2 + y3
     bL += l2 + l3
@@ -236,8 +251,14 @@ def growth_rate(
     )
     shape = arrays[0].shape
     k, L0, Lambda, beta, alpha, Ca = (np.ascontiguousarray(a).ravel() for a in arrays)
-    for name, v in (("k", k), ("L0", L0), ("Lambda", Lambda), ("beta", beta),
-                    ("alpha", alpha), ("Ca", Ca)):
+    for name, v in (
+        ("k", k),
+        ("L0", L0),
+        ("Lambda", Lambda),
+        ("beta", beta),
+        ("alpha", alpha),
+        ("Ca", Ca),
+    ):
         if not np.all(np.isfinite(v)):
             raise ValueError(f"growth_rate: {name} must be finite")
     if np.any(k <= 0):

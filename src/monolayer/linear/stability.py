@@ -50,8 +50,9 @@ class LongTimeRate:
     reason: list[str]
 
 
-def _maximise_log_k(params_arrays: tuple, k_lo: float, k_hi: float, n_grid: int,
-                    n_iter: int, L0: float) -> tuple[NDArray, NDArray, NDArray]:
+def _maximise_log_k(
+    params_arrays: tuple, k_lo: float, k_hi: float, n_grid: int, n_iter: int, L0: float
+) -> tuple[NDArray, NDArray, NDArray]:
     """Vectorised maximisation of omega(k, L0) over log k for many parameter points.
 
     Coarse log-spaced grid, then golden-section search in the bracket around the best grid
@@ -60,8 +61,9 @@ def _maximise_log_k(params_arrays: tuple, k_lo: float, k_hi: float, n_grid: int,
     Lambda, beta, alpha, Ca = (np.asarray(a, dtype=float).ravel() for a in params_arrays)
     npts = Lambda.size
     logk = np.linspace(np.log(k_lo), np.log(k_hi), n_grid)
-    grid = growth_rate(np.exp(logk)[None, :], L0, Lambda[:, None], beta[:, None],
-                       alpha[:, None], Ca[:, None])
+    grid = growth_rate(
+        np.exp(logk)[None, :], L0, Lambda[:, None], beta[:, None], alpha[:, None], Ca[:, None]
+    )
     i = np.argmax(grid, axis=1)
     at_boundary = (i == 0) | (i == n_grid - 1)
     lo = logk[np.clip(i - 1, 0, n_grid - 1)]
@@ -142,8 +144,9 @@ class LinearStability:
         """:func:`monolayer.perturbation_amplitude` for these parameters."""
         return perturbation_amplitude(k, t, *self._args(), L0_initial=self.L0_initial)
 
-    def long_time_rate(self, k: ArrayLike, t_max: float = 100.0, n_t: int = 2001,
-                       tol: float = 1e-2) -> LongTimeRate:
+    def long_time_rate(
+        self, k: ArrayLike, t_max: float = 100.0, n_t: int = 2001, tol: float = 1e-2
+    ) -> LongTimeRate:
         """Large-time plateau :math:`\\omega_L(k)` of :math:`\\omega_{inst}(t)`.
 
         :math:`\\omega_{inst}(t) = \\omega(k, L_0(t))` is sampled on ``[0, t_max]`` (or until
@@ -168,8 +171,10 @@ class LinearStability:
         for j in range(k.size):
             flat = np.abs(dw[:, j]) < tol
             if not flat[-1]:
-                reasons[j] = (f"no plateau by t = {tt[-1]:g}: |d omega_inst/dt| = "
-                              f"{abs(dw[-1, j]):.3g} >= {tol:g}")
+                reasons[j] = (
+                    f"no plateau by t = {tt[-1]:g}: |d omega_inst/dt| = "
+                    f"{abs(dw[-1, j]):.3g} >= {tol:g}"
+                )
                 continue
             start = len(flat) - np.argmin(flat[::-1]) if not flat.all() else 0
             omega[j] = w[-1, j]
@@ -178,14 +183,21 @@ class LinearStability:
 
     def most_unstable(self, k_range: tuple[float, float] = (1e-3, 1e3)) -> MostUnstable:
         """:math:`(k_{S,m}, \\omega_{S,m})`: maximum of :math:`\\omega_S(k)` on ``k_range``."""
-        km, wm, edge = _maximise_log_k(tuple(np.array([v]) for v in self._args()),
-                                       k_range[0], k_range[1], 121, 60, self.L0_initial)
+        km, wm, edge = _maximise_log_k(
+            tuple(np.array([v]) for v in self._args()),
+            k_range[0],
+            k_range[1],
+            121,
+            60,
+            self.L0_initial,
+        )
         return MostUnstable(float(km[0]), float(wm[0]), bool(edge[0]))
 
     def most_unstable_map(self, Lambda: ArrayLike, beta: ArrayLike, **kwargs):
         """:func:`most_unstable_map` over ``(Lambda, beta)`` at this ``alpha`` and ``Ca``."""
-        return most_unstable_map(Lambda, beta, self.params.alpha, self.params.Ca,
-                                 L0=self.L0_initial, **kwargs)
+        return most_unstable_map(
+            Lambda, beta, self.params.alpha, self.params.Ca, L0=self.L0_initial, **kwargs
+        )
 
     def dispersion(self, k: ArrayLike, L0: ArrayLike | None = None):
         """``xarray.Dataset`` of :math:`\\omega(k, L_0)` with dimensions ``(k, L0)``."""
@@ -194,9 +206,11 @@ class LinearStability:
         k = np.atleast_1d(np.asarray(k, dtype=float))
         L0 = np.atleast_1d(np.asarray(self.L0_initial if L0 is None else L0, dtype=float))
         omega = growth_rate(k[:, None], L0[None, :], *self._args())
-        return make_dataset({"omega": (("k", "L0"), omega,
-                                       {"long_name": "growth rate omega(k, L0)"})},
-                            coords={"k": k, "L0": L0}, params=self.params)
+        return make_dataset(
+            {"omega": (("k", "L0"), omega, {"long_name": "growth rate omega(k, L0)"})},
+            coords={"k": k, "L0": L0},
+            params=self.params,
+        )
 
 
 def most_unstable_map(
@@ -224,17 +238,32 @@ def most_unstable_map(
     beta = np.atleast_1d(np.asarray(beta, dtype=float))
     Parameters(float(Lambda.min()), float(beta.min()), alpha, Ca)  # validates ranges
     LL, BB = np.meshgrid(Lambda, beta, indexing="ij")
-    km, wm, edge = _maximise_log_k((LL, BB, np.full_like(LL, alpha), np.full_like(LL, Ca)),
-                                   k_range[0], k_range[1], n_grid, n_iter, L0)
+    km, wm, edge = _maximise_log_k(
+        (LL, BB, np.full_like(LL, alpha), np.full_like(LL, Ca)),
+        k_range[0],
+        k_range[1],
+        n_grid,
+        n_iter,
+        L0,
+    )
     shape = LL.shape
     return make_dataset(
         {
-            "k_max": (("Lambda", "beta"), km.reshape(shape),
-                      {"long_name": "most amplified short-time wavenumber k_S,m"}),
-            "omega_max": (("Lambda", "beta"), wm.reshape(shape),
-                          {"long_name": "maximum short-time growth rate omega_S,m"}),
-            "at_boundary": (("Lambda", "beta"), edge.reshape(shape).astype(np.int8),
-                            {"long_name": "1 where the maximum is at the smallest k"}),
+            "k_max": (
+                ("Lambda", "beta"),
+                km.reshape(shape),
+                {"long_name": "most amplified short-time wavenumber k_S,m"},
+            ),
+            "omega_max": (
+                ("Lambda", "beta"),
+                wm.reshape(shape),
+                {"long_name": "maximum short-time growth rate omega_S,m"},
+            ),
+            "at_boundary": (
+                ("Lambda", "beta"),
+                edge.reshape(shape).astype(np.int8),
+                {"long_name": "1 where the maximum is at the smallest k"},
+            ),
         },
         coords={"Lambda": Lambda, "beta": beta},
         params={"alpha": alpha, "Ca": Ca, "L0": L0},

@@ -27,10 +27,8 @@ __all__ = [
 ]
 
 # NumPy ufuncs of the compiled scalar kernels: one implementation of each series/branch.
-_sinhc = vectorize(["float64(float64)", "complex128(complex128)"], cache=True)(
-    sinhc1.py_func)
-_tanhc = vectorize(["float64(float64)", "complex128(complex128)"], cache=True)(
-    tanhc1.py_func)
+_sinhc = vectorize(["float64(float64)", "complex128(complex128)"], cache=True)(sinhc1.py_func)
+_tanhc = vectorize(["float64(float64)", "complex128(complex128)"], cache=True)(tanhc1.py_func)
 
 
 def sinhc(z: ArrayLike) -> NDArray:

@@ -49,8 +49,9 @@ def plot_amplitude(ds, path: str | Path) -> None:
 def plot_map(ds, path: str | Path) -> None:
     """k_S,m and omega_S,m over (Lambda, beta) (paper Fig. 8)."""
     fig, axes = figure(1, 2, figsize=(9, 3.6))
-    for ax, name, label in zip(axes, ("omega_max", "k_max"),
-                               (r"$\omega_{S,m}$", r"$k_{S,m}$"), strict=True):
+    for ax, name, label in zip(
+        axes, ("omega_max", "k_max"), (r"$\omega_{S,m}$", r"$k_{S,m}$"), strict=True
+    ):
         mesh = ax.pcolormesh(ds.beta, ds.Lambda, ds[name], shading="auto", cmap=CMAP_SPEED)
         fig.colorbar(mesh, ax=ax, label=label)
         ax.set_xlabel(r"$\beta$")
