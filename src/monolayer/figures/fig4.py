@@ -103,12 +103,13 @@ def plot(d: dict) -> Figure:
         ax = fig.add_subplot(gs[2, col])
         draw_snapshot(ax, rec, fields=("u", "p"), n_wavelengths=2, fig=fig)
         shown = rec.t_last if rec.usable else float("nan")
+        # the label goes into the title: the equal-aspect snapshot is narrower than its title
         ax.set_title(
-            rf"$\Lambda = {lam:g}$, $k = {rec.spec.k:g}$, $t = {shown:.5g}$"
-            f" (paper: $t = {c['t_snap']:.5g}$)",
+            rf"$\bf({'ef'[col]})$  $\Lambda = {lam:g}$, $k = {rec.spec.k:g}$, "
+            rf"$L_{{1,0}} = {rec.spec.amplitude:g}$" + "\n"
+            rf"$t = {shown:.5g}$ (paper: $t = {c['t_snap']:.5g}$)",
             fontsize=9,
         )
         ax.set_xlabel("$x$")
         ax.set_ylabel("$y$")
-        panel_label(ax, "ef"[col])
     return fig
