@@ -157,14 +157,6 @@ RUNS = {
             {"k": 4.0, "Ca": 1e-2},
             "fig0 at k = 4 with a small surface tension Ca = 0.01 (does it round the cusps?)",
         ),
-        PaperRun(
-            "fig0_q0.2",
-            "fig0.toml",
-            720,
-            14,
-            {"remesh_quality": 0.2},
-            "fig0 remeshing only below quality 0.2 (its remeshes failed in netgen at t = 71)",
-        ),
     ]
 }
 
