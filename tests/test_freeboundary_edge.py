@@ -136,3 +136,25 @@ def test_resampling_a_hairpin_never_makes_it_cross_itself(gap):
     assert not r.self_intersects()
     seg = np.linalg.norm(np.diff(r.points, axis=0), axis=1)
     assert seg.max() < 0.0105 and abs(r.length() - c.length()) < 1e-9 + 0.02 * c.length()
+
+
+def test_curvature_graded_resampling_keeps_a_trough_tip():
+    """Uniform resampling at spacing h cuts the tip of a cusp-like trough by O(h); grading by
+    curvature (max_turn) puts points on it, keeps the spacing where the curve is straight, and
+    never goes below spacing / refine."""
+    x = np.linspace(0, 3, 301)
+    c = EdgeCurve(np.column_stack([x, 2 + 0.4 * np.abs(x - 1.5) ** 0.5]), 3.0)
+    uniform = c.resampled(spacing=0.05)
+    graded = c.resampled(spacing=0.05, max_turn=0.15, refine=4.0)
+    assert uniform.y.min() - 2.0 > 0.02  # the tip is cut
+    assert graded.y.min() - 2.0 < 1e-3  # the tip is kept
+    seg = np.linalg.norm(np.diff(graded.points, axis=0), axis=1)
+    assert seg.min() > 0.05 / 4 * 0.9 and seg.max() < 0.05 * 1.05
+    # straight parts keep the spacing (not the ends: the mirror images make corners there)
+    dist = np.abs(graded.points[:-1, 0] - 1.5)
+    assert np.all(seg[(dist > 0.75) & (dist < 1.2)] > 0.04)
+    # a smooth curve gains at most a few points
+    smooth = EdgeCurve.cosine(1.0, 0.05)
+    assert len(smooth.resampled(spacing=0.05, max_turn=0.15).points) <= len(
+        smooth.resampled(spacing=0.05).points
+    ) + 2

@@ -155,14 +155,25 @@ class EdgeCurve:
         ) + np.array([self.width, 0.0])
         return np.vstack([left, p, right])
 
-    def resampled(self, spacing: float | None = None, n: int | None = None) -> EdgeCurve:
-        """The same curve through points equally spaced in arclength.
+    def resampled(
+        self,
+        spacing: float | None = None,
+        n: int | None = None,
+        max_turn: float | None = None,
+        refine: float = 4.0,
+    ) -> EdgeCurve:
+        """The same curve through points equally spaced in arclength (or graded by curvature).
 
         A cubic spline of ``x(s)``, ``y(s)`` in the chord length ``s`` of the
         mirror-extended polyline (so the curve meets the mirrors at right angles), evaluated
         at ``n`` points or at the number of points that gives chord ``spacing``. Where the
         cubic overshoots (a steep wall next to a mirror pushed across it, or a graph turned
         into a non-graph), the shape-preserving PCHIP interpolant is used instead.
+
+        With ``max_turn`` (radians) and ``spacing``, the local spacing is
+        ``min(spacing, max(spacing / refine, max_turn / |kappa|))``: points cluster where the
+        curve turns fast (a sharpening trough keeps its tip instead of being cut by one
+        remesh after the other), smoothed over one ``spacing`` so the spacing grades.
         """
         from scipy.interpolate import CubicSpline, PchipInterpolator
 
@@ -189,11 +200,20 @@ class EdgeCurve:
         # right-angle end condition would turn into a loop
         for kind in (CubicSpline, PchipInterpolator, None):
             spline = linear if kind is None else kind(s, ext, axis=0)
-            # equal spacing in the arclength of the interpolant itself
-            u = np.linspace(s0, s1, 4 * n)
+            # equal spacing in the arclength of the interpolant itself (or in the integral
+            # of the point density 1/ds when graded by curvature)
+            n_fine = 4 * n if max_turn is None else int(4 * refine) * n
+            u = np.linspace(s0, s1, n_fine)
             q = spline(u)
-            su = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
-            new = spline(np.interp(np.linspace(0.0, su[-1], n), su, u))
+            seg = np.linalg.norm(np.diff(q, axis=0), axis=1)
+            su = np.concatenate([[0.0], np.cumsum(seg)])
+            if max_turn is None or spacing is None:
+                new = spline(np.interp(np.linspace(0.0, su[-1], n), su, u))
+            else:
+                density = _spacing_density(q, su, spacing, max_turn, refine)
+                count = np.concatenate([[0.0], np.cumsum(0.5 * (density[1:] + density[:-1]) * seg)])
+                m_pts = max(3, int(np.ceil(count[-1])) + 1)
+                new = spline(np.interp(np.linspace(0.0, count[-1], m_pts), count, u))
             inside = np.all(new[1:-1, 0] > -tol) and np.all(new[1:-1, 0] < self.width + tol)
             graph_kept = not was_graph or bool(np.all(np.diff(new[:, 0]) > 0))
             simple_kept = was_graph or not was_simple or not _self_intersects(new)
@@ -211,6 +231,30 @@ class EdgeCurve:
             f"EdgeCurve({len(self.points)} points, width={self.width:.6g}, "
             f"y in [{self.y.min():.6g}, {self.y.max():.6g}])"
         )
+
+
+def _spacing_density(
+    q: NDArray[np.float64],
+    su: NDArray[np.float64],
+    spacing: float,
+    max_turn: float,
+    refine: float,
+) -> NDArray[np.float64]:
+    """Points per unit length along the finely sampled curve ``q`` (arclength ``su``)."""
+    t = np.gradient(q, su, axis=0)
+    tt = np.gradient(t, su, axis=0)
+    kappa = np.abs(t[:, 0] * tt[:, 1] - t[:, 1] * tt[:, 0])
+    # smooth the curvature over one spacing (a running maximum, then a mean) so that the
+    # spacing grades instead of jumping
+    step = max(float(np.median(np.diff(su))), 1e-300)
+    w = max(1, int(round(spacing / step)))
+    pad = np.pad(kappa, w, mode="edge")
+    windows = np.lib.stride_tricks.sliding_window_view(pad, 2 * w + 1)
+    kmax = windows.max(axis=1)
+    kernel = np.ones(2 * w + 1) / (2 * w + 1)
+    ksm = np.convolve(np.pad(kmax, w, mode="edge"), kernel, mode="valid")
+    local = np.minimum(spacing, np.maximum(spacing / refine, max_turn / np.maximum(ksm, 1e-300)))
+    return 1.0 / local
 
 
 def _self_intersects(p: NDArray[np.float64]) -> bool:

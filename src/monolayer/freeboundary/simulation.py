@@ -53,11 +53,33 @@ DIAGNOSTICS = {
 #: Tangential motions of the edge nodes (see :class:`Discretisation`); the first is the default.
 TANGENTIAL_MOTIONS = ("lagrangian", "vertical", "normal")
 
+#: Remeshing grades the edge points by curvature: at most this turning (radians) between
+#: neighbouring points, down to 1/4 of the spacing (EdgeCurve.resampled).
+_REMESH_MAX_TURN = 0.1
+
+#: Remesh when the edge turns by more than this (radians) at one point whose segments are
+#: still longer than the finest graded spacing (a sharpening trough).
+_REMESH_TURN = 0.35
+
 #: Edge-point spacings (in h_edge) tried in turn when netgen fails to remesh.
 _REMESH_SPACINGS = (0.5, 0.45, 0.55, 0.4)
 
 #: Smallest step (relative to max(1, t)) tried again after a step whose edge crossed itself.
 _GEOMETRIC_DT_MIN = 1e-5
+
+
+def _largest_turn(points: NDArray[np.float64]) -> tuple[float, float]:
+    """Largest turning angle between consecutive segments and the shorter segment there."""
+    seg = np.diff(points, axis=0)
+    length = np.linalg.norm(seg, axis=1)
+    a, b = seg[:-1], seg[1:]
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    dot = (a * b).sum(axis=1)
+    turn = np.abs(np.arctan2(cross, dot))
+    if not len(turn):
+        return 0.0, 0.0
+    i = int(np.argmax(turn))
+    return float(turn[i]), float(min(length[i], length[i + 1]))
 
 
 def _error_scale(points: NDArray[np.float64]) -> float:
@@ -332,6 +354,9 @@ class Simulation:
             return f"edge segment {smax:.3g} > 2 h_edge"
         if smin < 0.2 * h:
             return f"edge segment {smin:.3g} < 0.2 h_edge"
+        turn, seg = _largest_turn(d.edge_points())
+        if turn > _REMESH_TURN and seg > 1.5 * 0.5 * h / 4:
+            return f"edge turns by {np.degrees(turn):.0f} degrees at one point"
         return None
 
     def _remesh_if_needed(self) -> tuple[bool, str | None]:
@@ -356,7 +381,9 @@ class Simulation:
         # whose fields are NaN): then try slightly different spacings before giving up
         current = old.edge_curve()
         for attempt, factor in enumerate(_REMESH_SPACINGS):
-            curve = current.resampled(spacing=factor * self.mesh_spec.h_edge)
+            curve = current.resampled(
+                spacing=factor * self.mesh_spec.h_edge, max_turn=_REMESH_MAX_TURN
+            )
             try:
                 problem = _edge_problem(curve)
                 if problem is not None:
