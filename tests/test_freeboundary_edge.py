@@ -155,6 +155,7 @@ def test_curvature_graded_resampling_keeps_a_trough_tip():
     assert np.all(seg[(dist > 0.75) & (dist < 1.2)] > 0.04)
     # a smooth curve gains at most a few points
     smooth = EdgeCurve.cosine(1.0, 0.05)
-    assert len(smooth.resampled(spacing=0.05, max_turn=0.15).points) <= len(
-        smooth.resampled(spacing=0.05).points
-    ) + 2
+    assert (
+        len(smooth.resampled(spacing=0.05, max_turn=0.15).points)
+        <= len(smooth.resampled(spacing=0.05).points) + 2
+    )
