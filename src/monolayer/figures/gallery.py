@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import importlib
 import os
+import re
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -21,10 +22,12 @@ __all__ = ["gallery_markdown"]
 
 
 def _caption(module: Any) -> str:
+    """The module docstring without its title line, reST math turned into ``$...$``."""
     doc = (module.__doc__ or "").strip()
     lines = doc.splitlines()
     body = "\n".join(lines[1:]).strip()  # the first line is the title
-    return body.replace(":math:", "").replace("\\\\", "\\")
+    body = re.sub(r":math:`([^`]*)`", r"$\1$", body)
+    return body.replace("``", "`")
 
 
 def gallery_markdown(
