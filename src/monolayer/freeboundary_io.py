@@ -744,7 +744,7 @@ def run_config(
         steps_name=opts["steps"] or None,
         edges_name=opts["edges"] or None,
     )
-    contact_opts = cfg.extra.get("contact", {"stop": True, "rel_distance": 2.0, "max_turn": 45.0})
+    contact_opts = cfg.contact
     from monolayer.freeboundary.contact import attach_contact_stop
 
     contact = attach_contact_stop(

@@ -90,38 +90,24 @@ class Context:
         run (the quick run always starts from 0.02).
         """
         if self.quick:
-            h_edge = 0.25 if Lambda < 2 else 0.1
-            h_bulk = 0.5
-            t = t_end_quick
-            return RunSpec(
-                Lambda,
-                beta,
-                alpha,
-                k,
-                amplitude=0.02,
-                t_end=t,
-                n_out=n_out or 5,
-                snapshots=(t,) if snapshots else (),
-                h_edge=h_edge,
-                h_bulk=h_bulk,
-                rtol=1e-3,
-                dt_max=t / 4,
-                wall_time_limit=self.max_run_seconds,
-            )
-        h_edge, h_bulk = _default_mesh(Lambda)
+            h_edge, h_bulk = (0.25 if Lambda < 2 else 0.1), 0.5
+            t, amplitude, n_out, rtol, min_steps = t_end_quick, 0.02, n_out or 5, 1e-3, 4
+        else:
+            h_edge, h_bulk = _default_mesh(Lambda)
+            t, n_out, rtol, min_steps = t_end, n_out or 21, 1e-5, 50
         return RunSpec(
             Lambda,
             beta,
             alpha,
             k,
             amplitude=amplitude,
-            t_end=t_end,
-            n_out=n_out or 21,
-            snapshots=(t_end,) if snapshots else (),
+            t_end=t,
+            n_out=n_out,
+            snapshots=(t,) if snapshots else (),
             h_edge=h_edge,
             h_bulk=h_bulk,
-            rtol=1e-5,
-            dt_max=t_end / 50,
+            rtol=rtol,
+            dt_max=t / min_steps,
             wall_time_limit=self.max_run_seconds,
         )
 

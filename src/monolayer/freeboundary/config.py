@@ -159,6 +159,10 @@ class RunConfig:
     edge_points: np.ndarray | None = None
     source: str = ""
     extra: dict[str, Any] = field(default_factory=dict)
+    tangential: str = _SCHEMA["mesh"]["tangential"][1]
+    contact: dict[str, Any] = field(
+        default_factory=lambda: {key: default for key, (_, default) in _SCHEMA["contact"].items()}
+    )
 
     @property
     def t_end(self) -> float:
@@ -192,7 +196,7 @@ class RunConfig:
             "dt_initial": opt(tm["dt_initial"]),
             "dt_max": opt(tm["dt_max"]),
             "remesh_quality": self.remesh_quality,
-            "tangential": str(self.extra.get("tangential", "lagrangian")),
+            "tangential": self.tangential,
             "max_steps": int(tm["max_steps"]) or None,
             "wall_time_limit": opt(tm["wall_time_limit"]),
             "L1_max": opt(tm["L1_max"]),
@@ -391,7 +395,8 @@ def parse_config(
         out,
         edge_points,
         where,
-        extra={"tangential": msh["tangential"], "contact": contact},
+        tangential=msh["tangential"],
+        contact=contact,
     )
 
 

@@ -54,8 +54,9 @@ DIAGNOSTICS = {
 TANGENTIAL_MOTIONS = ("lagrangian", "vertical", "normal")
 
 #: Remeshing grades the edge points by curvature: at most this turning (radians) between
-#: neighbouring points, down to 1/4 of the spacing (EdgeCurve.resampled).
+#: neighbouring points, down to 1/_REMESH_REFINE of the spacing (EdgeCurve.resampled).
 _REMESH_MAX_TURN = 0.1
+_REMESH_REFINE = 4.0
 
 #: Remesh when the edge turns by more than this (radians) at one point whose segments are
 #: still longer than the finest graded spacing (a sharpening trough).
@@ -355,7 +356,8 @@ class Simulation:
         if smin < 0.2 * h:
             return f"edge segment {smin:.3g} < 0.2 h_edge"
         turn, seg = _largest_turn(d.edge_points())
-        if turn > _REMESH_TURN and seg > 1.5 * 0.5 * h / 4:
+        finest = 0.5 * h / _REMESH_REFINE  # the graded spacing's floor
+        if turn > _REMESH_TURN and seg > 1.5 * finest:
             return f"edge turns by {np.degrees(turn):.0f} degrees at one point"
         return None
 
@@ -382,7 +384,9 @@ class Simulation:
         current = old.edge_curve()
         for attempt, factor in enumerate(_REMESH_SPACINGS):
             curve = current.resampled(
-                spacing=factor * self.mesh_spec.h_edge, max_turn=_REMESH_MAX_TURN
+                spacing=factor * self.mesh_spec.h_edge,
+                max_turn=_REMESH_MAX_TURN,
+                refine=_REMESH_REFINE,
             )
             try:
                 problem = _edge_problem(curve)
@@ -532,6 +536,17 @@ class Simulation:
         else:
             scale, dt = float(restart["scale"]), float(restart["dt"])
             keep(dt, scale)
+
+        def remesh_if_needed() -> str | None:
+            # remesh when needed; a fresh mesh restarts the displacement (new error scale)
+            nonlocal evaluations, scale
+            remeshed, failure = self._remesh_if_needed()
+            if remeshed:
+                evaluations += 1
+                scale = _error_scale(self._disc.edge0.points)
+                keep(dt, scale)
+            return failure
+
         good = (self._disc.edge_curve(), self.t)
         # a restart enters the loop where the writers returned: at the remesh check
         pending = restart is not None
@@ -539,14 +554,10 @@ class Simulation:
             while self.t < t_end * (1 - 1e-14):
                 if pending:
                     pending = False
-                    remeshed, failure = self._remesh_if_needed()
+                    failure = remesh_if_needed()
                     if failure is not None:
                         status, message = -1, failure
                         break
-                    if remeshed:
-                        evaluations += 1
-                        scale = _error_scale(self._disc.edge0.points)
-                        keep(dt, scale)
                     continue
                 t_target = t_end
                 if outs is not None:
@@ -580,7 +591,8 @@ class Simulation:
                     # stage: near a forming cusp a smaller step may still be fine; when it
                     # is not, the step size collapses and the run stops with this diagnosis
                     self._disc.set_state(out.y, check=False)
-                    geometric = _edge_problem(self._disc.edge_curve())
+                    new_curve = self._disc.edge_curve()
+                    geometric = _edge_problem(new_curve)
                     if geometric is not None:
                         out = StepOutcome(y_old, None, np.inf, False, 0.5 * dt_try, 0)
                         if dt_try < _GEOMETRIC_DT_MIN * max(1.0, self.t):
@@ -628,12 +640,7 @@ class Simulation:
                     status, message = -1, f"NaN in the edge state at t = {self.t:.6g}"
                     break
                 record(dt_try)
-                curve = self._disc.edge_curve()
-                bad_edge = _edge_problem(curve)
-                if bad_edge:
-                    status, message = -1, f"{bad_edge} at t = {self.t:.6g}; last good state kept"
-                    break
-                good = (curve, self.t)
+                good = (new_curve, self.t)  # checked by _edge_problem before acceptance
                 if progress is not None:
                     progress(self.t, t_end)
                 stop = self._check_stops(rows[-1], wall0)
@@ -647,14 +654,10 @@ class Simulation:
                 if stop:
                     status, message = 1, stop
                     break
-                remeshed, failure = self._remesh_if_needed()
+                failure = remesh_if_needed()
                 if failure is not None:
                     status, message = -1, failure
                     break
-                if remeshed:
-                    evaluations += 1
-                    scale = _error_scale(self._disc.edge0.points)
-                    keep(dt, scale)
         except KeyboardInterrupt:
             status, message = 1, f"interrupted at t = {self.t:.6g}; last good state kept"
         if outs is None and self.t not in edges:
