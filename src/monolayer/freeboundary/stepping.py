@@ -204,8 +204,8 @@ class SemiImplicitEuler:
     """Semi-implicit Euler for stiff surface tension, with step-doubling error control.
 
     One step is :math:`y_{n+1} = y_n + \\Delta t\\,F_{\\Delta t}(y_n)`, where
-    :math:`F_\tau` solves the force balance with the edge-tension term taken at the new
-    position :math:`x + \tau u` (``fun(y, tau)``; see
+    :math:`F_\\tau` solves the force balance with the edge-tension term taken at the new
+    position :math:`x + \\tau u` (``fun(y, tau)``; see
     :class:`~monolayer.freeboundary.equations.FieldSolver`), so that the step is not bound
     by the capillary stability limit. The error is estimated by comparing one step of
     :math:`\\Delta t` with two of :math:`\\Delta t/2` (the latter is kept): first order, three
