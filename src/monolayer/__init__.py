@@ -7,8 +7,7 @@ time-dependent linear stability and free-boundary simulations of edge fingering.
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
-
+from monolayer._version import __version__
 from monolayer.baseflow import (
     FrontTrajectory,
     base_flow,

@@ -28,7 +28,7 @@ class UsageError(ValueError):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from monolayer import __version__
+    from monolayer._version import __version__
 
     parser = argparse.ArgumentParser(
         prog="monolayer",

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from monolayer import __version__
+from monolayer._version import __version__
 from monolayer.baseflow import base_flow, critical_alpha, front_position
 from monolayer.linear.exact import growth_rate
 from monolayer.linear.stability import LinearStability

@@ -55,7 +55,7 @@ def gallery_markdown(
     command : str
         The command line that made the page (printed on it).
     """
-    from monolayer import __version__
+    from monolayer._version import __version__
 
     rel = Path(os.path.relpath(Path(image_dir), Path(page).parent))
     out = [

@@ -28,6 +28,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from monolayer import __version__
+
+# Reference-triangle points at which fields are sampled (vertices, then edge midpoints), and
+# the four sub-triangles they span (P2 fields are drawn piecewise linearly on them).
+from monolayer.io.p2 import P2_POINTS as SUBDIVISION_POINTS
+from monolayer.io.p2 import P2_SUBTRIANGLES as SUBDIVISION_TRIANGLES  # noqa: F401
 from monolayer.parameters import Parameters
 
 __all__ = ["RunSpec", "RunRecord", "run_simulation", "solver_fingerprint", "SOLVER_CALLS"]
@@ -179,12 +184,6 @@ class RunRecord:
 
 
 _FINGERPRINT: dict[str, str] = {}
-
-#: Reference-triangle points at which fields are sampled (vertices, then edge midpoints),
-#: and the four sub-triangles they span (so P2 fields are drawn piecewise linearly on a
-#: once-refined element).
-SUBDIVISION_POINTS = np.array([(0, 0), (1, 0), (0, 1), (0.5, 0), (0.5, 0.5), (0, 0.5)], float)
-SUBDIVISION_TRIANGLES = np.array([[0, 3, 5], [3, 1, 4], [5, 4, 2], [3, 4, 5]])
 
 
 def solver_fingerprint() -> str:

@@ -7,10 +7,11 @@ and the type of every entry is recorded so :func:`load_checkpoint` returns the s
 types. A JSON header (``__meta__``) holds the format version, the package version, the
 creation time and the type tags; no pickles are written or read.
 
-Writes are atomic: the file is written to a temporary file in the same directory, flushed
-and ``fsync``-ed, then moved over the old checkpoint with :func:`os.replace` (and the
-directory entry is synced). A crash at any moment leaves either the old or the new complete
-checkpoint, never a partial one.
+Writes are atomic (:func:`monolayer.io.atomic.atomic_write`: a temporary file in the same
+directory, flushed and ``fsync``-ed, then moved over the old checkpoint with
+:func:`os.replace`). A crash at any moment leaves either the old or the new complete
+checkpoint, never a partial one. ``atomic_write`` and ``make_temp`` are re-exported here for
+older imports.
 
 :class:`CheckpointSchedule` decides when to write: every ``N`` steps or every ``M`` seconds
 of wall-clock time, whichever comes first.
@@ -20,8 +21,6 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
-import os
-import tempfile
 import time
 import zipfile
 from collections.abc import Callable, Mapping
@@ -29,6 +28,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from monolayer._version import __version__
+from monolayer.io.atomic import atomic_write, make_temp
 
 __all__ = [
     "FORMAT",
@@ -52,67 +54,6 @@ _SEP = "/"
 
 class CheckpointError(RuntimeError):
     """A checkpoint could not be written or read (the message names the file and cause)."""
-
-
-def make_temp(path: Path, suffix: str = ".tmp") -> Path:
-    """A new empty temporary file next to ``path``, with the permissions of a normal file.
-
-    (``tempfile.mkstemp`` creates files readable only by the owner; the final output should
-    honour the umask like any file the user writes.)
-    """
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
-    os.close(fd)
-    mask = os.umask(0)
-    os.umask(mask)
-    os.chmod(tmp, 0o666 & ~mask)
-    return Path(tmp)
-
-
-def atomic_write(path: str | Path, write: Callable[[Any], None], binary: bool = True) -> Path:
-    """Write a file atomically: ``write(fh)`` into a temp file, fsync, then rename.
-
-    Parameters
-    ----------
-    path : str or Path
-        Final file name; its directory is created if missing.
-    write : callable
-        Called with an open file object (binary unless ``binary=False``).
-    binary : bool
-        Open the temporary file in binary mode.
-
-    Returns
-    -------
-    Path
-        ``path``. If ``write`` raises, the temporary file is removed and ``path`` is
-        untouched.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = make_temp(path)
-    try:
-        with open(tmp, "wb" if binary else "w") as fh:
-            write(fh)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    _fsync_dir(path.parent)
-    return path
-
-
-def _fsync_dir(directory: Path) -> None:
-    try:
-        fd = os.open(directory, os.O_RDONLY)
-    except OSError:  # pragma: no cover - platforms without directory fds
-        return
-    try:
-        os.fsync(fd)
-    except OSError:  # pragma: no cover
-        pass
-    finally:
-        os.close(fd)
 
 
 # --- flattening -------------------------------------------------------------------------------
@@ -206,8 +147,6 @@ def save_checkpoint(
         If an entry cannot be stored exactly, or the file cannot be written (the previous
         checkpoint, if any, is then left intact).
     """
-    from monolayer import __version__
-
     arrays: dict[str, np.ndarray] = {}
     types: dict[str, Any] = {}
     _flatten(dict(state), "", arrays, types)

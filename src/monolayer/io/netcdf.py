@@ -13,6 +13,9 @@ from typing import Any
 
 import numpy as np
 
+from monolayer._version import __version__
+from monolayer.io.atomic import write_netcdf_atomic
+
 __all__ = ["make_dataset", "save_dataset", "load_dataset"]
 
 
@@ -52,8 +55,6 @@ def make_dataset(
     """
     import xarray as xr
 
-    from monolayer import __version__
-
     data_vars = {}
     for name, spec in variables.items():
         dims, values, *rest = spec
@@ -72,13 +73,8 @@ def make_dataset(
 
 
 def save_dataset(ds, path: str | Path) -> Path:
-    """Write ``ds`` to NetCDF-4 (h5netcdf engine) atomically: temp file, then rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    ds.to_netcdf(tmp, engine="h5netcdf")
-    tmp.replace(path)
-    return path
+    """Write ``ds`` to NetCDF-4 (h5netcdf engine) atomically (see :mod:`monolayer.io.atomic`)."""
+    return write_netcdf_atomic(ds, path)
 
 
 def load_dataset(path: str | Path):

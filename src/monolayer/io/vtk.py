@@ -19,7 +19,6 @@ crash) and lists only complete files.
 
 from __future__ import annotations
 
-import os
 import re
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
@@ -30,13 +29,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from monolayer.io.checkpoint import atomic_write, make_temp
+from monolayer.io.atomic import atomic_path, atomic_write_text
+from monolayer.io.p2 import P2_EDGES, P2_POINTS, split_quadratic
 
-__all__ = ["FieldSnapshot", "extract_fields", "PVDWriter", "read_pvd"]
-
-#: NGSolve reference-triangle coordinates of local vertices 0, 1, 2 and the midpoints of
-#: local edges (0,1), (1,2), (2,0): VTK's ``triangle6`` node order.
-_REF_POINTS = [(1.0, 0.0), (0.0, 1.0), (0.0, 0.0), (0.5, 0.5), (0.0, 0.5), (0.5, 0.0)]
+__all__ = ["FieldSnapshot", "extract_fields", "PVDWriter", "read_pvd", "write_vtu"]
 
 
 @dataclass
@@ -67,18 +63,7 @@ class FieldSnapshot:
 
     def linear_triangles(self) -> NDArray[np.int64]:
         """Linear triangles for plotting (each quadratic triangle split into four)."""
-        t = self.triangles
-        if t.shape[1] == 3:
-            return t
-        v0, v1, v2, m01, m12, m20 = t.T
-        return np.concatenate(
-            [
-                np.column_stack([v0, m01, m20]),
-                np.column_stack([m01, v1, m12]),
-                np.column_stack([m20, m12, v2]),
-                np.column_stack([m01, m12, m20]),
-            ]
-        )
+        return split_quadratic(self.triangles)
 
     def __repr__(self) -> str:
         return (
@@ -125,12 +110,12 @@ def extract_fields(
     if quadratic is None:
         quadratic = int(getattr(gf_u.space, "globalorder", 1)) >= 2
     npt = 6 if quadratic else 3
-    ir = ngs.IntegrationRule([(a, b, 0.0) for a, b in _REF_POINTS[:npt]], [1.0] * npt)
+    ir = ngs.IntegrationRule([(a, b, 0.0) for a, b in P2_POINTS[:npt]], [1.0] * npt)
     mpts = mesh.MapToAllElements({ngs.ET.TRIG: ir}, ngs.VOL)
     tris = np.array([[v.nr for v in el.vertices] for el in mesh.Elements(ngs.VOL)], dtype=np.int64)
     nv = mesh.nv
     if quadratic:
-        pairs = np.sort(tris[:, [[0, 1], [1, 2], [2, 0]]], axis=2).reshape(-1, 2)
+        pairs = np.sort(tris[:, P2_EDGES], axis=2).reshape(-1, 2)
         _, inv = np.unique(pairs, axis=0, return_inverse=True)
         cells = np.column_stack([tris, nv + inv.reshape(-1, 3)])
     else:
@@ -176,7 +161,6 @@ def write_vtu(path: str | Path, snap: FieldSnapshot) -> Path:
     import meshio
 
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     pts = np.column_stack([snap.points, np.zeros(len(snap.points))])
     mesh = meshio.Mesh(
         pts,
@@ -184,15 +168,8 @@ def write_vtu(path: str | Path, snap: FieldSnapshot) -> Path:
         point_data=dict(snap.point_data),
         field_data={"TimeValue": np.array([snap.time])},
     )
-    tmp = make_temp(path, suffix=".vtu")
-    try:
+    with atomic_path(path, ".vtu") as tmp:
         meshio.write(tmp, mesh, file_format="vtu")
-        with open(tmp, "rb") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
     return path
 
 
@@ -273,7 +250,7 @@ class PVDWriter:
             ET.SubElement(coll, "DataSet", timestep=repr(t), group="", part="0", file=fname)
         ET.indent(root)
         text = ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
-        atomic_write(self.pvd_path, lambda fh: fh.write(text), binary=False)
+        atomic_write_text(self.pvd_path, text)
 
     def __repr__(self) -> str:
         return f"PVDWriter({str(self.pvd_path)!r}, {len(self.entries)} snapshots)"
