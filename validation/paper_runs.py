@@ -338,8 +338,8 @@ def l10_check(a: str = "fig4e", b: str = "fig4e_L1e-2") -> dict[str, Any]:
                 "time_shift_interp": t_at(lb, level) - t_at(la, level),
                 "L1_a": la[ta],
                 "L1_b": lb[tb],
-                "fingers_a": crests(ea[ta], 0.05),
-                "fingers_b": crests(eb[tb], 0.05),
+                "fingers_a": diag.finger_count(ea[ta], prominence=0.05),
+                "fingers_b": diag.finger_count(eb[tb], prominence=0.05),
                 "shape_diff_rel": float(
                     np.max(np.abs(sa / max(la[ta], 1e-12) - sb / max(lb[tb], 1e-12)))
                 ),
@@ -446,25 +446,6 @@ def shrink_png(path: Path, max_width: int = 1000) -> None:
         im.quantize(256).save(path, optimize=True)
 
 
-def crests(points: np.ndarray, prominence: float) -> int:
-    """Crests of the edge height per wavelength with a topographic ``prominence``.
-
-    Like :func:`monolayer.freeboundary.diagnostics.finger_count` (the edge mirrored to one
-    period, periodic), but by :func:`scipy.signal.find_peaks` on three periods, which
-    breaks ties between equal crests: the solver's count doubles a crest at a mirror line
-    when a tiny dip sits exactly on the mirror (twin crests of equal height).
-    """
-    from scipy.signal import find_peaks
-
-    y = points[:, 1]
-    period = np.concatenate([y[::-1], y[1:-1]])
-    n = len(period)
-    z = np.tile(period, 3)
-    z = z + 1e-9 * max(float(np.ptp(z)), 1e-300) * np.arange(3 * n) / (3 * n)  # break ties
-    peaks, _ = find_peaks(z, prominence=prominence)
-    return int(np.count_nonzero((peaks >= n) & (peaks < 2 * n)))
-
-
 def linear_reference(r: dict[str, Any]) -> dict[str, float]:
     """Linear-theory L1 and flat-front L0 at the run's final time (cross-method check)."""
     p, t_f = r["params"], float(r.get("t_final", 0.0))
@@ -490,6 +471,8 @@ def report(data: dict[str, Any]) -> dict[str, Any]:
     counts grid-scale roughness of the edge (amplitude ~1e-4 in these runs); the robust
     count uses a prominence of ``h_edge``.
     """
+    from monolayer.freeboundary.diagnostics import finger_count
+
     for path in sorted(RESULTS.glob("*/summary.json")):
         r = json.loads(path.read_text())
         old = data["runs"].get(r["name"])
@@ -519,9 +502,9 @@ def report(data: dict[str, Any]) -> dict[str, Any]:
         r.update(linear_reference(r))
         final = RESULTS / name / "edge_final.npy"
         last = np.load(final).astype(float) if final.is_file() else edges[t_last]
-        r["fingers_robust_final"] = crests(last, prominence=h)
+        r["fingers_robust_final"] = finger_count(last, prominence=h)
         r["fingers_robust_max"] = max(
-            [crests(e, prominence=h) for e in edges.values()] + [r["fingers_robust_final"]]
+            [finger_count(e, prominence=h) for e in edges.values()] + [r["fingers_robust_final"]]
         )
         for png in (RESULTS / name).glob("*.png"):
             if png.stat().st_size > 250_000:
