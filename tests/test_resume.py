@@ -5,9 +5,8 @@ once a checkpoint exists and resumed with ``--resume`` (both ``python -m
 monolayer.freeboundary_io`` subprocesses). The
 resumed run must reach the same final edge as the uninterrupted one (to 1e-10 relative;
 exact continuation makes it bit-identical) and leave complete, readable outputs.
-
-Needs the restart protocol of the simulation
-(:data:`monolayer.freeboundary_io.RESTART_PROTOCOL`); skipped while the solver lacks it.
+The resume goes through ``Simulation.checkpoint_state()`` and ``Simulation.run(...,
+restart=state)``; a simulation without them fails these tests.
 """
 
 from __future__ import annotations
@@ -26,8 +25,6 @@ from monolayer import freeboundary_io as fio
 from monolayer.io.checkpoint import CheckpointError, load_checkpoint
 from monolayer.io.timeseries import edges_from_dataset
 from monolayer.io.vtk import read_pvd
-
-pytest.importorskip("ngsolve")
 
 CONFIG = """\
 [parameters]
@@ -53,18 +50,6 @@ rtol = 1e-6
 n_outputs = 4
 progress = false
 """
-
-
-def _supported() -> bool:
-    from monolayer.freeboundary import Simulation
-
-    return fio.supports_restart(Simulation.__new__(Simulation))
-
-
-pytestmark = pytest.mark.skipif(
-    not _supported(),
-    reason="Simulation lacks checkpoint_state()/run(restart=...) (fio.RESTART_PROTOCOL)",
-)
 
 
 def _cmd(cfg, out, *extra):
