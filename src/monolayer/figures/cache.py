@@ -6,23 +6,23 @@ package version and the solver's source fingerprint). A file holds the diagnosti
 the edge curves (padded with NaN) on ``(edge_t, point)`` and the sampled fields on
 ``(field_t, element, node)`` (six nodes per element: vertices and edge midpoints); its
 attributes carry the spec as JSON, the status and the message, so it describes itself.
-Files are written to a temporary name and renamed, so an interrupted run never leaves a
-truncated entry. Runs that could not start at all
-(``"unavailable"``) are not cached.
+The folder is a :class:`monolayer.io.store.HashStore`: files are written to a temporary
+name and renamed, so an interrupted run never leaves a truncated entry, and an unreadable
+entry is run again. Runs that could not start at all (``"unavailable"``) are not cached.
 """
 
 from __future__ import annotations
 
 import json
-import os
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-from monolayer import __version__
+from monolayer._version import __version__
 from monolayer.figures.runner import RunRecord, RunSpec, run_simulation, solver_fingerprint
+from monolayer.io.store import HashStore
 
 __all__ = ["RunCache"]
 
@@ -117,36 +117,29 @@ class RunCache:
         self.log = log or (lambda _msg: None)
         self.hits = 0
         self.misses = 0
+        self._files = HashStore(self.folder, ".nc")
 
     def path(self, spec: RunSpec) -> Path:
-        return self.folder / f"{spec.key()}.nc"
+        """File of the cached run ``spec``."""
+        return self._files.path(spec.key())
 
     def get(self, spec: RunSpec) -> RunRecord | None:
-        """The cached record, or ``None`` (also for an unreadable file)."""
-        path = self.path(spec)
-        if not path.exists():
-            return None
-        try:
+        """The cached record, or ``None`` (also for an unreadable or mismatching file)."""
+        wanted = json.loads(json.dumps(spec.to_dict(), sort_keys=True))
+
+        def load(path: Path) -> RunRecord | None:
             with xr.open_dataset(path, engine="h5netcdf") as ds:
                 ds.load()
-                if json.loads(ds.attrs["spec"]) != json.loads(
-                    json.dumps(spec.to_dict(), sort_keys=True)
-                ):
+                if json.loads(ds.attrs["spec"]) != wanted:
                     return None
                 return dataset_to_record(ds, spec)
-        except Exception:  # noqa: BLE001 - a broken entry is recomputed
-            return None
+
+        return self._files.read(spec.key(), load)
 
     def put(self, rec: RunRecord) -> None:
         """Write atomically (temporary file in the same folder, then rename)."""
-        self.folder.mkdir(parents=True, exist_ok=True)
-        path = self.path(rec.spec)
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        try:
-            record_to_dataset(rec).to_netcdf(tmp, engine="h5netcdf")
-            os.replace(tmp, path)
-        finally:
-            tmp.unlink(missing_ok=True)
+        ds = record_to_dataset(rec)
+        self._files.write(rec.spec.key(), lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
 
     def run(self, spec: RunSpec) -> RunRecord:
         """Cached record or a fresh run (stored unless ``"unavailable"``)."""

@@ -18,6 +18,7 @@ from matplotlib.figure import Figure, SubFigure
 from matplotlib.tri import Triangulation
 
 from monolayer.figures.runner import SUBDIVISION_TRIANGLES, RunRecord
+from monolayer.plotting.mirror import mirror_images, mirrored_polyline
 from monolayer.plotting.style import CMAP_POLARITY, CMAP_SPEED
 
 __all__ = ["note", "overlay_amplitude", "draw_snapshot", "panel_label", "unavailable_reason"]
@@ -103,29 +104,17 @@ def nonlinear_notes(
         note(ax, "; ".join(dict.fromkeys(lines)), loc=loc, width=60)
 
 
-def _mirror_copies(x: np.ndarray, width: float, n_wavelengths: int) -> list[np.ndarray]:
-    """x of the half-cell [0, W] mapped to the copies covering [-W, (2n - 1) W]."""
-    out = []
-    for j in range(n_wavelengths):
-        shift = 2.0 * width * j
-        out.append(shift - x)  # mirror across x = 0 (and its periodic images)
-        out.append(shift + x)
-    return out
+def _copies(n_wavelengths: int) -> range:
+    """Mirror copies covering [-W, (2n - 1) W]: the half cell, its image across x = 0, ..."""
+    return range(-1, 2 * n_wavelengths - 1)
 
 
 def _edge_line(edge: np.ndarray, width: float, n_wavelengths: int) -> tuple[np.ndarray, ...]:
-    x, y = edge[:, 0], edge[:, 1]
-    order = np.argsort(x) if np.all(np.diff(x) >= 0) or np.all(np.diff(x) <= 0) else None
-    if order is not None:
-        x, y = x[order], y[order]
-    xs: list[np.ndarray] = []
-    ys: list[np.ndarray] = []
-    gap = np.array([np.nan])
-    for j in range(n_wavelengths):
-        shift = 2.0 * width * j
-        xs += [shift - x[::-1], shift + x, gap]
-        ys += [y[::-1], y, gap]
-    return np.concatenate(xs), np.concatenate(ys)
+    dx = np.diff(edge[:, 0])
+    if np.all(dx <= 0) and np.any(dx < 0):
+        edge = edge[::-1]  # a graph stored right to left: draw it left to right
+    line = mirrored_polyline(edge, width, _copies(n_wavelengths))
+    return line[:, 0], line[:, 1]
 
 
 def draw_snapshot(
@@ -156,7 +145,7 @@ def draw_snapshot(
     drawn = "edges"
     if t_snap is not None:
         f = rec.fields[t_snap]
-        copies_x = _mirror_copies(f["x"], width, n_wavelengths)
+        copies_x = mirror_images(f["x"], width, _copies(n_wavelengths))
         ncop = len(copies_x)
         groups = (
             {fields[0]: range(ncop)}

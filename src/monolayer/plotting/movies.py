@@ -3,12 +3,12 @@
 ``write_movie`` encodes H.264 mp4 through ``imageio-ffmpeg``'s bundled ffmpeg. When ffmpeg
 is unavailable (or fails, or ``force_gif=True``) it writes an animated GIF next to the
 requested path instead (Pillow, always installed with Matplotlib) and says so with a
-:class:`MovieFallbackWarning`. The file appears atomically (temp file, then rename).
+:class:`MovieFallbackWarning`. The file appears atomically
+(:func:`monolayer.io.atomic.atomic_path`: temp file, then rename).
 """
 
 from __future__ import annotations
 
-import os
 import warnings
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from monolayer.io.atomic import atomic_path
 
 __all__ = ["MovieFallbackWarning", "ffmpeg_available", "render_frame", "write_movie"]
 
@@ -148,12 +150,6 @@ def write_movie(
     return _write_gif(first, it, gif, fps, dpi)
 
 
-def _tmp(path: Path) -> Path:
-    from monolayer.io.checkpoint import make_temp
-
-    return make_temp(path, suffix=path.suffix)
-
-
 def _write_mp4(
     first: NDArray[np.uint8], rest: Iterable[Frame], path: Path, fps: float, dpi: float
 ) -> Path:
@@ -161,8 +157,7 @@ def _write_mp4(
 
     h, w = first.shape[:2]
     shape = (h + h % 2, w + w % 2)  # yuv420p needs even sizes
-    tmp = _tmp(path.with_suffix(".mp4"))
-    try:
+    with atomic_path(path, ".mp4") as tmp:
         writer = iio2.get_writer(
             tmp,
             format="FFMPEG",
@@ -180,10 +175,6 @@ def _write_mp4(
                 writer.append_data(_pad(render_frame(frame, dpi), shape))
         finally:
             writer.close()
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
     return path
 
 
@@ -194,11 +185,6 @@ def _write_gif(
 
     shape = first.shape[:2]
     arrays = [first] + [_pad(render_frame(f, dpi), shape) for f in rest]
-    tmp = _tmp(path)
-    try:
+    with atomic_path(path, ".gif") as tmp:
         iio.imwrite(tmp, np.stack(arrays), extension=".gif", duration=1000.0 / fps, loop=0)
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
     return path

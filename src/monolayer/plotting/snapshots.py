@@ -2,10 +2,9 @@
 
 The simulation covers half a wavelength, :math:`0 \\le x \\le \\pi/k`, with mirror symmetry
 about both ends. For display the cell is reflected across :math:`x = 0` and
-:math:`x = \\pi/k` repeatedly, giving ``periods`` full wavelengths
-:math:`-\\,\\text{periods}\\,\\pi/k \\le x \\le \\text{periods}\\,\\pi/k`; copy ``j`` covers
-:math:`[jW, (j+1)W]` (:math:`W = \\pi/k`) and is :math:`x \\mapsto jW + x` for even ``j``,
-:math:`x \\mapsto (j+1)W - x` for odd ``j``.
+:math:`x = \\pi/k` repeatedly (:mod:`monolayer.plotting.mirror`), giving ``periods`` full
+wavelengths :math:`-\\,\\text{periods}\\,\\pi/k \\le x \\le \\text{periods}\\,\\pi/k`
+(copies :math:`j = -\\text{periods}, \\dots, \\text{periods} - 1`).
 
 Colour maps of :math:`|u|` and :math:`|p|` are drawn with ``tripcolor`` (Gouraud shading) on
 the nodal values, with the edge curve on top. With ``length_scale`` (the initial half-width
@@ -24,6 +23,8 @@ from matplotlib.figure import Figure
 from matplotlib.tri import Triangulation
 from numpy.typing import ArrayLike, NDArray
 
+from monolayer.io.p2 import split_quadratic
+from monolayer.plotting.mirror import mirror_images, mirrored_polyline
 from monolayer.plotting.style import CMAP_POLARITY, CMAP_SPEED, RC
 
 __all__ = [
@@ -39,39 +40,22 @@ __all__ = [
 def mirror_x(x: ArrayLike, k: float, periods: int = 3) -> list[NDArray[np.float64]]:
     """The ``2 periods`` mirror images of coordinates ``x`` in the half cell ``[0, pi/k]``.
 
-    Returns a list of arrays; image ``i`` corresponds to copy ``j = i - periods``.
+    Returns a list of arrays; image ``i`` corresponds to copy ``j = i - periods`` (see
+    :mod:`monolayer.plotting.mirror`).
     """
+    return mirror_images(x, np.pi / k, _copies(periods))
+
+
+def _copies(periods: int) -> range:
     if int(periods) != periods or periods < 1:
         raise ValueError(f"periods must be an integer >= 1, got {periods!r}")
-    W = np.pi / k
-    x = np.asarray(x, dtype=float)
-    out = []
-    for j in range(-int(periods), int(periods)):
-        out.append(j * W + x if j % 2 == 0 else (j + 1) * W - x)
-    return out
-
-
-def _linear(triangles: NDArray[np.int64]) -> NDArray[np.int64]:
-    t = np.asarray(triangles, dtype=np.int64)
-    if t.shape[1] == 3:
-        return t
-    if t.shape[1] != 6:
-        raise ValueError(f"triangles must have 3 or 6 nodes, got shape {t.shape}")
-    v0, v1, v2, m01, m12, m20 = t.T
-    return np.concatenate(
-        [
-            np.column_stack([v0, m01, m20]),
-            np.column_stack([m01, v1, m12]),
-            np.column_stack([m20, m12, v2]),
-            np.column_stack([m01, m12, m20]),
-        ]
-    )
+    return range(-int(periods), int(periods))
 
 
 def _mirrored_triangulation(
     points: NDArray[np.float64], triangles: NDArray[np.int64], k: float, periods: int, scale: float
 ) -> Triangulation:
-    tri = _linear(triangles)
+    tri = split_quadratic(triangles)
     n = len(points)
     xs = mirror_x(points[:, 0], k, periods)
     x = np.concatenate(xs) * scale
@@ -82,11 +66,7 @@ def _mirrored_triangulation(
 
 def _mirrored_edge(edge: NDArray[np.float64], k: float, periods: int) -> NDArray[np.float64]:
     """One continuous polyline through all mirror images of the edge, left to right."""
-    parts = []
-    for j, xj in zip(range(-periods, periods), mirror_x(edge[:, 0], k, periods), strict=True):
-        part = np.column_stack([xj, edge[:, 1]])
-        parts.append(part if j % 2 == 0 else part[::-1])
-    return np.concatenate(parts)
+    return mirrored_polyline(edge, np.pi / k, _copies(periods))
 
 
 def _axes_labels(ax: Any, length_scale: float | None) -> None:

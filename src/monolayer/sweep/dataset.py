@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
+from monolayer.io.atomic import write_netcdf_atomic
 from monolayer.sweep.spec import Sweep
 from monolayer.sweep.store import DONE, FAILED, PENDING, package_version
 
@@ -158,6 +159,9 @@ def assemble(
 def write_dataset(ds: xr.Dataset, path: str | os.PathLike[str], fmt: str = "netcdf") -> Path:
     """Write ``ds`` to ``path`` atomically (temporary file or folder, then rename).
 
+    NetCDF goes through :func:`monolayer.io.atomic.write_netcdf_atomic`; a zarr store is
+    written to a temporary folder that then replaces the old one.
+
     Raises
     ------
     ValueError
@@ -179,15 +183,7 @@ def write_dataset(ds: xr.Dataset, path: str | os.PathLike[str], fmt: str = "netc
         else:
             os.replace(tmp, path)
         return path
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        ds.to_netcdf(tmp_name, engine=netcdf_engine())
-        os.replace(tmp_name, path)
-    except BaseException:
-        Path(tmp_name).unlink(missing_ok=True)
-        raise
-    return path
+    return write_netcdf_atomic(ds, path, engine=netcdf_engine())
 
 
 def netcdf_engine() -> Literal["h5netcdf", "scipy"]:

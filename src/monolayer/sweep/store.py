@@ -8,20 +8,22 @@ Layout of a sweep directory ``DIR``::
 
 A job's key is the SHA-256 of its kind, its complete inputs (every parameter, defaults and
 resolution included) and the package version, so a result is reused only for exactly the
-same computation, by any sweep that writes to the same directory. Records are written
-atomically (a temporary file in the same directory, flushed, then :func:`os.replace`): a
-reader sees either no record or a whole one, whatever happens to the writer.
+same computation, by any sweep that writes to the same directory. The records are a
+:class:`monolayer.io.store.HashStore`: written atomically (a temporary file in the same
+directory, fsync-ed, then :func:`os.replace`), so a reader sees either no record or a whole
+one, whatever happens to the writer.
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
 import os
-import tempfile
 from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
+
+from monolayer._version import __version__
+from monolayer.io.atomic import atomic_write_text
+from monolayer.io.store import HashStore, content_key
 
 __all__ = ["ResultStore", "job_key", "package_version"]
 
@@ -32,9 +34,7 @@ PENDING = "pending"
 
 def package_version() -> str:
     """The installed ``monolayer`` version (part of every job key)."""
-    import monolayer
-
-    return str(monolayer.__version__)
+    return str(__version__)
 
 
 def job_key(kind: str, inputs: Mapping[str, Any], version: str | None = None) -> str:
@@ -52,19 +52,18 @@ def job_key(kind: str, inputs: Mapping[str, Any], version: str | None = None) ->
     Returns
     -------
     str
-        24 hex digits (96 bits).
+        24 hex digits (96 bits) of :func:`monolayer.io.store.content_key`.
     """
     payload = {
         "kind": kind,
         "inputs": {name: inputs[name] for name in sorted(inputs)},
         "version": package_version() if version is None else version,
     }
-    text = json.dumps(payload, sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode()).hexdigest()[:24]
+    return content_key(payload, 24)
 
 
 class ResultStore:
-    """Directory of per-job records.
+    """Directory of per-job records (a :class:`~monolayer.io.store.HashStore` of JSON files).
 
     Parameters
     ----------
@@ -75,23 +74,18 @@ class ResultStore:
     def __init__(self, root: str | os.PathLike[str]) -> None:
         self.root = Path(root)
         self.jobs = self.root / "jobs"
+        self._files = HashStore(self.jobs, ".json", fanout=2)
 
     def __repr__(self) -> str:
         return f"ResultStore({str(self.root)!r})"
 
     def path(self, key: str) -> Path:
         """File of the record with ``key``."""
-        return self.jobs / key[:2] / f"{key}.json"
+        return self._files.path(key)
 
     def read(self, key: str) -> dict[str, Any] | None:
         """The record stored under ``key``, or ``None`` if there is none (or it is unreadable)."""
-        try:
-            with self.path(key).open(encoding="utf-8") as fh:
-                record = json.load(fh)
-        except FileNotFoundError:
-            return None
-        except (OSError, ValueError):
-            return None  # a foreign or damaged file: treat the job as not done
+        record = self._files.read_json(key)  # a foreign or damaged file: the job is not done
         return record if isinstance(record, dict) and record.get("key") == key else None
 
     def status(self, key: str) -> str:
@@ -101,24 +95,7 @@ class ResultStore:
 
     def write(self, record: Mapping[str, Any]) -> Path:
         """Write ``record`` (which holds its ``key``) atomically; returns the file path."""
-        key = str(record["key"])
-        target = self.path(key)
-        target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{key}.", suffix=".tmp", dir=target.parent)
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                json.dump(record, fh, indent=1, sort_keys=True)
-                fh.write("\n")
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, target)
-        except BaseException:
-            try:
-                os.unlink(tmp)
-            except FileNotFoundError:
-                pass
-            raise
-        return target
+        return self._files.write_json(str(record["key"]), record)
 
     def read_many(self, keys: Iterable[str]) -> Iterator[tuple[str, dict[str, Any] | None]]:
         """``(key, record or None)`` for each key."""
@@ -127,10 +104,4 @@ class ResultStore:
 
     def write_text(self, name: str, text: str) -> Path:
         """Write a small text file ``DIR/name`` atomically (used for ``sweep.toml``)."""
-        self.root.mkdir(parents=True, exist_ok=True)
-        target = self.root / name
-        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=self.root)
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, target)
-        return target
+        return atomic_write_text(self.root / name, text)
