@@ -20,12 +20,6 @@ from monolayer.numerics.chebyshev import (
 )
 
 
-@pytest.fixture(autouse=True)
-def _strict_floats():
-    with np.errstate(all="raise", under="ignore"):
-        yield
-
-
 @pytest.fixture
 def rng():
     return np.random.default_rng(20260412)

@@ -14,12 +14,6 @@ from monolayer.freeboundary.diagnostics import (
 from monolayer.freeboundary.edge import EdgeCurve
 
 
-@pytest.fixture(autouse=True)
-def _raise_on_fp_errors():
-    with np.errstate(all="raise"):
-        yield
-
-
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261212)

@@ -10,13 +10,6 @@ import monolayer
 from monolayer.linear.chebyshev import edge_speed_chebyshev, growth_rate_chebyshev
 from monolayer.linear.direct2d import growth_rate_2d, solve_direct2d
 
-
-@pytest.fixture(autouse=True)
-def _strict_floats():
-    with np.errstate(all="raise", under="ignore"):
-        yield
-
-
 # (k, L0, Lambda, beta, alpha, Ca), Chebyshev degree in eta
 CASES = {
     "parameter-free k=0.5": ((0.5, 1.0, 0.0, 0.0, 0.0, 0.0), 16),

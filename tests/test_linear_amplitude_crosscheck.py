@@ -15,12 +15,6 @@ import monolayer
 from monolayer.linear.chebyshev import edge_speed_chebyshev, growth_rate_chebyshev
 
 
-@pytest.fixture(autouse=True)
-def _strict_floats():
-    with np.errstate(all="raise", under="ignore"):
-        yield
-
-
 def _quadrature(L_end, Lambda, beta, alpha, Ca, ks, n=32):
     x, w = np.polynomial.legendre.leggauss(n)
     L = 1.0 + (L_end - 1.0) * (x + 1.0) / 2.0

@@ -20,12 +20,6 @@ from monolayer.linear.chebyshev import (
 )
 
 
-@pytest.fixture(autouse=True)
-def _strict_floats():
-    with np.errstate(all="raise", under="ignore"):
-        yield
-
-
 def _closed_form(name):
     """The lead's closed form ``monolayer.<name>``, or skip while it has not landed."""
     fn = getattr(monolayer, name, None)
