@@ -1,12 +1,12 @@
 """Kill and resume: SIGKILL a run after its first checkpoint, resume, same final edge.
 
-A tiny configuration is run three times: uninterrupted (in this process); killed with SIGKILL
-once a checkpoint exists and resumed with ``--resume`` (both ``python -m
-monolayer.freeboundary_io`` subprocesses). The
-resumed run must reach the same final edge as the uninterrupted one (to 1e-10 relative;
-exact continuation makes it bit-identical) and leave complete, readable outputs.
-The resume goes through ``Simulation.checkpoint_state()`` and ``Simulation.run(...,
-restart=state)``; a simulation without them fails these tests.
+A tiny configuration is run three times through the ``monolayer simulate`` command line:
+uninterrupted (in this process); killed with SIGKILL once a checkpoint exists and resumed with
+``--resume`` (both ``python -m monolayer.cli simulate`` subprocesses). The resumed run must
+reach the same final edge as the uninterrupted one (to 1e-10 relative; exact continuation
+makes it bit-identical) and leave complete, readable outputs. The resume goes through
+``Simulation.checkpoint_state()`` and ``Simulation.run(..., restart=state)``; a simulation
+without them fails these tests.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from monolayer import freeboundary_io as fio
+from monolayer.cli import main as cli_main
 from monolayer.io.checkpoint import CheckpointError, load_checkpoint
 from monolayer.io.timeseries import edges_from_dataset
 from monolayer.io.vtk import read_pvd
@@ -53,8 +53,11 @@ progress = false
 
 
 def _cmd(cfg, out, *extra):
-    return [sys.executable, "-m", "monolayer.freeboundary_io", str(cfg), "--out", str(out),
-            "--no-pictures", *extra]  # fmt: skip
+    return [sys.executable, "-m", "monolayer.cli", *_args(cfg, out, *extra)]
+
+
+def _args(cfg, out, *extra):
+    return ["simulate", str(cfg), "--out", str(out), "--no-pictures", *extra]
 
 
 def _read(path):
@@ -136,7 +139,7 @@ def test_kill_then_resume_gives_the_same_final_edge(
         assert partial.attrs["status"] == "stopped"
 
     # the uninterrupted reference run, in this process (while the other is dead)
-    assert fio.main([str(cfg), "--out", str(ref), "--no-pictures"]) == 0
+    assert cli_main(_args(cfg, ref)) == 0
 
     resumed = subprocess.run(_cmd(cfg, run, "--resume"), env=_env(), capture_output=True,
                              timeout=300)  # fmt: skip
@@ -166,7 +169,7 @@ def test_ctrl_c_exits_130_and_resumes_exactly(tmp_path, monkeypatch, capsys):
     cfg = tmp_path / "sim.toml"
     cfg.write_text(CONFIG)
     ref, run = tmp_path / "ref", tmp_path / "run"
-    assert fio.simulate(cfg, ref, pictures=False) == 0
+    assert cli_main(_args(cfg, ref)) == 0
     calls = []
 
     def ctrl_c(seconds):
@@ -175,13 +178,13 @@ def test_ctrl_c_exits_130_and_resumes_exactly(tmp_path, monkeypatch, capsys):
             raise KeyboardInterrupt
 
     monkeypatch.setattr(time, "sleep", ctrl_c)  # the --step-delay callback sleeps
-    assert fio.simulate(cfg, run, pictures=False, step_delay=1.0) == 130
+    assert cli_main(_args(cfg, run, "--step-delay", "1.0")) == 130
     monkeypatch.undo()
     assert "resume with --resume" in capsys.readouterr().err
     state = load_checkpoint(run / "checkpoint.npz")
     assert state["final_status"] == 1 and state["n_steps"] == 5
     assert _read(run / "timeseries.nc").attrs["status"] == "stopped"
-    assert fio.simulate(cfg, run, resume=True, pictures=False) == 0
+    assert cli_main(_args(cfg, run, "--resume")) == 0
     a, b = _read(ref / "timeseries.nc"), _read(run / "timeseries.nc")
     np.testing.assert_array_equal(a["edge_y"].values, b["edge_y"].values)
     np.testing.assert_array_equal(a["L1"].values, b["L1"].values)
@@ -189,5 +192,5 @@ def test_ctrl_c_exits_130_and_resumes_exactly(tmp_path, monkeypatch, capsys):
     steps_a, steps_b = _read(ref / "steps.nc"), _read(run / "steps.nc")
     np.testing.assert_array_equal(steps_a["t"].values, steps_b["t"].values)
     # a finished run has nothing to resume
-    assert fio.simulate(cfg, run, resume=True, pictures=False) == 0
+    assert cli_main(_args(cfg, run, "--resume")) == 0
     assert "nothing to resume" in capsys.readouterr().err
