@@ -52,7 +52,7 @@ _LONG_NAMES = {
 }
 #: HDF5 chunk shapes of the appendable file (records along t, points along point).
 _CHUNK_1D = (1024,)
-_CHUNK_2D = (16, 512)
+_CHUNK_2D = (32, 64)
 
 
 def _attr(value: Any) -> Any:
@@ -340,21 +340,24 @@ class TimeseriesRecorder:
         new_rows, new_edges = self.rows[start:], self.edges[start:]
         attrs = {k: _attr(v) for k, v in self.attrs.items()}
         with h5py.File(self.path, "r+") as h:
-            width = max([h["point"].shape[0]] + [len(e) for e in new_edges])
-            if width > h["point"].shape[0]:
-                h["point"].resize((width,))
-            for key in ("t", "edge_n", *self._variables):
-                h[key].resize((n,))
-            for key in ("edge_x", "edge_y"):
-                h[key].resize((n, width))
+            on_t = {key: h[key] for key in ("t", "edge_n", *self._variables)}
+            edge = {key: h[key] for key in ("edge_x", "edge_y")}
+            point = h["point"]
+            width = max([point.shape[0]] + [len(e) for e in new_edges])
+            if width > point.shape[0]:
+                point.resize((width,))
+            for var in on_t.values():
+                var.resize((n,))
+            for var in edge.values():
+                var.resize((n, width))
             if n > start:
                 ex, ey, en = pad_edges(new_edges, width)
-                h["t"][start:n] = np.asarray(self.times[start:], dtype=float)
-                h["edge_n"][start:n] = en
-                h["edge_x"][start:n, :] = ex
-                h["edge_y"][start:n, :] = ey
+                on_t["t"][start:n] = np.asarray(self.times[start:], dtype=float)
+                on_t["edge_n"][start:n] = en
+                edge["edge_x"][start:n, :] = ex
+                edge["edge_y"][start:n, :] = ey
                 for key in self._variables:
-                    h[key][start:n] = np.array([r.get(key, np.nan) for r in new_rows], float)
+                    on_t[key][start:n] = np.array([r.get(key, np.nan) for r in new_rows], float)
             for key in set(self._file_attrs) - set(attrs):
                 del h.attrs[key]
             for key, value in attrs.items():
