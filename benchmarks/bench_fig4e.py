@@ -1,7 +1,7 @@
 """Benchmark: the paper's Fig. 4(e) run (``examples/fig4e.toml``) to t = 31.613, profiled.
 
-Issue 5 asks for Fig. 4(e) to t = 31.6 in under 5 minutes on the 2-core test machine. This
-runs the configuration's :class:`~monolayer.freeboundary.Simulation` (no outputs) and writes
+The target is Fig. 4(e) to t = 31.6 in under 5 minutes on the 2-core test machine. This
+runs ``Simulation.from_config`` of the configuration (no outputs) and writes
 wall time, steps, rejections, evaluations, remeshes, the time spent per stage of the solver
 (assemble, factorise, solve, motion, meshing) and the final L1 to
 ``benchmarks/results/fig4e.json``.
@@ -18,18 +18,16 @@ from pathlib import Path
 
 import numpy as np
 
-import monolayer
+import monolayer._version
 from monolayer.freeboundary import Simulation
-from monolayer.freeboundary.config import load_config
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def main() -> dict:
-    cfg = load_config(ROOT / "examples" / "fig4e.toml")
-    sim = Simulation(cfg.params, **cfg.simulation_kwargs())
+    sim = Simulation.from_config(ROOT / "examples" / "fig4e.toml")
     t0 = time.perf_counter()
-    res = sim.run(cfg.t_end, output_times=cfg.output_times())
+    res = sim.run()  # to the configuration's t_end, at its output times
     wall = time.perf_counter() - t0
     st = res.stats
     out = {
@@ -47,7 +45,7 @@ def main() -> dict:
         "L1_final": float(res.timeseries.L1.values[-1]),
         "fingers_final": int(np.nan_to_num(res.timeseries.fingers.values[-1])),
         "target_s": 300.0,
-        "monolayer_version": monolayer.__version__,
+        "monolayer_version": monolayer._version.__version__,
         "machine": platform.platform(),
         "date_utc": time.strftime("%Y-%m-%d %H:%M", time.gmtime()),
     }

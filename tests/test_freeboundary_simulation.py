@@ -3,6 +3,7 @@ configuration files and the ``monolayer simulate`` command."""
 
 from __future__ import annotations
 
+import re
 import tomllib
 
 import numpy as np
@@ -134,14 +135,14 @@ def test_cli_print_config_and_tiny_run(tmp_path, capsys):
     assert cli_main(["simulate", str(path), "-o", str(out), "--no-progress", "--gif"]) == 0
     ts = xr.load_dataset(out / "timeseries.nc")
     np.testing.assert_allclose(ts.t.values, [0.0, 0.1, 0.2])
-    assert ts.attrs["status"] == "ok" and ts.attrs["param_Lambda"] == 1.0
+    assert ts.attrs["status"] == 0 and ts.attrs["param_Lambda"] == 1.0
     assert "monolayer_version" in ts.attrs and "rtol" in ts.attrs
     from monolayer.io.timeseries import edges_from_dataset
 
     assert sorted(edges_from_dataset(ts)) == [0.0, 0.1, 0.2]
     steps = xr.load_dataset(out / "steps.nc")  # every accepted step
     # every accepted step and t = 0; the two output times are among them
-    assert steps.sizes["t"] == ts.attrs["steps"] + 1 >= 3 and steps.attrs["status"] == "ok"
+    assert steps.sizes["t"] == ts.attrs["steps"] + 1 >= 3 and steps.attrs["status"] == 0
     assert set(ts.t.values) <= set(steps.t.values)
     assert not (out / "edges.nc").exists()  # [output] edges = "" by default
     for name in ("fields.pvd", "checkpoint.npz", "edges.png", "snapshot_final.png"):
@@ -167,7 +168,7 @@ def test_cli_legacy_output_keys(tmp_path):
     assert cli_main(["simulate", str(path), "--output", str(out)]) == 0
     assert sorted(p.name for p in out.iterdir()) == ["checkpoint.npz", "edges.nc", "ts.nc"]
     edges = xr.load_dataset(out / "edges.nc")
-    assert edges.x.shape[0] == 2 and edges.attrs["status"] == "ok"
+    assert edges.x.shape[0] == 2 and edges.attrs["status"] == 0
     assert int(edges.n_points[0]) == np.count_nonzero(np.isfinite(edges.x.values[0]))
 
 
@@ -261,19 +262,48 @@ def test_physical_example_records_its_scales(tmp_path):
 
 
 def test_print_config_lists_every_key_with_its_default():
-    """``--print-config`` (DEFAULT_CONFIG) and the schema of the loader agree."""
-    from monolayer.freeboundary.config import _SCHEMA
+    """``--print-config`` (DEFAULT_CONFIG) and the typed tables of the loader agree."""
+    from dataclasses import MISSING, fields
+
+    from monolayer.freeboundary.config import TABLES
 
     data = tomllib.loads(DEFAULT_CONFIG)
-    for table, keys in _SCHEMA.items():
-        shown = data[table]
-        missing = set(keys) - set(shown) - {"t_end_hours", "edge_file"}  # commented there
-        assert not missing, (table, missing)
-        for key, value in shown.items():
-            assert value == keys[key][1], (table, key)
+    for table in TABLES:
+        shown = data[table.name]
+        for f in fields(table):
+            default = f.default if f.default is not MISSING else f.default_factory()
+            if not f.metadata["shown"]:  # commented out there
+                assert f.name not in shown and f"# {f.name} = " in DEFAULT_CONFIG
+                continue
+            assert shown[f.name] == default, (table.name, f.name)
+        assert set(shown) <= {f.name for f in fields(table)}
     out = parse_config(data).output
     assert out["checkpoint_every_steps"] == 50 and out["checkpoint_every_seconds"] == 600.0
     assert out["pictures"] is True and out["movie"] is True
+
+
+def test_print_config_round_trips_to_the_simulation_defaults():
+    """The default configuration is ``Simulation(Parameters(1, 0.1, 0), k=0.5)``."""
+    from monolayer.freeboundary import Simulation
+
+    a = Simulation.from_config(DEFAULT_CONFIG)
+    b = Simulation(Parameters(1.0, 0.1, 0.0), k=0.5)
+    for name in (
+        "params", "k", "mesh_spec", "rtol", "atol", "dt_initial", "dt_max", "dt_min",
+        "remesh_quality", "tangential", "linear_solver", "max_steps", "wall_time_limit",
+        "L1_max",
+    ):  # fmt: skip
+        assert getattr(a, name) == getattr(b, name), name
+    assert a.stepper.name == b.stepper.name and a.stepper.norm == b.stepper.norm
+    np.testing.assert_array_equal(a.initial_edge.points, b.initial_edge.points)
+    assert a.config.t_end == 10.0 and "contact" in a.stop_conditions
+
+
+def test_config_errors_name_file_key_and_line(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text("[parameters]\nLambda = 1.0\nbeta = 0.1\nalpha = 0.0\n\n[time]\nrtol = -1\n")
+    with pytest.raises(ValueError, match=rf"^{re.escape(str(path))}:7: time.rtol must be > 0"):
+        load_config(path)
 
 
 def test_remesh_retries_when_netgen_fails_once(monkeypatch):
@@ -294,10 +324,10 @@ def test_remesh_retries_when_netgen_fails_once(monkeypatch):
         return real(edge, spec)
 
     monkeypatch.setattr(disc, "build_mesh", flaky)
-    before = sim._remeshes
+    before = sim.state.remeshes
     sim._remesh()
     assert len(calls) == 2 and calls[0] != calls[1]  # a second, different point set
-    assert sim._remeshes == before + 1
+    assert sim.state.remeshes == before + 1
     assert sim._disc.area() == pytest.approx(area, rel=1e-4)
 
 
@@ -342,7 +372,7 @@ def test_simulate_stops_at_edge_contact_by_default(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "edge self-contact at t = 4." in err and "mirror x=0" in err
     ts = xr.load_dataset(tmp_path / "a" / "timeseries.nc")
-    assert ts.attrs["status"] != "ok" and 4.0 < ts.attrs["last_t"] < 4.5
+    assert ts.attrs["status"] != 0 and 4.0 < ts.attrs["last_t"] < 4.5
     assert "self-contact" in ts.attrs["message"]
 
 
@@ -351,7 +381,7 @@ def test_simulate_records_contact_and_goes_on_when_asked(tmp_path, capsys):
     assert cli_main(["simulate", str(path), "-o", str(tmp_path / "b")]) == 0
     err = capsys.readouterr().err
     assert "contact recorded: edge self-contact at t = 4." in err
-    assert xr.load_dataset(tmp_path / "b" / "timeseries.nc").attrs["status"] == "ok"
+    assert xr.load_dataset(tmp_path / "b" / "timeseries.nc").attrs["status"] == 0
 
 
 def test_bad_contact_table_is_rejected():

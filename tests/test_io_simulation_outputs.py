@@ -3,19 +3,17 @@ pictures; readable while the run goes on and after a failure; CLI exit codes."""
 
 from __future__ import annotations
 
-import textwrap
-
 import meshio
 import numpy as np
 import pytest
 import xarray as xr
 
-from monolayer import freeboundary_io as fio
+from monolayer.cli import main as cli_main
+from monolayer.freeboundary.schedules import AtOutputTimes
+from monolayer.io import outputs as fio
 from monolayer.io.checkpoint import load_checkpoint
 from monolayer.io.timeseries import edges_from_dataset
 from monolayer.io.vtk import read_pvd
-
-pytest.importorskip("ngsolve")
 
 CONFIG = """\
 [parameters]
@@ -62,21 +60,14 @@ def _read(path):
 def run(tmp_path_factory):
     """One tiny run with all outputs; files are inspected while it runs."""
     from monolayer.freeboundary import Simulation
-    from monolayer.freeboundary.config import load_config
 
     tmp = tmp_path_factory.mktemp("run")
     cfg_path = tmp / "sim.toml"
     cfg_path.write_text(CONFIG)
-    cfg = load_config(cfg_path)
-    sim = Simulation(cfg.params, **cfg.simulation_kwargs())
+    sim = Simulation.from_config(cfg_path)
     out = tmp / "out"
     outputs = fio.attach_outputs(
-        sim,
-        out,
-        cfg.output_times(),
-        checkpoint_every_steps=1,
-        attrs={"note": "test"},
-        timeseries_min_interval=0.0,
+        sim, out, sim.config.output_times(), checkpoint_every_steps=1, attrs={"note": "test"}
     )
     seen = []
 
@@ -85,10 +76,10 @@ def run(tmp_path_factory):
             ds = _read(out / "timeseries.nc")
             entries = read_pvd(out / "fields.pvd")
             assert all(f.is_file() for _, f in entries)
-            seen.append((s.n_steps, ds.sizes["t"], len(entries), ds.attrs["status"]))
+            seen.append((s.n_steps, ds.sizes["t"], len(entries), ds.attrs["status_name"]))
 
     sim.add_callback("peek", peek)
-    result = sim.run(cfg.t_end, output_times=cfg.output_times())
+    result = sim.run()  # the configuration's t_end and output times
     return sim, result, out, outputs, seen
 
 
@@ -101,7 +92,8 @@ def test_timeseries_file(run):
     for t, edge in edges_from_dataset(ds).items():
         np.testing.assert_array_equal(edge, result.edges[t])
     assert list(ds["edge_n"].values) == [len(result.edges[t]) for t in (0.0, 0.1, 0.2)]
-    assert ds.attrs["status"] == "ok" and ds.attrs["message"] == result.message
+    assert ds.attrs["status"] == 0 and ds.attrs["message"] == result.message
+    assert ds.attrs["success"] == 1 and ds.attrs["status_name"] == "reached_end"
     assert ds.attrs["param_alpha"] == -0.5 and ds.attrs["note"] == "test"
     assert "monolayer_version" in ds.attrs and ds.attrs["stepper"] == "rk45"
     np.testing.assert_array_equal(ds["last_edge_y"].values, result.edge.points[:, 1])
@@ -133,10 +125,7 @@ def test_checkpoint_written(run):
     assert state["t"] == result.t and state["n_steps"] == result.stats["steps"]
     assert state["final_status"] == 0
     assert outputs.checkpoint.count == result.stats["steps"] + 1  # every step, and the end
-    assert header["monolayer_version"]
-    if not fio.supports_restart(sim):
-        assert state["resumable"] is False
-        np.testing.assert_array_equal(state["edge"], result.edge.points)
+    assert header["monolayer_version"] and state["resumable"] is True
 
 
 @pytest.mark.filterwarnings("ignore::monolayer.plotting.movies.MovieFallbackWarning")
@@ -144,7 +133,9 @@ def test_pictures_from_files(run):
     _, _, out, _, _ = run
     import imageio.v3 as iio
 
-    files = fio.make_pictures(out, movies=True, force_gif=True, dpi=30)
+    from monolayer.plotting.runs import make_pictures
+
+    files = make_pictures(out, movies=True, force_gif=True, dpi=30)
     names = sorted(p.name for p in files)
     assert names == ["edges.gif", "edges.png", "fields.gif", "snapshot_final.png"]
     img = np.asarray(iio.imread(out / "snapshot_final.png"))[..., :3]
@@ -181,12 +172,12 @@ def test_physical_run_failure_and_exit_codes(tmp_path, monkeypatch, capsys):
         drawn["times"] = sorted(edges)
 
     monkeypatch.setattr("monolayer.plotting.snapshots.plot_edges", spy_edges)
-    code = fio.main([str(cfg), "--out", str(out), "--no-movies"])
+    code = cli_main(["simulate", str(cfg), "--out", str(out), "--no-movies", "--no-progress"])
     err = capsys.readouterr().err
     assert code == 1
     assert "failed: simulation aborted: FloatingPointError: injected failure" in err
     ds = _read(out / "timeseries.nc")
-    assert ds.attrs["status"] == "failed" and "injected failure" in ds.attrs["message"]
+    assert ds.attrs["status"] == -1 and "injected failure" in ds.attrs["message"]
     # t = 0 and two outputs (the time series is written before the fields at an output)
     assert ds.sizes["t"] == 3
     assert ds.attrs["length_scale_um"] == 100.0
@@ -202,11 +193,11 @@ def test_physical_run_failure_and_exit_codes(tmp_path, monkeypatch, capsys):
 def test_cli_errors(tmp_path, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text("[time]\nt_end = -1\n")
-    assert fio.main([str(bad), "--out", str(tmp_path / "o")]) == 2
+    assert cli_main(["simulate", str(bad), "--out", str(tmp_path / "o")]) == 2
     assert "t_end must be > 0" in capsys.readouterr().err
     good = tmp_path / "good.toml"
     good.write_text(CONFIG)
-    assert fio.main([str(good), "--out", str(tmp_path / "none"), "--resume"]) == 2
+    assert cli_main(["simulate", str(good), "--out", str(tmp_path / "none"), "--resume"]) == 2
     assert "no checkpoint at" in capsys.readouterr().err
 
 
@@ -217,15 +208,15 @@ def test_resume_refuses_an_unresumable_or_foreign_checkpoint(tmp_path, capsys):
     cfg.write_text(CONFIG)
     out = tmp_path / "out"
     save_checkpoint(out / "checkpoint.npz", {"t": 0.1, "resumable": False}, {"config": CONFIG})
-    assert fio.main([str(cfg), "--out", str(out), "--resume"]) == 2
+    assert cli_main(["simulate", str(cfg), "--out", str(out), "--resume"]) == 2
     assert "cannot be resumed" in capsys.readouterr().err
     save_checkpoint(out / "checkpoint.npz", {"t": 0.1, "resumable": True}, {"config": "other"})
-    assert fio.main([str(cfg), "--out", str(out), "--resume"]) == 2
+    assert cli_main(["simulate", str(cfg), "--out", str(out), "--resume"]) == 2
     assert "differs from the configuration" in capsys.readouterr().err
 
 
 def test_output_time_schedule():
-    sched = fio.AtOutputTimes(np.array([0.0, 0.5, 1.0]))
+    sched = AtOutputTimes(np.array([0.0, 0.5, 1.0]))
 
     class S:
         t = 0.5 * (1 + 1e-14)
@@ -233,7 +224,9 @@ def test_output_time_schedule():
     assert sched(S())
     S.t = 0.75
     assert not sched(S())
-    assert textwrap.dedent(fio.RESTART_PROTOCOL).startswith("sim.checkpoint_state()")
+    # the stepper lands on the next output time
+    assert sched.next_time(0.0) == 0.5 and sched.next_time(0.75) == 1.0
+    assert sched.next_time(1.0) is None
 
 
 class _FakeDisc:
@@ -252,13 +245,16 @@ class _FakeSim:
     def __init__(self):
         self.t, self.n_steps = 0.0, 0
         self.disc = _FakeDisc(self)
-        self.initial_edge = type("E", (), {"points": self.disc.edge_points()})()
         self.rows = [{"t": 0.0, "L1": 0.0}]
 
-    def timeseries_so_far(self):
-        t = [r["t"] for r in self.rows]
-        return xr.Dataset({"L1": ("t", [r["L1"] for r in self.rows])}, coords={"t": t},
-                          attrs={"k": 1.0})  # fmt: skip
+    def attrs(self):
+        return {"k": 1.0}
+
+    def last_record(self):
+        return dict(self.rows[-1])
+
+    def checkpoint_state(self):
+        return {"t": self.t, "n_steps": self.n_steps}
 
     def step(self, dt):
         self.t += dt
@@ -266,18 +262,20 @@ class _FakeSim:
         self.rows.append({"t": self.t, "L1": 0.1 * self.t})
 
 
-def test_throttled_timeseries_is_flushed_before_each_checkpoint(tmp_path):
+def test_timeseries_on_disk_holds_every_output_before_each_checkpoint(tmp_path):
     sim = _FakeSim()
-    times = fio.AtOutputTimes(np.arange(0.0, 1.01, 0.25))
-    ts = fio.TimeseriesOutput(tmp_path / "ts.nc", times, min_interval=1e9)
+    times = AtOutputTimes(np.arange(0.0, 1.01, 0.25))
+    ts = fio.TimeseriesOutput(tmp_path / "ts.nc", times)
     ck = fio.CheckpointOutput(tmp_path / "ck.npz", before_save=ts.flush)
-    sim.step(0.25)
-    ts.write(sim)  # the first write goes to disk (nothing written yet)
-    assert _read(tmp_path / "ts.nc").sizes["t"] == 2
-    sim.step(0.25)
-    ts.write(sim)  # throttled
-    assert _read(tmp_path / "ts.nc").sizes["t"] == 2
-    ck.write(sim)  # a checkpoint at t = 0.5 flushes the outputs up to t = 0.5 first
+    ts.initialize(sim)
+    ts.write(sim)  # t = 0
+    for n in (2, 3):
+        sim.step(0.25)
+        ts.write(sim)  # every output time is on disk as soon as it is reached
+        assert _read(tmp_path / "ts.nc").sizes["t"] == n
+    ts.write(sim)  # the same time twice is one record
+    ck.write(sim)
     ds = _read(tmp_path / "ts.nc")
     assert list(ds["t"].values) == [0.0, 0.25, 0.5]
+    np.testing.assert_allclose(ds["L1"].values, [0.0, 0.025, 0.05])
     assert load_checkpoint(tmp_path / "ck.npz")["t"] == 0.5

@@ -132,11 +132,11 @@ def test_kill_then_resume_gives_the_same_final_edge(
     if sig == signal.SIGKILL:
         assert proc.returncode == -signal.SIGKILL
         assert "final_status" not in killed  # really killed mid-way, not finished
-        assert partial.attrs["status"] == "running"
+        assert partial.attrs["status_name"] == "running"
     else:  # SIGTERM: a clean stop with a final checkpoint, and a non-zero exit code
         assert proc.returncode == 128 + signal.SIGTERM
         assert killed["final_status"] == 1 and "interrupted" in killed["final_message"]
-        assert partial.attrs["status"] == "stopped"
+        assert partial.attrs["status"] == 1
 
     # the uninterrupted reference run, in this process (while the other is dead)
     assert cli_main(_args(cfg, ref)) == 0
@@ -154,7 +154,7 @@ def test_kill_then_resume_gives_the_same_final_edge(
     rel = np.max(np.abs(final_a - final_b)) / np.max(np.abs(final_a))
     assert rel <= 1e-10, rel
     np.testing.assert_allclose(a["L1"].values, b["L1"].values, rtol=1e-10, atol=0)
-    assert b.attrs["status"] == "ok" and a.attrs["steps"] == b.attrs["steps"]
+    assert b.attrs["status"] == 0 and a.attrs["steps"] == b.attrs["steps"]
     assert a.attrs["remeshes"] == b.attrs["remeshes"]
     if config is REMESHING:  # the resumed part of the run remeshed
         assert b.attrs["remeshes"] > killed["remeshes"]
@@ -183,12 +183,12 @@ def test_ctrl_c_exits_130_and_resumes_exactly(tmp_path, monkeypatch, capsys):
     assert "resume with --resume" in capsys.readouterr().err
     state = load_checkpoint(run / "checkpoint.npz")
     assert state["final_status"] == 1 and state["n_steps"] == 5
-    assert _read(run / "timeseries.nc").attrs["status"] == "stopped"
+    assert _read(run / "timeseries.nc").attrs["status"] == 1
     assert cli_main(_args(cfg, run, "--resume")) == 0
     a, b = _read(ref / "timeseries.nc"), _read(run / "timeseries.nc")
     np.testing.assert_array_equal(a["edge_y"].values, b["edge_y"].values)
     np.testing.assert_array_equal(a["L1"].values, b["L1"].values)
-    assert b.attrs["status"] == "ok" and a.attrs["steps"] == b.attrs["steps"]
+    assert b.attrs["status"] == 0 and a.attrs["steps"] == b.attrs["steps"]
     steps_a, steps_b = _read(ref / "steps.nc"), _read(run / "steps.nc")
     np.testing.assert_array_equal(steps_a["t"].values, steps_b["t"].values)
     # a finished run has nothing to resume

@@ -1,13 +1,13 @@
 """The paper's long free-boundary runs (Figs. 0, 4e,f, 5e-g, 7) from ``examples/fig*.toml``.
 
 Each run is the configuration's :class:`~monolayer.freeboundary.Simulation` with the
-standard outputs (:func:`monolayer.freeboundary_io.attach_outputs`), the edge self-contact
+standard outputs (:func:`monolayer.io.outputs.attach_outputs`), the edge self-contact
 stop (:class:`monolayer.freeboundary.contact.ContactStop`) and a wall-time budget; the runs
 go one at a time in order of cost. For each run it records wall time, steps, rejected steps,
 remeshes, final time, final L1, finger count and status/message in
 ``validation/results/paper_runs.json`` (merged with earlier invocations) and a markdown table
 ``validation/results/paper_runs.md``, and copies the pictures ``edges.png`` and
-``snapshot_final.png`` (drawn by :func:`monolayer.freeboundary_io.make_pictures`, no movies)
+``snapshot_final.png`` (drawn by :func:`monolayer.plotting.runs.make_pictures`, no movies)
 to ``validation/results/<name>/``. The raw outputs (NetCDF, VTU) stay in ``--raw`` (default
 ``/work/runs/paper``; not for git).
 
@@ -165,40 +165,33 @@ def run_one(run: PaperRun, raw: Path, budget: float | None = None) -> dict[str, 
     """Run one configuration with outputs, contact stop and wall-time budget; summary dict."""
     from monolayer.freeboundary import Simulation
     from monolayer.freeboundary.config import load_config
-    from monolayer.freeboundary.contact import attach_contact_stop
-    from monolayer.freeboundary_io import attach_outputs, make_pictures
+    from monolayer.io.outputs import attach_outputs, config_attrs
+    from monolayer.plotting.runs import make_pictures
 
     budget = run.budget if budget is None else budget
     path = EXAMPLES / run.config
     cfg = load_config(path)
-    kw = cfg.simulation_kwargs()
-    overrides = dict(run.overrides)
-    params = cfg.params
-    if "Ca" in overrides:
-        from dataclasses import replace
-
-        params = replace(params, Ca=float(overrides.pop("Ca")))
-    if "h_edge" in overrides:
-        from dataclasses import replace
-
-        kw["mesh"] = replace(kw["mesh"], h_edge=float(overrides.pop("h_edge")))
-    kw.update(overrides)
-    kw["wall_time_limit"] = float(budget)
-    sim = Simulation(params, **kw)
+    sim = Simulation.from_config(
+        cfg,
+        contact={"stop": not run.go_on},
+        wall_time_limit=float(budget),
+        **run.overrides,
+    )
+    params = sim.params
     out = raw / run.name
     if out.exists():
         shutil.rmtree(out)
     times = cfg.output_times()
-    attrs: dict[str, Any] = {"config": path.read_text(), "config_source": str(path)}
-    length = None
-    if cfg.physical is not None:
-        length = float(cfg.physical.length_scale)
-        attrs["length_scale_um"] = length
-        attrs["time_scale_h"] = float(cfg.physical.time_scale)
+    length = float(cfg.physical.length_scale) if cfg.physical is not None else None
     attach_outputs(
-        sim, out, times, checkpoint_every_steps=None, checkpoint_every_seconds=None, attrs=attrs
+        sim,
+        out,
+        times,
+        checkpoint_every_steps=None,
+        checkpoint_every_seconds=None,
+        attrs=config_attrs(cfg),
     )
-    contact = attach_contact_stop(sim, continue_on_contact=run.go_on)
+    contact = sim.stop_conditions["contact"]
     summary: dict[str, Any] = {
         "name": run.name,
         "config": f"examples/{run.config}",
@@ -206,7 +199,7 @@ def run_one(run: PaperRun, raw: Path, budget: float | None = None) -> dict[str, 
         "note": run.note,
         "params": params.to_dict(),
         "k": sim.k,
-        "amplitude": kw["amplitude"],
+        "amplitude": float(run.overrides.get("amplitude", cfg.initial.amplitude)),
         "t_end": cfg.t_end,
         "budget_s": budget,
         "h_edge": sim.mesh_spec.h_edge,

@@ -2,8 +2,13 @@
 
 Writes into DIR the time series (``timeseries.nc``), the ParaView series (``fields.pvd``),
 checkpoints (``checkpoint.npz``), pictures and movies; ``--resume`` continues from the last
-checkpoint. All of it is :func:`monolayer.freeboundary_io.simulate`; this module only parses.
-``monolayer simulate --print-config`` writes the commented default configuration.
+checkpoint, exactly. ``monolayer simulate --print-config`` writes the commented default
+configuration.
+
+The driver (:func:`run_config`, :func:`simulate`) is: read and check the configuration,
+build the run with :meth:`Simulation.from_config <monolayer.freeboundary.Simulation.
+from_config>` and its writers, check a checkpoint before touching any file, run with a
+progress bar, draw the pictures from the files, and turn the outcome into an exit code.
 
 Exit codes: 0 done, 1 the simulation failed (outputs up to the last good state written), 2 bad
 configuration or checkpoint, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
@@ -12,10 +17,18 @@ configuration or checkpoint, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
-__all__ = ["register", "run"]
+__all__ = ["register", "run", "run_config", "simulate", "RunFailed"]
+
+
+class RunFailed(RuntimeError):
+    """The run stopped on a failure (message says why); outputs so far are on disk."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -59,6 +72,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--no-movies", action="store_true", help="pictures, but no movies")
     p.add_argument("--gif", action="store_true", help="GIF movies instead of mp4")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    # only for testing kill-and-resume: sleep this long after every accepted step
+    p.add_argument("--step-delay", type=float, default=0.0, help=argparse.SUPPRESS)
     p.set_defaults(func=run)
 
 
@@ -75,9 +90,7 @@ def run(args: argparse.Namespace) -> int:
 
     import tqdm
 
-    from monolayer.freeboundary_io import simulate
-
-    show = cfg.output["progress"] and not args.no_progress
+    show = cfg.output.progress and not args.no_progress
     with tqdm.tqdm(
         total=cfg.t_end,
         disable=not show,
@@ -89,13 +102,217 @@ def run(args: argparse.Namespace) -> int:
         def progress(t: float, t_end: float) -> None:
             bar.update(t - bar.n)
 
-        options: dict[str, Any] = {
-            "resume": args.resume,
-            "checkpoint_every_steps": args.checkpoint_steps,
-            "checkpoint_every_seconds": args.checkpoint_seconds,
-            "pictures": False if args.no_pictures else None,
-            "movies": False if args.no_movies or args.no_pictures else None,
-            "force_gif": args.gif,
-            "progress": progress,
-        }
-        return simulate(args.config, args.output, **options)
+        return simulate(
+            cfg,
+            args.output,
+            resume=args.resume,
+            checkpoint_every_steps=args.checkpoint_steps,
+            checkpoint_every_seconds=args.checkpoint_seconds,
+            pictures=False if args.no_pictures else None,
+            movies=False if args.no_movies or args.no_pictures else None,
+            force_gif=args.gif,
+            progress=progress,
+            step_delay=args.step_delay,
+        )
+
+
+def _resume_state(out: Path, text: str, config_name: str) -> dict[str, Any] | None:
+    """The checkpoint to resume from (``None``: the run already reached ``t_end``)."""
+    from monolayer.freeboundary.runstate import RunState
+    from monolayer.io.checkpoint import CheckpointError, load_checkpoint
+    from monolayer.io.outputs import CHECKPOINT
+
+    ckpt = out / CHECKPOINT
+    state, header = load_checkpoint(ckpt, with_metadata=True)
+    if header.get("metadata", {}).get("config") != text:
+        raise CheckpointError(
+            f"{config_name!r} differs from the configuration of checkpoint {str(ckpt)!r}; "
+            "resume with the same file"
+        )
+    if int(state.get("final_status", -1)) == 0:  # reached t_end (a stop can go on)
+        return None
+    try:
+        RunState.from_checkpoint(state)
+    except ValueError as exc:
+        raise CheckpointError(f"checkpoint {str(ckpt)!r} cannot be resumed: {exc}") from None
+    return state
+
+
+def run_config(
+    config: Any,
+    out_dir: str | Path | None = None,
+    *,
+    resume: bool = False,
+    checkpoint_every_steps: int | None = None,
+    checkpoint_every_seconds: float | None = None,
+    pictures: bool | None = None,
+    movies: bool | None = None,
+    force_gif: bool = False,
+    progress: bool | Callable[[float, float], Any] = False,
+    log: Any = None,
+    step_delay: float = 0.0,
+) -> Any:
+    """Run a configuration with its outputs into ``out_dir`` (``monolayer simulate``).
+
+    Parameters
+    ----------
+    config : path, TOML text, mapping or RunConfig
+        The run (:func:`~monolayer.freeboundary.config.load_config`).
+    out_dir : str or Path, optional
+        Output directory (default: ``[output] directory``, relative to the working
+        directory).
+    resume : bool
+        Continue from ``out_dir/checkpoint.npz``.
+    checkpoint_every_steps, checkpoint_every_seconds : optional
+        Checkpoint schedule (default: ``[output]`` of the config; 0 = off).
+    pictures, movies : bool, optional
+        Draw pictures / movies after the run (default: ``[output] pictures`` / ``movie``).
+    force_gif : bool
+        GIF instead of mp4.
+    progress : bool or callable
+        ``True``: print the time after every step; a callable is called as
+        ``progress(t, t_end)`` (e.g. a tqdm update).
+    log : file, optional
+        Where messages go (default ``sys.stderr``).
+    step_delay : float
+        Sleep this long after every accepted step (only to test kill-and-resume).
+
+    Returns
+    -------
+    SimulationResult
+        Or ``None`` when resuming a run that had already finished.
+
+    Raises
+    ------
+    ValueError
+        Bad configuration.
+    CheckpointError
+        Nothing (or something unusable) to resume from.
+    RunFailed
+        The simulation failed; outputs up to the last good state are written.
+    """
+    from monolayer.freeboundary import Simulation
+    from monolayer.freeboundary.config import load_config
+    from monolayer.io.outputs import attach_config_outputs, record_crash
+
+    log = log or sys.stderr
+    cfg = load_config(config)
+    opts = cfg.output
+    out = Path(out_dir) if out_dir is not None else Path(opts.directory)
+    state = _resume_state(out, cfg.text, cfg.source) if resume else None
+    if resume and state is None:
+        print(f"monolayer simulate: {out} already finished; nothing to resume", file=log)
+        return None
+    sim = Simulation.from_config(cfg)
+    outputs = attach_config_outputs(
+        sim,
+        out,
+        resume_state=state,
+        checkpoint_every_steps=checkpoint_every_steps,
+        checkpoint_every_seconds=checkpoint_every_seconds,
+    )
+    contact = sim.stop_conditions.get("contact")
+    if step_delay > 0:
+        sim.add_callback("step_delay", lambda s: time.sleep(step_delay))
+    print(f"monolayer simulate: {sim} -> {out}" + (" (resumed)" if state else ""), file=log)
+
+    def show(t: float, t_end: float) -> None:
+        if callable(progress):
+            progress(t, t_end)
+        elif progress:
+            print(f"t = {t:.6g} / {t_end:.6g}", file=log)
+
+    def draw() -> None:
+        if not bool(opts.pictures if pictures is None else pictures):
+            return
+        if not (out / opts.timeseries).is_file():
+            return
+        from monolayer.plotting.runs import make_pictures
+
+        length = cfg.physical.length_scale if cfg.physical is not None else None
+        try:
+            make_pictures(
+                out,
+                sim.k,
+                length,
+                movies=bool(opts.movie if movies is None else movies),
+                force_gif=force_gif,
+                timeseries_name=opts.timeseries,
+                fields_name=opts.vtk or "fields",
+            )
+        except Exception as exc:  # noqa: BLE001 - pictures never lose the run's data
+            print(f"monolayer simulate: pictures failed: {exc}", file=log)
+
+    t0 = time.perf_counter()
+    try:
+        result = sim.run(progress=show, resume=state)
+    except Exception as exc:
+        record_crash(sim, outputs, exc)
+        draw()  # of what was written before the failure
+        raise RunFailed(f"simulation aborted: {type(exc).__name__}: {exc}") from exc
+    s = result.stats
+    print(
+        f"monolayer simulate: {result.message}; {s.get('steps')} steps "
+        f"({s.get('rejected')} rejected), {s.get('remeshes')} remeshes, "
+        f"{time.perf_counter() - t0:.1f} s; output in {out}",
+        file=log,
+    )
+    # the contacts of a run that was told to go on ([contact] stop = false)
+    for t_c, res_c in contact.events if contact is not None and contact.continue_on_contact else ():
+        print(f"monolayer simulate: contact recorded: {res_c.describe(t_c)}", file=log)
+    if not str(result.message).startswith("interrupted"):  # Ctrl-C/SIGTERM: exit promptly
+        draw()
+    if result.status < 0:
+        raise RunFailed(result.message)
+    return result
+
+
+def simulate(config: Any, out_dir: str | Path | None = None, **kwargs: Any) -> int:
+    """:func:`run_config` with the exit codes of ``monolayer simulate``.
+
+    SIGTERM (a batch system's stop) ends the run like Ctrl-C: the last accepted state is
+    checkpointed and the outputs are complete up to it. Messages go to ``sys.stderr``.
+
+    Returns
+    -------
+    int
+        0 done (``t_end`` or a stop criterion, or nothing left to resume), 1 the simulation
+        failed (outputs up to the last good state written), 2 bad configuration or
+        checkpoint, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM); resume the last two
+        with ``--resume``.
+    """
+    from monolayer.io.checkpoint import CheckpointError
+
+    terminated = []
+
+    def terminate(signum: int, frame: Any) -> None:
+        # a batch system's SIGTERM stops the run like Ctrl-C: last good state written
+        terminated.append(signum)
+        raise KeyboardInterrupt
+
+    try:
+        previous = signal.signal(signal.SIGTERM, terminate)
+    except ValueError:  # not in the main thread: leave SIGTERM alone
+        previous = None
+    interrupted = False
+    try:
+        result = run_config(config, out_dir, **kwargs)
+        interrupted = result is not None and str(result.message).startswith("interrupted")
+    except (ValueError, CheckpointError) as exc:
+        print(f"monolayer simulate: error: {exc}", file=sys.stderr)
+        return 2
+    except RunFailed as exc:
+        print(f"monolayer simulate: failed: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+    if terminated:  # the solver stopped cleanly, but the run is not complete
+        print("monolayer simulate: terminated; resume with --resume", file=sys.stderr)
+        return 128 + signal.SIGTERM
+    if interrupted:
+        print("monolayer simulate: interrupted; resume with --resume", file=sys.stderr)
+        return 130
+    return 0

@@ -21,15 +21,11 @@ T = TypeVar("T")
 
 
 def _default_mesh(Lambda: float) -> tuple[float, float]:
-    try:
-        from monolayer.freeboundary.mesh import default_mesh
+    """The solver's default sizes (:func:`monolayer.freeboundary.mesh.default_mesh`)."""
+    from monolayer.freeboundary.mesh import default_mesh
 
-        m = default_mesh(Lambda)
-        return float(m.h_edge), float(m.h_bulk)
-    except Exception:  # noqa: BLE001 - same rule as the solver's default
-        h = 0.05 if Lambda <= 0 else min(max(0.25 / Lambda, 0.01), 0.05)
-        g = 2.0 + 3.0 * min(max(Lambda, 0.0), 1.0)
-        return h, max(h, min(0.25, g * h))
+    m = default_mesh(Lambda)
+    return float(m.h_edge), float(m.h_bulk)
 
 
 @dataclass

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from monolayer import __version__
+from monolayer._version import __version__
 
 # Reference-triangle points at which fields are sampled (vertices, then edge midpoints), and
 # the four sub-triangles they span (P2 fields are drawn piecewise linearly on them).
@@ -98,6 +98,26 @@ class RunSpec:
     @property
     def output_times(self) -> NDArray[np.float64]:
         return np.linspace(0.0, self.t_end, self.n_out)
+
+    def config(self) -> dict[str, Any]:
+        """The run as a configuration mapping (for :meth:`Simulation.from_config`)."""
+        return {
+            "parameters": {
+                "Lambda": self.Lambda,
+                "beta": self.beta,
+                "alpha": self.alpha,
+                "Ca": self.Ca,
+            },
+            "initial": {"k": self.k, "amplitude": self.amplitude},
+            "mesh": {"h_edge": self.h_edge, "h_bulk": self.h_bulk, "order": self.order},
+            "time": {
+                "t_end": self.t_end,
+                "rtol": self.rtol,
+                "dt_max": self.dt_max or 0.0,
+                "wall_time_limit": self.wall_time_limit or 0.0,
+            },
+            "output": {"n_outputs": self.n_out},
+        }
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -234,7 +254,7 @@ def run_simulation(spec: RunSpec) -> RunRecord:
     RunRecord
     """
     try:
-        from monolayer.freeboundary import MeshSpec, Simulation
+        from monolayer.freeboundary import Simulation
     except Exception as exc:  # noqa: BLE001
         return RunRecord(spec, "unavailable", f"free-boundary solver not importable: {exc}")
     SOLVER_CALLS["count"] += 1
@@ -250,15 +270,7 @@ def run_simulation(spec: RunSpec) -> RunRecord:
                 pass
 
     try:
-        sim = Simulation(
-            spec.params,
-            k=spec.k,
-            amplitude=spec.amplitude,
-            mesh=MeshSpec(h_edge=spec.h_edge, h_bulk=spec.h_bulk, order=spec.order),
-            rtol=spec.rtol,
-            dt_max=spec.dt_max,
-            wall_time_limit=spec.wall_time_limit,
-        )
+        sim = Simulation.from_config(spec.config(), contact=False)
         sim.add_callback("figure-fields", grab)
         outs = np.union1d(spec.output_times, snaps[(snaps > 0) & (snaps <= spec.t_end)])
         res = sim.run(spec.t_end, output_times=outs)

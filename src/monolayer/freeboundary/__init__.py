@@ -6,21 +6,32 @@ The public entry point is :class:`Simulation`; its :meth:`~Simulation.run` retur
 
 from __future__ import annotations
 
+from monolayer.freeboundary.config import RunConfig, load_config
 from monolayer.freeboundary.edge import EdgeCurve
 from monolayer.freeboundary.mesh import MeshSpec
+from monolayer.freeboundary.result import RunStatus, SimulationError, SimulationResult
+from monolayer.freeboundary.runstate import RunState
 from monolayer.freeboundary.schedules import (
     AtEnd,
+    AtOutputTimes,
     IterationInterval,
     TimeInterval,
     WallTimeInterval,
+    Writer,
 )
-from monolayer.freeboundary.simulation import Simulation, SimulationError, SimulationResult
+from monolayer.freeboundary.simulation import Simulation
 from monolayer.freeboundary.stepping import STEPPERS
 
 __all__ = [
     "Simulation",
     "SimulationResult",
     "SimulationError",
+    "RunStatus",
+    "RunState",
+    "RunConfig",
+    "load_config",
+    "Writer",
+    "AtOutputTimes",
     "EdgeCurve",
     "MeshSpec",
     "STEPPERS",

@@ -27,7 +27,10 @@ from monolayer.freeboundary.motion import ALEMotion
 from monolayer.freeboundary.stepping import StageFailure
 from monolayer.parameters import Parameters
 
-__all__ = ["Discretisation", "InvalidMeshError"]
+__all__ = ["Discretisation", "InvalidMeshError", "TANGENTIAL_MOTIONS"]
+
+#: Tangential motions of the edge nodes; the first is the default.
+TANGENTIAL_MOTIONS = ("lagrangian", "vertical", "normal")
 
 
 class InvalidMeshError(StageFailure):
@@ -49,6 +52,9 @@ class Discretisation:
         Tangential motion of the edge nodes: ``"lagrangian"`` (default) with :math:`u`;
         ``"vertical"`` moves them vertically where the edge is a moderate graph (node spacing
         kept) and normally where it is steep; ``"normal"`` with :math:`(u\\cdot n)n`.
+    linear_solver : str
+        Sparse direct solver of the field systems
+        (:data:`~monolayer.freeboundary.equations.LINEAR_SOLVERS`).
     """
 
     def __init__(
@@ -57,6 +63,7 @@ class Discretisation:
         params: Parameters,
         spec: MeshSpec,
         tangential: str = "lagrangian",
+        linear_solver: str = "auto",
     ) -> None:
         t0 = time.perf_counter()
         self.edge0 = edge
@@ -66,7 +73,7 @@ class Discretisation:
         self.mesh = build_mesh(edge, spec)
         t1 = time.perf_counter()
         self.motion = ALEMotion(self.mesh, spec.order)
-        self.fields = FieldSolver(self.mesh, params, spec.order)
+        self.fields = FieldSolver(self.mesh, params, spec.order, inverse=linear_solver)
         self.tangential = tangential
         n = self.fields.normal
         u = self.fields.u

@@ -27,16 +27,27 @@ def default_edge_h(Lambda: float, h_min: float = 0.01, h_max: float = 0.05) -> f
     return float(np.clip(0.25 / Lambda, h_min, h_max))
 
 
-def default_mesh(Lambda: float, order: int = 2) -> MeshSpec:
-    """Default resolution: ``h_edge`` from :func:`default_edge_h`, ``h_bulk = min(0.1, 5 h)``.
+def default_mesh(
+    Lambda: float,
+    order: int = 2,
+    *,
+    h_edge: float | None = None,
+    h_bulk: float | None = None,
+    grading: float = 0.3,
+    bulk_growth: float = 0.5,
+) -> MeshSpec:
+    """The mesh resolution of a run; the one place where default sizes are chosen.
+
+    ``h_edge`` defaults to :func:`default_edge_h` (the polarity layer of width
+    :math:`1/\\Lambda` needs a few elements), ``h_bulk`` to ``max(h_edge, min(0.1, 5 h_edge))``.
 
     Measured (validation/freeboundary_perturbation.py, Lambda = 1, beta = 0.1, k = 0.5): the
     error of L1 is set by the bulk size (the polarity decays over 1/Lambda, comparable to
     the layer at Lambda ~ 1): h_bulk = 0.25 gave 1% at t = 6, h_bulk = 0.1 gave 0.2%.
     """
-    h = default_edge_h(Lambda)
-    hb = max(h, min(0.1, 5.0 * h))
-    return MeshSpec(h_edge=h, h_bulk=hb, order=order)
+    h = default_edge_h(Lambda) if h_edge is None else float(h_edge)
+    hb = max(h, min(0.1, 5.0 * h)) if h_bulk is None else float(h_bulk)
+    return MeshSpec(h_edge=h, h_bulk=hb, grading=grading, order=order, bulk_growth=bulk_growth)
 
 
 @dataclass(frozen=True)

@@ -4,6 +4,12 @@ A schedule is called after each accepted step with the simulation and answers wh
 callback fires now. ``IterationInterval(n)``: every n-th step. ``TimeInterval(dt)``: every
 ``dt`` of model time (fires at the first step at or after each multiple). ``WallTimeInterval
 (seconds)``: every ``seconds`` of wall-clock time. ``AtEnd()``: once, when the run stops.
+``AtOutputTimes(times)``: at the given model times; it has ``next_time(t)``, so the stepper
+lands on them exactly (a schedule with ``next_time`` is a landing schedule: output times are
+given once, to the writer's schedule).
+
+A writer (:class:`Writer`) is told when the run starts (``initialize``), writes on its
+schedule (``write``) and is told the result when the run stops (``finalize``).
 """
 
 from __future__ import annotations
@@ -12,11 +18,35 @@ import time
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-__all__ = ["Schedule", "IterationInterval", "TimeInterval", "WallTimeInterval", "AtEnd"]
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "Schedule",
+    "Writer",
+    "IterationInterval",
+    "TimeInterval",
+    "WallTimeInterval",
+    "AtEnd",
+    "AtOutputTimes",
+]
 
 
 class Schedule(Protocol):
+    """Answers after an accepted step whether its callback or writer fires now."""
+
     def __call__(self, sim: Any) -> bool: ...
+
+
+class Writer(Protocol):
+    """An output of a run: ``initialize`` at the start (fresh or resumed), ``write`` when its
+    schedule fires (and at ``t = 0`` of a fresh run), ``finalize`` with the result."""
+
+    def initialize(self, sim: Any) -> None: ...
+
+    def write(self, sim: Any) -> None: ...
+
+    def finalize(self, sim: Any, result: Any) -> None: ...
 
 
 @dataclass
@@ -74,3 +104,33 @@ class AtEnd:
 
     def __call__(self, sim: Any) -> bool:
         return False
+
+
+class AtOutputTimes:
+    """Fire when the model time is one of ``times``; the stepper lands on them exactly.
+
+    Parameters
+    ----------
+    times : array
+        Output times (sorted and made unique).
+    """
+
+    def __init__(self, times: ArrayLike) -> None:
+        self.times: NDArray[np.float64] = np.unique(np.asarray(times, dtype=float))
+
+    def matches(self, t: float) -> bool:
+        """Whether ``t`` is one of the output times (to round-off)."""
+        return bool(np.any(np.abs(self.times - t) <= 1e-12 * max(1.0, abs(t))))
+
+    def next_time(self, t: float) -> float | None:
+        """The first output time after ``t`` (``None`` after the last)."""
+        ahead = self.times[self.times > t * (1 + 1e-13) + 1e-14]
+        return float(ahead[0]) if ahead.size else None
+
+    def __call__(self, sim: Any) -> bool:
+        return self.matches(float(sim.t))
+
+    def __repr__(self) -> str:
+        if not self.times.size:
+            return "AtOutputTimes([])"
+        return f"AtOutputTimes({self.times.size} times in [{self.times[0]:g}, {self.times[-1]:g}])"

@@ -6,11 +6,13 @@ the force balance :math:`\\nabla\\cdot\\sigma + f = 0` (:math:`\\sigma n = -\\ma
 \\kappa n`) are solved on the current domain by P2 finite elements on a curved ALE mesh, and
 the edge moves with the kinematic condition :math:`(\\partial_t x_s - u)\\cdot n = 0`.
 Time stepping is an adaptive embedded Runge-Kutta pair on the edge coefficients; the mesh is
-rebuilt from the edge curve when its quality drops.
+rebuilt from the edge curve when its quality drops (:mod:`~monolayer.freeboundary.remeshing`).
 
-The run loop owns stop criteria (end time, step count, wall time, amplitude, user stops),
-callbacks and writers on schedules, and a built-in validity check: a tangled mesh, a NaN or
-a collapsing step size stops the run with a diagnosis, keeping the last good state.
+The run loop (:meth:`Simulation.run`, :meth:`Simulation.step`) owns stop criteria (end time,
+step count, wall time, amplitude, user stops), callbacks and writers on schedules, and a
+built-in validity check: a tangled mesh, a NaN or a collapsing step size stops the run with a
+diagnosis, keeping the last good state. Its state is a
+:class:`~monolayer.freeboundary.runstate.RunState`: exactly what a checkpoint stores.
 """
 
 from __future__ import annotations
@@ -18,141 +20,75 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
-import xarray as xr
 from numpy.typing import ArrayLike, NDArray
 
-from monolayer.freeboundary import diagnostics as diag
-from monolayer.freeboundary.discretisation import Discretisation, InvalidMeshError
+from monolayer.freeboundary.config import (
+    InitialTable,
+    MeshTable,
+    RunConfig,
+    SolverTable,
+    TimeTable,
+    load_config,
+)
+from monolayer.freeboundary.discretisation import (
+    TANGENTIAL_MOTIONS,
+    Discretisation,
+    InvalidMeshError,
+)
 from monolayer.freeboundary.edge import EdgeCurve
+from monolayer.freeboundary.inputs import check_arguments, initial_edge, require_real
 from monolayer.freeboundary.mesh import MeshSpec, default_mesh
+from monolayer.freeboundary.meshed_run import MeshedRun, error_scale
+from monolayer.freeboundary.remeshing import edge_problem
+from monolayer.freeboundary.result import (
+    DIAGNOSTICS,
+    RunStatus,
+    SimulationError,
+    SimulationResult,
+    diagnostics_dataset,
+)
+from monolayer.freeboundary.runstate import RunState
 from monolayer.freeboundary.schedules import AtEnd, IterationInterval, Schedule
-from monolayer.freeboundary.stepping import ERROR_NORMS, StepOutcome, get_stepper
+from monolayer.freeboundary.stepping import StepOutcome, get_stepper
 from monolayer.parameters import Parameters
 
-__all__ = ["Simulation", "SimulationResult", "SimulationError"]
-
-DIAGNOSTICS = {
-    "dt": "accepted step size",
-    "L1": "(h(pi/k) - h(0))/2",
-    "L1_cos": "-(2k/pi) int h cos(kx) dx (NaN when the edge is not a graph)",
-    "L_mean": "mean front position, area k/pi",
-    "area": "area of the half-cell domain",
-    "speed_min": "smallest edge normal speed u.n",
-    "speed_max": "largest edge normal speed u.n",
-    "fingers": "crests of the edge per wavelength 2 pi/k",
-    "min_quality": "smallest element shape quality (1 equilateral, <= 0 inverted)",
-    "n_nodes": "mesh vertices",
-    "remeshes": "remeshes so far",
-}
-
-
-#: Tangential motions of the edge nodes (see :class:`Discretisation`); the first is the default.
-TANGENTIAL_MOTIONS = ("lagrangian", "vertical", "normal")
-
-#: Remeshing grades the edge points by curvature: at most this turning (radians) between
-#: neighbouring points, down to 1/_REMESH_REFINE of the spacing (EdgeCurve.resampled).
-_REMESH_MAX_TURN = 0.1
-_REMESH_REFINE = 4.0
-
-#: Remesh when the edge turns by more than this (radians) at one point whose segments are
-#: still longer than the finest graded spacing (a sharpening trough).
-_REMESH_TURN = 0.35
-
-#: Edge-point spacings (in h_edge) tried in turn when netgen fails to remesh.
-_REMESH_SPACINGS = (0.5, 0.45, 0.55, 0.4)
+__all__ = [
+    "Simulation",
+    "SimulationResult",
+    "SimulationError",
+    "RunStatus",
+    "DIAGNOSTICS",
+    "TANGENTIAL_MOTIONS",
+]
 
 #: Smallest step (relative to max(1, t)) tried again after a step whose edge crossed itself.
 _GEOMETRIC_DT_MIN = 1e-5
 
-
-def _largest_turn(points: NDArray[np.float64]) -> tuple[float, float]:
-    """Largest turning angle between consecutive segments and the shorter segment there."""
-    seg = np.diff(points, axis=0)
-    length = np.linalg.norm(seg, axis=1)
-    a, b = seg[:-1], seg[1:]
-    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    dot = (a * b).sum(axis=1)
-    turn = np.abs(np.arctan2(cross, dot))
-    if not len(turn):
-        return 0.0, 0.0
-    i = int(np.argmax(turn))
-    return float(turn[i]), float(min(length[i], length[i + 1]))
+#: Keyword arguments of :meth:`Simulation.from_config` that override the configuration's
+#: dimensionless groups and mesh sizes (besides the keyword arguments of Simulation).
+_GROUP_OVERRIDES = ("Lambda", "beta", "alpha", "Ca")
+_MESH_OVERRIDES = ("h_edge", "h_bulk", "grading", "bulk_growth")
 
 
-def _error_scale(points: NDArray[np.float64]) -> float:
-    """Length scale of the local error test: the largest edge height, at least 1.
-
-    Not the width pi/k: x up to pi/k would loosen the tolerance by 1/k on wide cells (31x at
-    k = 0.1).
-    """
-    return max(1.0, float(np.max(np.abs(points[:, 1]))))
-
-
-def _edge_problem(curve: EdgeCurve) -> str | None:
-    """Diagnosis of an edge the solver cannot continue with, or ``None``."""
-    tol = 1e-9 * curve.width
-    x = curve.x
-    if np.any(x < -tol) or np.any(x > curve.width + tol):
-        return "the edge crossed a mirror line (a sulcus closing at the mirror)"
-    if not curve.is_graph() and curve.self_intersects():
-        return "the edge intersects itself (fingers or a sulcus touching)"
+def _hook(obj: Any, *names: str) -> Callable[..., Any] | None:
+    """The first of ``obj``'s methods ``names`` (writers may lack ``initialize``)."""
+    for name in names:
+        method = getattr(obj, name, None)
+        if callable(method):
+            return method
     return None
 
 
-class SimulationError(RuntimeError):
-    """A simulation could not continue (carries the diagnosis)."""
-
-
-@dataclass
-class SimulationResult:
-    """Outcome of :meth:`Simulation.run`.
-
-    Attributes
-    ----------
-    timeseries : xarray.Dataset
-        Diagnostics on coordinate ``t`` (every accepted step, or exactly ``output_times``).
-    steps : xarray.Dataset
-        Diagnostics at every accepted step.
-    edges : dict of float to (N, 2) array
-        Edge points at the output times (or at the start and end).
-    status : int
-        0 reached ``t_end``; 1 stopped by a criterion; -1 failed (see ``message``).
-    message : str
-        Why the run stopped.
-    edge : EdgeCurve
-        Last good edge.
-    stats : dict
-        Steps, rejected steps, right-hand-side evaluations, remeshes and timings.
-    """
-
-    timeseries: xr.Dataset
-    steps: xr.Dataset
-    edges: dict[float, NDArray[np.float64]]
-    status: int
-    message: str
-    edge: EdgeCurve
-    t: float
-    stats: dict[str, Any] = field(default_factory=dict)
-
-    @property
-    def success(self) -> bool:
-        return self.status >= 0
-
-    def __repr__(self) -> str:
-        s = self.stats
-        return (
-            f"SimulationResult(status={self.status}, t={self.t:.6g}, "
-            f"steps={s.get('steps')}, rejected={s.get('rejected')}, "
-            f"remeshes={s.get('remeshes')}, message={self.message!r})"
-        )
-
-
-class Simulation:
+class Simulation(MeshedRun):
     """Free-boundary simulation of the monolayer edge.
+
+    The keyword defaults are those of the TOML configuration (:mod:`~monolayer.freeboundary.
+    config`, ``monolayer simulate --print-config``); :meth:`from_config` builds a run from a
+    configuration.
 
     Parameters
     ----------
@@ -172,13 +108,16 @@ class Simulation:
         A user initial edge (overrides ``amplitude``/``modes``); must span ``x = 0..pi/k``.
     mesh : MeshSpec, optional
         Mesh sizes and order. Default :func:`~monolayer.freeboundary.mesh.default_mesh`:
-        ``h_edge = clip(0.25/Lambda, 0.01, 0.05)``, ``h_bulk = min(0.1, 5 h_edge)``, P2.
+        ``h_edge = clip(0.25/Lambda, 0.01, 0.05)``, ``h_bulk = max(h_edge, min(0.1, 5 h_edge))``.
     order : int
         Element order when ``mesh`` is not given.
     stepper : str
         Time integrator from :data:`monolayer.freeboundary.stepping.STEPPERS`.
     rtol, atol : float
         Tolerances of the local error estimate on the edge coefficients.
+    error_norm : {"max", "rms"}
+        Norm of the scaled local error: ``"max"`` (default) bounds every edge coefficient;
+        ``"rms"`` (SciPy's) lets a local defect reach ``sqrt(N)`` times the tolerance.
     dt_initial, dt_max, dt_min : float, optional
         Step-size limits (``dt_min`` defaults to ``1e-9 * max(1, t)``, below which the step
         size has collapsed).
@@ -190,12 +129,9 @@ class Simulation:
         where the edge is a moderate graph, blending to normal where steep; or pure normal.
         The Lagrangian default is the only one free of grid-scale (odd-even) growth of the
         edge nodes in strongly nonlinear runs (docs/freeboundary.md, *Edge node motion*).
-    error_norm : {"max", "rms"}
-        Norm of the scaled local error: ``"max"`` (default) bounds every edge coefficient;
-        ``"rms"`` (SciPy's) lets a local defect reach ``sqrt(N)`` times the tolerance.
-    capillary_implicit : bool
-        Take surface tension at :math:`x + \\tau u` with :math:`\\tau` the stage offset
-        (semi-implicit); only meaningful with ``Ca > 0``.
+    linear_solver : str
+        Sparse direct solver of the field systems, from
+        :data:`~monolayer.freeboundary.equations.LINEAR_SOLVERS` (``[solver] linear``).
     max_steps, wall_time_limit, L1_max : optional
         Stop criteria (accepted steps; seconds; stop when :math:`|L_1|` exceeds it).
     metadata : mapping, optional
@@ -206,80 +142,149 @@ class Simulation:
         self,
         params: Parameters,
         k: float,
-        amplitude: float = 0.01,
+        amplitude: float = InitialTable.amplitude,
         *,
         modes: Mapping[int, float] | None = None,
-        random_modes: int = 0,
-        random_amplitude: float = 1e-3,
-        seed: int | None = None,
+        random_modes: int = InitialTable.random_modes,
+        random_amplitude: float = InitialTable.random_amplitude,
+        seed: int | None = InitialTable.seed,
         edge: EdgeCurve | ArrayLike | None = None,
         mesh: MeshSpec | None = None,
-        order: int = 2,
-        stepper: str = "rk45",
-        rtol: float = 1e-5,
-        atol: float = 1e-8,
+        order: int = MeshTable.order,
+        stepper: str = TimeTable.stepper,
+        rtol: float = TimeTable.rtol,
+        atol: float = TimeTable.atol,
+        error_norm: str = TimeTable.error_norm,
         dt_initial: float | None = None,
         dt_max: float | None = None,
         dt_min: float | None = None,
-        remesh_quality: float = 0.45,
-        tangential: str = "lagrangian",
-        error_norm: str = "max",
+        remesh_quality: float = MeshTable.remesh_quality,
+        tangential: str = MeshTable.tangential,
+        linear_solver: str = SolverTable.linear,
         max_steps: int | None = None,
         wall_time_limit: float | None = None,
         L1_max: float | None = None,
         metadata: Mapping[str, Any] | None = None,
     ) -> None:
-        if not isinstance(params, Parameters):
-            raise TypeError("params must be a monolayer.Parameters")
-        if not (isinstance(k, int | float) and k > 0 and math.isfinite(k)):
-            raise ValueError(f"wavenumber k must be a finite number > 0, got {k!r}")
-        if not (rtol > 0 and atol > 0):
-            raise ValueError("rtol and atol must be > 0")
-        if tangential not in TANGENTIAL_MOTIONS:
-            raise ValueError(
-                f"tangential must be one of {', '.join(TANGENTIAL_MOTIONS)}, got {tangential!r}"
-            )
-        if not (0 < remesh_quality < 1):
-            raise ValueError("remesh_quality must be in (0, 1)")
+        check_arguments(
+            params=params,
+            k=k,
+            amplitude=amplitude,
+            random_modes=random_modes,
+            random_amplitude=random_amplitude,
+            rtol=rtol,
+            atol=atol,
+            dt_initial=dt_initial,
+            dt_max=dt_max,
+            dt_min=dt_min,
+            wall_time_limit=wall_time_limit,
+            L1_max=L1_max,
+            max_steps=max_steps,
+            tangential=tangential,
+            error_norm=error_norm,
+            linear_solver=linear_solver,
+            remesh_quality=remesh_quality,
+            mesh=mesh,
+        )
         self.params = params
         self.k = float(k)
         self.width = math.pi / self.k
-        if mesh is None:
-            mesh = default_mesh(params.Lambda, order)
-        self.mesh_spec = mesh
+        self.mesh_spec = mesh if mesh is not None else default_mesh(params.Lambda, order)
         self.stepper = get_stepper(stepper)
-        if error_norm not in ERROR_NORMS:
-            raise ValueError(
-                f"error_norm must be one of {', '.join(ERROR_NORMS)}, got {error_norm!r}"
-            )
         self.stepper.norm = error_norm
         self.rtol, self.atol = float(rtol), float(atol)
         self.dt_initial, self.dt_max, self.dt_min = dt_initial, dt_max, dt_min
-        self.remesh_quality = remesh_quality
+        self.remesh_quality = float(remesh_quality)
         self.tangential = tangential
+        self.linear_solver = linear_solver
         self.max_steps, self.wall_time_limit, self.L1_max = max_steps, wall_time_limit, L1_max
         self.metadata = dict(metadata or {})
-        if edge is None:
-            curve = EdgeCurve.cosine(self.k, amplitude, modes)
-            if random_modes:
-                rnd = EdgeCurve.random_modes(
-                    self.k, random_amplitude, random_modes, 0 if seed is None else seed
-                )
-                curve = EdgeCurve(np.column_stack([curve.x, curve.y + rnd.y - 1.0]), self.width)
-        elif isinstance(edge, EdgeCurve):
-            curve = edge
-        else:
-            curve = EdgeCurve(np.asarray(edge, float), self.width)
-        if abs(curve.width - self.width) > 1e-12 * self.width:
-            raise ValueError(f"edge width {curve.width} differs from pi/k = {self.width}")
-        self.initial_edge = curve
+        self.initial_edge = initial_edge(
+            self.k, amplitude, modes, random_modes, random_amplitude, seed, edge
+        )
         self.callbacks: dict[str, tuple[Callable[[Simulation], Any], Schedule]] = {}
         self.stop_conditions: dict[str, Callable[[Simulation], bool | str]] = {}
         self.writers: dict[str, tuple[Any, Schedule]] = {}
-        # run state
-        self.t = 0.0
-        self.n_steps = 0
+        #: The configuration this run was made from (:meth:`from_config`), or None.
+        self.config: RunConfig | None = None
+        # run state (see run()): the live state, the last accepted one, and the loop's context
+        self.state = RunState(stepper=self.stepper.name)
         self.disc: Discretisation | None = None
+        self._accepted: tuple[Discretisation, RunState] | None = None
+        self._good: tuple[EdgeCurve, float] | None = None
+        self._q_fresh = 1.0
+        self._t_end = math.inf
+        self._outs: NDArray[np.float64] | None = None
+        self._progress: Callable[[float, float], Any] | None = None
+        self._wall0 = 0.0
+
+    @classmethod
+    def from_config(
+        cls,
+        config: str | Path | Mapping[str, Any] | RunConfig,
+        *,
+        output_dir: str | Path | None = None,
+        **overrides: Any,
+    ) -> Simulation:
+        """The run a configuration describes: the only way settings become a run.
+
+        Parameters
+        ----------
+        config : path, TOML text, mapping or RunConfig
+            See :func:`~monolayer.freeboundary.config.load_config`.
+        output_dir : str or Path, optional
+            Attach the configuration's writers (``[output]``: time series, fields, steps,
+            edges, checkpoints) writing into this directory. Without it nothing is written.
+        **overrides
+            :class:`Simulation` keyword arguments (``amplitude=1e-2``, ``rtol=1e-5``,
+            ``mesh=MeshSpec(...)``), the dimensionless groups ``Lambda``, ``beta``,
+            ``alpha``, ``Ca``, the mesh sizes ``h_edge``, ``h_bulk``, ``grading``,
+            ``bulk_growth``, and ``contact`` (``False``: no edge-contact check; ``True`` or
+            a ``[contact]`` mapping: that check; default: the configuration's).
+
+        The ``[contact]`` check is attached as the stop condition ``"contact"``;
+        :meth:`run` without arguments runs to the configuration's ``t_end`` with its output
+        times.
+        """
+        import dataclasses
+
+        from monolayer.freeboundary.config import ContactTable
+
+        cfg = load_config(config)
+        groups = {k: overrides.pop(k) for k in _GROUP_OVERRIDES if k in overrides}
+        if groups:
+            cfg = cfg.with_parameters(**groups)
+        sizes = {k: overrides.pop(k) for k in _MESH_OVERRIDES if k in overrides}
+        if sizes:
+            cfg = dataclasses.replace(cfg, mesh=dataclasses.replace(cfg.mesh, **sizes))
+        contact = overrides.pop("contact", None)
+        if isinstance(contact, Mapping):
+            merged = {**cfg.contact.to_dict(), **contact}
+            cfg = dataclasses.replace(cfg, contact=ContactTable(**merged))
+        kwargs = cfg.simulation_kwargs()
+        import inspect
+
+        allowed = set(inspect.signature(cls.__init__).parameters) - {"self"}
+        unknown = sorted(set(overrides) - allowed)
+        if unknown:
+            raise TypeError(f"from_config() got unknown override(s) {', '.join(unknown)}")
+        kwargs.update(overrides)
+        sim = cls(**kwargs)
+        sim.config = cfg
+        if contact is not False:
+            from monolayer.freeboundary.contact import attach_contact_stop
+
+            attach_contact_stop(
+                sim,
+                rel_distance=float(cfg.contact.rel_distance),
+                continue_on_contact=not cfg.contact.stop,
+                options={"max_turn": float(cfg.contact.max_turn)},
+            )
+        if output_dir is not None:
+            from monolayer.io.outputs import attach_config_outputs
+
+            attach_config_outputs(sim, output_dir)
+        return sim
 
     # --- configuration --------------------------------------------------------------------
     def add_callback(
@@ -289,7 +294,16 @@ class Simulation:
         self.callbacks[name] = (func, schedule or IterationInterval(1))
 
     def add_writer(self, name: str, writer: Any, schedule: Schedule | None = None) -> None:
-        """Output writer with ``write(sim)`` and ``close(sim, result)`` methods on a schedule."""
+        """Add a :class:`~monolayer.freeboundary.schedules.Writer` on a schedule.
+
+        ``writer.write(sim)`` fires at ``t = 0`` of a fresh run and after accepted steps when
+        ``schedule(sim)``; ``initialize(sim)`` (optional) at the start and ``finalize(sim,
+        result)`` (or ``close``) at the end. A schedule with ``next_time`` (such as
+        :class:`~monolayer.freeboundary.schedules.AtOutputTimes`) makes the stepper land on
+        its times.
+        """
+        if not callable(getattr(writer, "write", None)):
+            raise TypeError(f"writer {name!r} has no write(sim) method")
         self.writers[name] = (writer, schedule or AtEnd())
 
     def add_stop_condition(self, name: str, func: Callable[[Simulation], bool | str]) -> None:
@@ -298,10 +312,14 @@ class Simulation:
 
     # --- observation ------------------------------------------------------------------------
     @property
-    def _disc(self) -> Discretisation:
-        if self.disc is None:
-            raise RuntimeError("the simulation has not been started (call run)")
-        return self.disc
+    def t(self) -> float:
+        """Model time of the current state."""
+        return self.state.t
+
+    @property
+    def n_steps(self) -> int:
+        """Accepted steps so far."""
+        return self.state.n_steps
 
     @property
     def edge(self) -> EdgeCurve:
@@ -310,478 +328,237 @@ class Simulation:
             return self.initial_edge
         return self._disc.edge_curve()
 
-    def diagnostics(self) -> dict[str, float]:
-        """Diagnostics of the current (solved) state."""
-        d = self.disc
-        assert d is not None
-        pts = d.edge_points()
-        un = d.normal_speed()
-        area = d.area()
-        return {
-            "L1": diag.amplitude_L1(pts),
-            "L1_cos": diag.cosine_amplitude(pts, self.k),
-            "L_mean": area / self.width,
-            "area": area,
-            "speed_min": float(np.min(un)),
-            "speed_max": float(np.max(un)),
-            "fingers": float(diag.finger_count(pts, prominence=1e-3 * self.mesh_spec.h_edge)),
-            "min_quality": d.min_quality(),
-            "n_nodes": float(d.n_nodes),
-            "remeshes": float(self._remeshes),
-        }
-
-    def timeseries_so_far(self) -> xr.Dataset:
-        """Diagnostics of every accepted step of the current run so far."""
-        return self._dataset(getattr(self, "_rows", []))
-
     # --- the run --------------------------------------------------------------------------
-    def _build(self, edge: EdgeCurve) -> None:
-        self.disc = Discretisation(edge, self.params, self.mesh_spec, self.tangential)
-        self._y = np.zeros(self._disc.size)
-        self._f = self._disc.rhs(self._y)
-        self._q_fresh = self._disc.min_quality()
-        self._mesh_time += self._disc.timings["mesh"]
-
-    def _needs_remesh(self) -> str | None:
-        d = self.disc
-        assert d is not None
-        q = d.min_quality()
-        # never chase a threshold a fresh mesh does not meet: also require a real drop
-        if q < min(self.remesh_quality, 0.8 * self._q_fresh):
-            return f"quality {q:.3f} < {self.remesh_quality}"
-        smin, smax = d.edge_spacing()
-        h = self.mesh_spec.h_edge
-        if smax > 2.0 * h:
-            return f"edge segment {smax:.3g} > 2 h_edge"
-        if smin < 0.2 * h:
-            return f"edge segment {smin:.3g} < 0.2 h_edge"
-        turn, seg = _largest_turn(d.edge_points())
-        finest = 0.5 * h / _REMESH_REFINE  # the graded spacing's floor
-        if turn > _REMESH_TURN and seg > 1.5 * finest:
-            return f"edge turns by {np.degrees(turn):.0f} degrees at one point"
-        return None
-
-    def _remesh_if_needed(self) -> tuple[bool, str | None]:
-        """Remesh when :meth:`_needs_remesh` says so: ``(remeshed, failure message)``."""
-        reason = self._needs_remesh()
-        if reason is None:
-            return False, None
-        try:
-            self._remesh()
-        except Exception as exc:  # noqa: BLE001 - netgen raises its own NgException
-            return False, (
-                f"remeshing ({reason}) failed at t = {self.t:.6g}: {exc}; last good state kept"
-            )
-        return True, None
-
-    def _remesh(self) -> None:
-        assert self.disc is not None
-        old = self.disc
-        y_old, f_old = self._y, self._f
-        # a smooth spline through the P2 edge points, equally spaced at h_edge/2; netgen
-        # occasionally fails on one particular point set ("not all faces meshed", or a mesh
-        # whose fields are NaN): then try slightly different spacings before giving up
-        current = old.edge_curve()
-        for attempt, factor in enumerate(_REMESH_SPACINGS):
-            curve = current.resampled(
-                spacing=factor * self.mesh_spec.h_edge,
-                max_turn=_REMESH_MAX_TURN,
-                refine=_REMESH_REFINE,
-            )
-            try:
-                problem = _edge_problem(curve)
-                if problem is not None:
-                    raise RuntimeError(f"the resampled edge is invalid: {problem}")
-                self._build(curve)
-                # netgen places its own boundary vertices on the spline: check them too
-                problem = _edge_problem(self._disc.edge_curve())
-                if problem is not None:
-                    raise RuntimeError(f"the new mesh's edge is invalid: {problem}")
-                break
-            except Exception:
-                # keep the last good state on the old mesh
-                self.disc, self._y, self._f = old, y_old, f_old
-                old.set_state(y_old, check=False)
-                if attempt == len(_REMESH_SPACINGS) - 1:
-                    raise
-        self._accumulate_timings(old)
-        self._remeshes += 1
-
-    def _accumulate_timings(self, d: Discretisation) -> None:
-        for key, val in d.fields.timings.items():
-            self._timings[key] = self._timings.get(key, 0.0) + val
-        self._timings["motion"] = self._timings.get("motion", 0.0) + d.timings["motion"]
-
     def run(
         self,
-        t_end: float,
+        t_end: float | None = None,
         output_times: Sequence[float] | NDArray[np.float64] | None = None,
         progress: Callable[[float, float], Any] | None = None,
+        resume: Mapping[str, Any] | None = None,
+        *,
         restart: Mapping[str, Any] | None = None,
     ) -> SimulationResult:
-        """Integrate from ``t = 0`` to ``t_end`` (or until a stop criterion).
+        """Integrate from ``t = 0`` (or a checkpoint) to ``t_end`` or a stop criterion.
 
         Writers fire once at ``t = 0`` after the initial solve, then after accepted steps
         when their schedules say so; callbacks fire after accepted steps only.
 
         Parameters
         ----------
-        t_end : float
-            Final time.
+        t_end : float, optional
+            Final time (default: the configuration's, for a run made by :meth:`from_config`).
         output_times : array, optional
             Times at which ``timeseries`` and ``edges`` are recorded; the integrator steps
-            onto them exactly. Default: every accepted step.
+            onto them exactly (as onto the times of landing schedules). Default: the
+            configuration's, else every accepted step.
         progress : callable, optional
             ``progress(t, t_end)`` after every accepted step (e.g. a tqdm update).
-        restart : mapping, optional
+        resume : mapping, optional
             A :meth:`checkpoint_state` of an earlier run of this simulation (same
-            parameters, numerics and ``output_times``): continue from it exactly. The mesh
-            is rebuilt from its reference edge (netgen is deterministic); the displacement,
-            next trial step, FSAL derivative, counters and histories are restored, and the
-            loop is re-entered where the writers returned (at the remesh check).
+            parameters, numerics and output times): continue from it exactly. The mesh is
+            rebuilt from its reference edge; the loop re-enters at the remesh check.
+        restart : mapping, optional
+            Same as ``resume``.
         """
-        if not (t_end > 0 and math.isfinite(t_end)):
-            raise ValueError(f"t_end must be a finite number > 0, got {t_end!r}")
+        self._targets(t_end, output_times)
+        self._progress = progress
+        self._wall0 = time.perf_counter()
+        resume = resume if resume is not None else restart
+        self._start(resume)
+        status, message = int(RunStatus.REACHED_END), f"reached t_end = {self._t_end:g}"
+        try:
+            outcome = self._remesh_if_needed() if resume is not None else None
+            while outcome is None and self.t < self._t_end * (1 - 1e-14):
+                outcome = self.step()
+            if outcome is not None:
+                status, message = outcome
+        except KeyboardInterrupt:
+            status = int(RunStatus.STOPPED)
+            message = f"interrupted at t = {self.t:.6g}; last good state kept"
+        return self._finish(status, message)
+
+    def step(self) -> tuple[int, str] | None:
+        """Attempt one step: ``None`` to go on, or ``(status, message)`` to stop the run."""
+        st, disc = self.state, self._disc
+        dt_try, clipped, t_target = self._trial_step()
+        dt_min = self.dt_min if self.dt_min is not None else 1e-9 * max(1.0, st.t)
+        if dt_try < dt_min:
+            return RunStatus.FAILED, (
+                f"step size collapsed to {dt_try:.3g} at t = {st.t:.6g} "
+                "(stiffness, a singular edge or an invalid mesh); last good state kept"
+            )
+        y_old = st.y
+        out = self.stepper.step(disc.rhs, y_old, st.f, dt_try, self.rtol, self.atol, st.scale)
+        st.evaluations += out.evaluations
+        if not out.accepted:
+            return self._reject(out, y_old)
+        # a step whose edge crosses itself or a mirror is rejected like a failed stage: near
+        # a forming cusp a smaller step may still be fine; when it is not, the step size
+        # collapses and the run stops with this diagnosis
+        disc.set_state(out.y, check=False)
+        curve = disc.edge_curve()
+        problem = edge_problem(curve)
+        if problem is None:
+            return self._accept(out, dt_try, clipped, t_target, curve)
+        if dt_try < _GEOMETRIC_DT_MIN * max(1.0, st.t):
+            disc.set_state(y_old, check=False)
+            return RunStatus.FAILED, (
+                f"{problem} at t = {st.t + dt_try:.6g} for every step down to dt = "
+                f"{dt_try:.3g}: the edge is singular (e.g. a cusp or a closing sulcus); "
+                "last good state kept"
+            )
+        return self._reject(StepOutcome(y_old, None, np.inf, False, 0.5 * dt_try, 0), y_old)
+
+    def _trial_step(self) -> tuple[float, bool, float]:
+        """The step to try, whether it was clipped, and the time it must not pass."""
+        st = self.state
+        t_target = self._t_end
+        if self._outs is not None:
+            ahead = self._outs[self._outs > st.t * (1 + 1e-13) + 1e-14]
+            if ahead.size:
+                t_target = min(t_target, float(ahead[0]))
+        for _, schedule in self.writers.values():
+            landing = getattr(schedule, "next_time", None)
+            t_next = landing(st.t) if callable(landing) else None
+            if t_next is not None:
+                t_target = min(t_target, t_next)
+        dt_try = min(st.dt, t_target - st.t)
+        if self.dt_max is not None:
+            dt_try = min(dt_try, self.dt_max)
+        clipped = dt_try < st.dt
+        if t_target - st.t - dt_try < 1e-3 * dt_try:  # near the target, avoid a sliver step
+            dt_try = t_target - st.t
+        return dt_try, clipped, t_target
+
+    def _reject(self, out: StepOutcome, y_old: NDArray[np.float64]) -> tuple[int, str] | None:
+        """Back to the accepted state with a smaller step; remesh if the mesh tangled."""
+        st = self.state
+        st.rejected += 1
+        st.dt = out.dt_next
+        self._disc.set_state(y_old, check=False)  # the mesh is at the last stage: move it back
+        if not np.isfinite(out.error) and self._disc.min_quality() < 2 * self.remesh_quality:
+            try:
+                self._remesh()
+            except Exception as exc:  # noqa: BLE001 - netgen raises its own NgException
+                return RunStatus.FAILED, (
+                    f"remeshing failed at t = {st.t:.6g}: {exc}; last good state kept"
+                )
+        return None
+
+    def _accept(
+        self,
+        out: StepOutcome,
+        dt_try: float,
+        clipped: bool,
+        t_target: float,
+        curve: EdgeCurve,
+    ) -> tuple[int, str] | None:
+        """Take the step: record, check stops, fire callbacks and writers, remesh if needed."""
+        st = self.state
+        st.t = st.t + dt_try if t_target - st.t - dt_try > 1e-12 else t_target
+        st.y = out.y
+        if out.f_new is None:
+            st.f = self._disc.rhs(st.y)
+            st.evaluations += 1
+        else:
+            st.f = out.f_new
+        st.n_steps += 1
+        st.dt = out.dt_next if not clipped else max(out.dt_next, st.dt)
+        if not np.all(np.isfinite(st.y)):
+            return RunStatus.FAILED, f"NaN in the edge state at t = {st.t:.6g}"
+        self._record(dt_try)
+        self._good = (curve, st.t)  # checked by edge_problem before acceptance
+        if self._progress is not None:
+            self._progress(st.t, self._t_end)
+        stop = self._check_stops(st.rows[-1])
+        self._keep()
+        for func, schedule in self.callbacks.values():
+            if schedule(self):
+                func(self)
+        for writer, schedule in self.writers.values():
+            if schedule(self):
+                writer.write(self)
+        if stop:
+            return RunStatus.STOPPED, stop
+        return self._remesh_if_needed()
+
+    # --- run set-up and tear-down ---------------------------------------------------------
+    def _targets(self, t_end: float | None, output_times: ArrayLike | None) -> None:
+        cfg = self.config
+        if t_end is None:
+            if cfg is None:
+                raise ValueError("give t_end (this simulation has no configuration)")
+            t_end = cfg.t_end
+        require_real("t_end", t_end)
         outs = None
         if output_times is not None:
             outs = np.unique(np.asarray(output_times, float))
             if outs.size and (outs[0] < 0 or outs[-1] > t_end * (1 + 1e-12)):
                 raise ValueError("output_times must lie in [0, t_end]")
-        if self.max_steps is None and self.wall_time_limit is None and not math.isfinite(t_end):
-            raise ValueError("nothing would stop this run")
-        wall0 = time.perf_counter()
-        self._timings: dict[str, float] = {}
-        self._mesh_time = 0.0
-        self._remeshes = 0
-        self.t, self.n_steps = 0.0, 0
-        rejected = evaluations = 0
-        status, message = 0, f"reached t_end = {t_end:g}"
-        rows: list[dict[str, float]] = []
-        out_rows: list[dict[str, float]] = []
-        edges: dict[float, NDArray[np.float64]] = {}
-        self._rows, self._out_rows, self._edges = rows, out_rows, edges
-        if restart is not None:
-            st = restart
-            self.t, self.n_steps = float(st["t"]), int(st["n_steps"])
-            rejected, evaluations = int(st["rejected"]), int(st["evaluations"])
-            self._timings = {k: float(v) for k, v in dict(st.get("timings", {})).items()}
-            self._mesh_time = float(st.get("mesh_time", 0.0))
-            try:
-                self._build(EdgeCurve(np.asarray(st["edge_ref"], dtype=float), self.width))
-            except InvalidMeshError as exc:
-                raise SimulationError(f"restart mesh is invalid: {exc}") from None
-            y = np.array(st["y"], dtype=float)
-            f = np.array(st["f"], dtype=float)
-            if y.shape != (self._disc.size,) or f.shape != y.shape:
-                raise SimulationError(
-                    f"restart state has {y.size} unknowns, the rebuilt mesh {self._disc.size}"
-                )
-            f_check = self._disc.rhs(y)  # also leaves the fields solved at y
-            if not np.array_equal(f_check, f):
-                import warnings
+        elif cfg is not None:
+            outs = cfg.output_times()
+            outs = outs[outs <= t_end * (1 + 1e-12)]
+        self._t_end, self._outs = float(t_end), outs
 
-                warnings.warn(
-                    "restart is not bit-reproducible: F(y) differs from the checkpoint by "
-                    f"{np.max(np.abs(f_check - f)):.3g}",
-                    RuntimeWarning,
-                    stacklevel=2,
-                )
-            self._y, self._f = y, f
-            self._remeshes = int(st["remeshes"])
-            rows[:] = _untable(st["rows"])
-            out_rows[:] = _untable(st["out_rows"])
-            edges.update(
-                {
-                    float(t): np.asarray(e, dtype=float)
-                    for t, e in zip(np.atleast_1d(st["edges_t"]), st["edges"], strict=True)
-                }
-            )
-        else:
+    def _start(self, resume: Mapping[str, Any] | None) -> None:
+        """Build the mesh and the state (fresh, or restored from a checkpoint)."""
+        if resume is None:
+            self.state = st = RunState(stepper=self.stepper.name)
             try:
-                self._build(self.initial_edge)
+                self._install(self._discretise(self.initial_edge))
             except InvalidMeshError as exc:
                 raise SimulationError(f"initial mesh is invalid: {exc}") from None
-            evaluations += 1
-
-        def record(dt: float) -> None:
-            row = {"t": self.t, "dt": dt, **self.diagnostics()}
-            rows.append(row)
-            if outs is None or np.any(np.abs(outs - self.t) <= 1e-12 * max(1.0, self.t)):
-                out_rows.append(row)
-                if outs is not None:
-                    edges[float(self.t)] = self._disc.edge_points()
-
-        def keep(dt: float, scale: float) -> None:
-            # the accepted state a checkpoint continues from (consistent even if an
-            # interrupt arrives in the middle of a step or a remesh)
-            self._accepted = (self._disc, self._y, self._f)
-            self._loop_state = {
-                "dt": dt,
-                "scale": scale,
-                "rejected": rejected,
-                "evaluations": evaluations,
-            }
-
-        if restart is None:
-            record(0.0)
-            if outs is None:
-                edges[0.0] = self._disc.edge_points()
-            scale = _error_scale(self.initial_edge.points)
-            dt = self._initial_dt(scale)
-            keep(dt, scale)
-            # iteration 0: writers see the initial state (fields solved on the initial mesh)
-            for writer, sched in self.writers.values():
-                if sched(self):
-                    writer.write(self)
+            st.evaluations += 1
+            self._record(0.0)
+            if self._outs is None:
+                st.edges[0.0] = self._disc.edge_points()
+            st.scale = error_scale(self.initial_edge.points)
+            st.dt = self._initial_dt(st.scale)
         else:
-            scale, dt = float(restart["scale"]), float(restart["dt"])
-            keep(dt, scale)
+            self._restore(resume)
+        self._keep()
+        self._good = (self._disc.edge_curve(), self.t)
+        for writer, _ in self.writers.values():
+            init = _hook(writer, "initialize")
+            if init is not None:
+                init(self)
+        if resume is None:  # writers see the initial state (fields solved on the initial mesh)
+            for writer, schedule in self.writers.values():
+                if schedule(self):
+                    writer.write(self)
 
-        def remesh_if_needed() -> str | None:
-            # remesh when needed; a fresh mesh restarts the displacement (new error scale)
-            nonlocal evaluations, scale
-            remeshed, failure = self._remesh_if_needed()
-            if remeshed:
-                evaluations += 1
-                scale = _error_scale(self._disc.edge0.points)
-                keep(dt, scale)
-            return failure
-
-        good = (self._disc.edge_curve(), self.t)
-        # a restart enters the loop where the writers returned: at the remesh check
-        pending = restart is not None
-        try:
-            while self.t < t_end * (1 - 1e-14):
-                if pending:
-                    pending = False
-                    failure = remesh_if_needed()
-                    if failure is not None:
-                        status, message = -1, failure
-                        break
-                    continue
-                t_target = t_end
-                if outs is not None:
-                    ahead = outs[outs > self.t * (1 + 1e-13) + 1e-14]
-                    if ahead.size:
-                        t_target = min(t_target, float(ahead[0]))
-                dt_try = min(dt, t_target - self.t)
-                if self.dt_max is not None:
-                    dt_try = min(dt_try, self.dt_max)
-                clipped = dt_try < dt
-                # near the target, avoid a sliver step
-                if t_target - self.t - dt_try < 1e-3 * dt_try:
-                    dt_try = t_target - self.t
-                dt_min = self.dt_min if self.dt_min is not None else 1e-9 * max(1.0, self.t)
-                if dt_try < dt_min:
-                    status, message = (
-                        -1,
-                        (
-                            f"step size collapsed to {dt_try:.3g} at t = {self.t:.6g} "
-                            "(stiffness, a singular edge or an invalid mesh); last good state kept"
-                        ),
-                    )
-                    break
-                y_old = self._y
-                out = self.stepper.step(
-                    self._disc.rhs, y_old, self._f, dt_try, self.rtol, self.atol, scale
-                )
-                evaluations += out.evaluations
-                if out.accepted:
-                    # a step whose edge crosses itself or a mirror is rejected like a failed
-                    # stage: near a forming cusp a smaller step may still be fine; when it
-                    # is not, the step size collapses and the run stops with this diagnosis
-                    self._disc.set_state(out.y, check=False)
-                    new_curve = self._disc.edge_curve()
-                    geometric = _edge_problem(new_curve)
-                    if geometric is not None:
-                        out = StepOutcome(y_old, None, np.inf, False, 0.5 * dt_try, 0)
-                        if dt_try < _GEOMETRIC_DT_MIN * max(1.0, self.t):
-                            status, message = (
-                                -1,
-                                (
-                                    f"{geometric} at t = {self.t + dt_try:.6g} for every step "
-                                    f"down to dt = {dt_try:.3g}: the edge is singular (e.g. a "
-                                    "cusp or a closing sulcus); last good state kept"
-                                ),
-                            )
-                            self._disc.set_state(y_old, check=False)
-                            break
-                if not out.accepted:
-                    rejected += 1
-                    dt = out.dt_next
-                    # the mesh is at the last stage: move it back to the accepted state
-                    self._disc.set_state(y_old, check=False)
-                    if not np.isfinite(out.error):
-                        # invalid stage (tangled mesh, NaN): remesh if the mesh is the problem
-                        if self._disc.min_quality() < 2 * self.remesh_quality:
-                            try:
-                                self._remesh()
-                            except Exception as exc:  # noqa: BLE001 - netgen raises its own NgException
-                                status, message = (
-                                    -1,
-                                    (
-                                        f"remeshing failed at t = {self.t:.6g}: {exc}; "
-                                        "last good state kept"
-                                    ),
-                                )
-                                break
-                            evaluations += 1
-                    continue
-                self.t = self.t + dt_try if t_target - self.t - dt_try > 1e-12 else t_target
-                self._y = out.y
-                if out.f_new is None:
-                    self._f = self._disc.rhs(self._y)
-                    evaluations += 1
-                else:
-                    self._f = out.f_new
-                self.n_steps += 1
-                dt = out.dt_next if not clipped else max(out.dt_next, dt)
-                if not np.all(np.isfinite(self._y)):
-                    status, message = -1, f"NaN in the edge state at t = {self.t:.6g}"
-                    break
-                record(dt_try)
-                good = (new_curve, self.t)  # checked by _edge_problem before acceptance
-                if progress is not None:
-                    progress(self.t, t_end)
-                stop = self._check_stops(rows[-1], wall0)
-                keep(dt, scale)
-                for func, sched in self.callbacks.values():
-                    if sched(self):
-                        func(self)
-                for writer, sched in self.writers.values():
-                    if sched(self):
-                        writer.write(self)
-                if stop:
-                    status, message = 1, stop
-                    break
-                failure = remesh_if_needed()
-                if failure is not None:
-                    status, message = -1, failure
-                    break
-        except KeyboardInterrupt:
-            status, message = 1, f"interrupted at t = {self.t:.6g}; last good state kept"
-        if outs is None and self.t not in edges:
-            edges[float(self.t)] = self._disc.edge_points()
-        self._accumulate_timings(self._disc)
-        wall = time.perf_counter() - wall0
+    def _finish(self, status: int, message: str) -> SimulationResult:
+        st, disc = self.state, self._disc
+        if self._outs is None and st.t not in st.edges:
+            st.edges[float(st.t)] = disc.edge_points()
+        self._accumulate_timings(disc)
+        assert self._good is not None
         stats = {
-            "steps": self.n_steps,
-            "rejected": rejected,
-            "evaluations": evaluations,
-            "remeshes": self._remeshes,
-            "wall_time": wall,
-            "n_nodes_final": self._disc.n_nodes,
-            "timings": {**self._timings, "meshing": self._mesh_time},
+            "steps": st.n_steps,
+            "rejected": st.rejected,
+            "evaluations": st.evaluations,
+            "remeshes": st.remeshes,
+            "wall_time": time.perf_counter() - self._wall0,
+            "n_nodes_final": disc.n_nodes,
+            "timings": {**st.timings, "meshing": st.mesh_time},
             "stepper": self.stepper.name,
         }
+        attrs = self.attrs()
         result = SimulationResult(
-            timeseries=self._dataset(out_rows),
-            steps=self._dataset(rows),
-            edges=edges,
-            status=status,
+            timeseries=diagnostics_dataset(st.out_rows, attrs),
+            steps=diagnostics_dataset(st.rows, attrs),
+            edges=st.edges,
+            status=int(status),
             message=message,
-            edge=good[0],
-            t=good[1],
+            edge=self._good[0],
+            t=self._good[1],
             stats=stats,
         )
         for writer, _ in self.writers.values():
-            writer.close(self, result)
+            finalize = _hook(writer, "finalize", "close")
+            if finalize is not None:
+                finalize(self, result)
         return result
-
-    def last_record(self) -> dict[str, float]:
-        """Diagnostics row (``t``, ``dt`` and :data:`DIAGNOSTICS`) of the last accepted step."""
-        rows = getattr(self, "_rows", None)
-        if not rows:
-            raise RuntimeError("no step recorded yet (call run)")
-        return dict(rows[-1])
-
-    def checkpoint_state(self) -> dict[str, Any]:
-        """Everything :meth:`run` needs to continue exactly from the last accepted step.
-
-        Valid inside callbacks and writers (and after :meth:`run` returns): ``t``,
-        ``n_steps``, the next trial step ``dt``, the error ``scale``, the counters, the
-        reference edge ``edge_ref`` of the current mesh with the displacement ``y`` on it
-        and its FSAL derivative ``f = F(y)``, the diagnostic rows, the output edges and the
-        timings. Arrays, scalars, strings, lists and dicts only, for
-        :func:`monolayer.io.checkpoint.save_checkpoint`; pass it back as
-        ``run(..., restart=state)``.
-        """
-        if self.disc is None or not hasattr(self, "_loop_state"):
-            raise RuntimeError("checkpoint_state() needs a started run")
-        disc, y, f = self._accepted
-        loop = self._loop_state
-        times = sorted(self._edges)
-        return {
-            "resumable": True,
-            "t": float(self.t),
-            "n_steps": int(self.n_steps),
-            "dt": float(loop["dt"]),
-            "scale": float(loop["scale"]),
-            "rejected": int(loop["rejected"]),
-            "evaluations": int(loop["evaluations"]),
-            "remeshes": int(self._remeshes),
-            "edge_ref": np.array(disc.edge0.points, dtype=float),
-            "y": np.array(y, dtype=float),
-            "f": np.array(f, dtype=float),
-            "rows": _table(self._rows),
-            "out_rows": _table(self._out_rows),
-            "edges_t": np.array(times, dtype=float),
-            "edges": [np.array(self._edges[t], dtype=float) for t in times],
-            "timings": {k: float(v) for k, v in self._timings.items()},
-            "mesh_time": float(self._mesh_time),
-            "stepper": self.stepper.name,
-        }
-
-    def _initial_dt(self, scale: float) -> float:
-        if self.dt_initial is not None:
-            return float(self.dt_initial)
-        speed = float(np.max(np.abs(self._f))) or 1.0
-        sc = self.atol + self.rtol * scale
-        q = self.stepper.error_order
-        # the error of a step ~ (dt * speed / scale)^(q+1) * scale; aim at a tenth of sc
-        dt = 0.1 * (0.1 * sc / scale) ** (1.0 / (q + 1)) * scale / speed
-        if self.dt_max is not None:
-            dt = min(dt, self.dt_max)
-        return float(dt)
-
-    def _check_stops(self, row: Mapping[str, float], wall0: float) -> str | None:
-        if self.max_steps is not None and self.n_steps >= self.max_steps:
-            return f"reached max_steps = {self.max_steps}"
-        if self.wall_time_limit is not None and time.perf_counter() - wall0 > self.wall_time_limit:
-            return f"reached wall_time_limit = {self.wall_time_limit:g} s"
-        if self.L1_max is not None and abs(row["L1"]) > self.L1_max:
-            return f"|L1| = {abs(row['L1']):.4g} exceeded L1_max = {self.L1_max:g}"
-        for name, func in self.stop_conditions.items():
-            res = func(self)
-            if res:
-                return res if isinstance(res, str) else f"stop condition {name!r}"
-        return None
-
-    def _dataset(self, rows: list[dict[str, float]]) -> xr.Dataset:
-        from monolayer import __version__
-
-        t = np.array([r["t"] for r in rows])
-        data = {
-            key: ("t", np.array([r[key] for r in rows]), {"long_name": desc})
-            for key, desc in DIAGNOSTICS.items()
-        }
-        attrs = {
-            **{f"param_{k}": v for k, v in self.params.to_dict().items()},
-            "k": self.k,
-            "h_edge": self.mesh_spec.h_edge,
-            "h_bulk": self.mesh_spec.h_bulk,
-            "order": self.mesh_spec.order,
-            "stepper": self.stepper.name,
-            "rtol": self.rtol,
-            "atol": self.atol,
-            "monolayer_version": __version__,
-            "tangential": self.tangential,
-            "error_norm": self.stepper.norm,
-            "remesh_quality": self.remesh_quality,
-            "bulk_growth": self.mesh_spec.bulk_growth,
-            **self.metadata,
-        }
-        return xr.Dataset(data, coords={"t": t}, attrs=attrs)
 
     def __repr__(self) -> str:
         m = self.mesh_spec
@@ -789,16 +566,3 @@ class Simulation:
             f"Simulation({self.params}, k={self.k:g}, h_edge={m.h_edge:g}, "
             f"h_bulk={m.h_bulk:g}, P{m.order}, {self.stepper.name}, rtol={self.rtol:g})"
         )
-
-
-def _table(rows: list[dict[str, float]]) -> dict[str, NDArray[np.float64]]:
-    """Rows of diagnostics as columns (one array per key)."""
-    keys = list(rows[0]) if rows else []
-    return {k: np.array([r[k] for r in rows], dtype=float) for k in keys}
-
-
-def _untable(table: Mapping[str, Any]) -> list[dict[str, float]]:
-    """Inverse of :func:`_table`."""
-    keys = list(table)
-    n = len(np.atleast_1d(table[keys[0]])) if keys else 0
-    return [{k: float(np.atleast_1d(table[k])[i]) for k in keys} for i in range(n)]

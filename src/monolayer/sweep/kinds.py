@@ -310,14 +310,30 @@ def edge_speed(*, Lambda: float, beta: float, alpha: float, L0: float = 1.0) -> 
     return {"u0": _scalar(edge_speed(L0, Lambda, beta, alpha))}
 
 
+def _simulation_config(point: Mapping[str, Any]) -> dict[str, Any]:
+    """A point of the ``simulation`` kind as a run configuration (0 means the default)."""
+    return {
+        "parameters": {name: point[name] for name in ("Lambda", "beta", "alpha", "Ca")},
+        "initial": {"k": point["k"], "amplitude": point["amplitude"]},
+        "mesh": {
+            "h_edge": point["h_edge"] or "auto",
+            "h_bulk": point["h_bulk"] or "auto",
+            "order": point["order"],
+        },
+        "time": {
+            name: point[name]
+            for name in ("t_end", "stepper", "rtol", "atol", "max_steps", "wall_time_limit")
+        },
+        "output": {"n_outputs": 2},  # no intermediate output times for the stepper to land on
+    }
+
+
 def _check_simulation(point: dict[str, Any]) -> None:
+    """The run configuration's own checks (:mod:`monolayer.freeboundary.config`), up front."""
     _check_parameters(point)
-    for name in ("k", "t_end"):
-        if not point[name] > 0:
-            raise ValueError(f"parameter {name!r} must be > 0, got {point[name]!r}")
-    for name in ("h_edge", "h_bulk", "max_steps", "wall_time_limit"):
-        if point[name] < 0:
-            raise ValueError(f"parameter {name!r} must be >= 0 (0: default), got {point[name]!r}")
+    from monolayer.freeboundary.config import load_config
+
+    load_config(_simulation_config(point))
 
 
 @register_kind(
@@ -354,31 +370,20 @@ def simulation(
     """Free-boundary run to t_end; final L1, L_mean, area and finger count.
 
     ``h_edge = 0`` (``h_bulk = 0``) takes the solver's default mesh size
-    (``h_bulk = min(0.25, 5 h_edge)``); ``max_steps = 0`` and ``wall_time_limit = 0`` mean
-    no limit. A run that fails (status -1) raises, so the job is recorded as failed.
+    (:func:`monolayer.freeboundary.mesh.default_mesh`); ``max_steps = 0`` and
+    ``wall_time_limit = 0`` mean no limit. The run is
+    :meth:`Simulation.from_config <monolayer.freeboundary.Simulation.from_config>` of the
+    point (with the default ``[contact]`` check). A run that fails (status -1) raises, so the
+    job is recorded as failed.
     """
-    from monolayer.freeboundary import MeshSpec, Simulation, SimulationError
-    from monolayer.freeboundary.mesh import default_edge_h
-    from monolayer.parameters import Parameters
+    point = dict(locals())  # the keyword arguments of this point
+    from monolayer.freeboundary import Simulation, SimulationError
 
-    params = Parameters(Lambda, beta, alpha, Ca)
-    h = h_edge or default_edge_h(Lambda)
-    mesh = MeshSpec(h_edge=h, h_bulk=h_bulk or min(0.25, 5 * h), order=order)
-    sim = Simulation(
-        params,
-        k=k,
-        amplitude=amplitude,
-        mesh=mesh,
-        stepper=stepper,
-        rtol=rtol,
-        atol=atol,
-        max_steps=max_steps or None,
-        wall_time_limit=wall_time_limit or None,
-    )
+    sim = Simulation.from_config(_simulation_config(point))
     result = sim.run(t_end)
     if result.status < 0:
         raise SimulationError(result.message)
-    last = result.timeseries.isel(t=-1)
+    last = result.steps.isel(t=-1)  # the last accepted step
     return {
         "t_final": float(result.t),
         "L1": float(last["L1"]),
@@ -386,6 +391,6 @@ def simulation(
         "area": float(last["area"]),
         "fingers": float(last["fingers"]) if "fingers" in last else float("nan"),
         "run_status": int(result.status),
-        "steps": int(result.stats.get("steps", len(result.timeseries.t) - 1)),
+        "steps": int(result.stats["steps"]),
         "remeshes": int(result.stats.get("remeshes", 0)),
     }

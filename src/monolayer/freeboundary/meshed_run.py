@@ -1,0 +1,275 @@
+"""The discretised state of a running simulation: mesh, displacement, records, remeshing.
+
+:class:`MeshedRun` is the part of :class:`~monolayer.freeboundary.Simulation` that keeps its
+:class:`~monolayer.freeboundary.runstate.RunState` consistent with the ALE mesh: building a
+discretisation on an edge (:meth:`_discretise`, :meth:`_install`), rebuilding it when the
+mesh degrades (:meth:`_remesh_if_needed`, :meth:`_remesh`), rebuilding it from a checkpoint
+(:meth:`_restore`), and recording the diagnostics of accepted states (:meth:`_record`).
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import xarray as xr
+from numpy.typing import NDArray
+
+from monolayer._version import __version__
+from monolayer.freeboundary import diagnostics as diag
+from monolayer.freeboundary.discretisation import Discretisation, InvalidMeshError
+from monolayer.freeboundary.edge import EdgeCurve
+from monolayer.freeboundary.remeshing import rebuild, remesh_reason
+from monolayer.freeboundary.result import RunStatus, SimulationError, diagnostics_dataset
+from monolayer.freeboundary.runstate import RunState
+
+if TYPE_CHECKING:
+    from monolayer.freeboundary.mesh import MeshSpec
+    from monolayer.parameters import Parameters
+
+__all__ = ["MeshedRun", "error_scale"]
+
+
+def error_scale(points: NDArray[np.float64]) -> float:
+    """Length scale of the local error test: the largest edge height, at least 1.
+
+    Not the width pi/k: x up to pi/k would loosen the tolerance by 1/k on wide cells (31x at
+    k = 0.1).
+    """
+    return max(1.0, float(np.max(np.abs(points[:, 1]))))
+
+
+class MeshedRun:
+    """Mesh and state bookkeeping of a run (mixed into :class:`Simulation`)."""
+
+    params: Parameters
+    k: float
+    width: float
+    mesh_spec: MeshSpec
+    tangential: str
+    linear_solver: str
+    remesh_quality: float
+    rtol: float
+    atol: float
+    dt_initial: float | None
+    dt_max: float | None
+    max_steps: int | None
+    wall_time_limit: float | None
+    L1_max: float | None
+    state: RunState
+    disc: Discretisation | None
+    stepper: Any
+    stop_conditions: dict[str, Any]
+    _accepted: tuple[Discretisation, RunState] | None
+    _q_fresh: float
+    _outs: NDArray[np.float64] | None
+    _wall0: float
+    metadata: dict[str, Any]
+
+    @property
+    def _disc(self) -> Discretisation:
+        if self.disc is None:
+            raise RuntimeError("the simulation has not been started (call run)")
+        return self.disc
+
+    def diagnostics(self) -> dict[str, float]:
+        """Diagnostics (:data:`DIAGNOSTICS` but ``dt``) of the current (solved) state."""
+        d = self._disc
+        pts = d.edge_points()
+        un = d.normal_speed()
+        area = d.area()
+        return {
+            "L1": diag.amplitude_L1(pts),
+            "L1_cos": diag.cosine_amplitude(pts, self.k),
+            "L_mean": area / self.width,
+            "area": area,
+            "speed_min": float(np.min(un)),
+            "speed_max": float(np.max(un)),
+            "fingers": float(diag.finger_count(pts, prominence=1e-3 * self.mesh_spec.h_edge)),
+            "min_quality": d.min_quality(),
+            "n_nodes": float(d.n_nodes),
+            "remeshes": float(self.state.remeshes),
+        }
+
+    def timeseries_so_far(self) -> xr.Dataset:
+        """Diagnostics of every accepted step of the current run so far."""
+        return diagnostics_dataset(self.state.rows, self.attrs())
+
+    def last_record(self) -> dict[str, float]:
+        """Diagnostics row (``t``, ``dt`` and :data:`DIAGNOSTICS`) of the last accepted step."""
+        if not self.state.rows:
+            raise RuntimeError("no step recorded yet (call run)")
+        return dict(self.state.rows[-1])
+
+    def checkpoint_state(self) -> dict[str, Any]:
+        """The last accepted :class:`RunState` as a checkpoint mapping.
+
+        Valid inside callbacks and writers (and after :meth:`run` returns); pass it back as
+        ``run(..., resume=state)`` to continue exactly.
+        """
+        if self._accepted is None:
+            raise RuntimeError("checkpoint_state() needs a started run")
+        disc, accepted = self._accepted
+        state = accepted.to_checkpoint()
+        state["edge_ref"] = np.array(disc.edge0.points, dtype=float)
+        state["timings"] = {k: float(v) for k, v in self.state.timings.items()}
+        state["mesh_time"] = float(self.state.mesh_time)
+        return state
+
+    def attrs(self) -> dict[str, Any]:
+        """Attributes of the output datasets: parameters, numerics, package version."""
+        return {
+            **{f"param_{k}": v for k, v in self.params.to_dict().items()},
+            "k": self.k,
+            "h_edge": self.mesh_spec.h_edge,
+            "h_bulk": self.mesh_spec.h_bulk,
+            "order": self.mesh_spec.order,
+            "stepper": self.stepper.name,
+            "rtol": self.rtol,
+            "atol": self.atol,
+            "monolayer_version": __version__,
+            "tangential": self.tangential,
+            "error_norm": self.stepper.norm,
+            "linear_solver": self.linear_solver,
+            "remesh_quality": self.remesh_quality,
+            "bulk_growth": self.mesh_spec.bulk_growth,
+            **self.metadata,
+        }
+
+    def _restore(self, resume: Mapping[str, Any]) -> None:
+        try:
+            st = RunState.from_checkpoint(resume)
+        except ValueError as exc:
+            raise SimulationError(str(exc)) from None
+        if st.stepper and st.stepper != self.stepper.name:
+            raise SimulationError(
+                f"checkpoint of stepper {st.stepper!r}, not {self.stepper.name!r}"
+            )
+        y, f = st.y, st.f
+        self.state = st
+        try:
+            self._install(self._discretise(EdgeCurve(st.edge_ref, self.width)))
+        except InvalidMeshError as exc:
+            raise SimulationError(f"restart mesh is invalid: {exc}") from None
+        if y.shape != (self._disc.size,):
+            raise SimulationError(
+                f"restart state has {y.size} unknowns, the rebuilt mesh {self._disc.size}"
+            )
+        f_check = self._disc.rhs(y)  # also leaves the fields solved at y
+        if not np.array_equal(f_check, f):
+            warnings.warn(
+                "restart is not bit-reproducible: F(y) differs from the checkpoint by "
+                f"{np.max(np.abs(f_check - f)):.3g}",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+        st.y, st.f = y, f
+
+    # --- state helpers ----------------------------------------------------------------------
+    def _discretise(self, edge: EdgeCurve) -> tuple[Discretisation, NDArray[np.float64]]:
+        """Mesh the domain below ``edge`` and solve at zero displacement: (disc, F(0))."""
+        disc = Discretisation(
+            edge, self.params, self.mesh_spec, self.tangential, self.linear_solver
+        )
+        return disc, disc.rhs(np.zeros(disc.size))
+
+    def _install(self, built: tuple[Discretisation, NDArray[np.float64]]) -> None:
+        disc, f = built
+        self.disc = disc
+        st = self.state
+        st.y, st.f = np.zeros(disc.size), f
+        st.edge_ref = np.array(disc.edge0.points, dtype=float)
+        st.mesh_time += disc.timings["mesh"]
+        self._q_fresh = disc.min_quality()
+
+    def _keep(self) -> None:
+        """Remember the accepted state a checkpoint continues from (consistent even if an
+        interrupt arrives in the middle of a step or a remesh)."""
+        self._accepted = (self._disc, self.state.snapshot())
+
+    def _record(self, dt: float) -> None:
+        st = self.state
+        row = {"t": st.t, "dt": dt, **self.diagnostics()}
+        st.rows.append(row)
+        outs = self._outs
+        if outs is None or np.any(np.abs(outs - st.t) <= 1e-12 * max(1.0, st.t)):
+            st.out_rows.append(row)
+            if outs is not None:
+                st.edges[float(st.t)] = self._disc.edge_points()
+
+    def _remesh_if_needed(self) -> tuple[int, str] | None:
+        """Remesh when the mesh needs it; a failure stops the run (``(status, message)``)."""
+        d = self._disc
+        reason = remesh_reason(
+            d.min_quality(),
+            self._q_fresh,
+            d.edge_spacing(),
+            d.edge_points(),
+            self.mesh_spec.h_edge,
+            self.remesh_quality,
+        )
+        if reason is None:
+            return None
+        try:
+            self._remesh()
+        except Exception as exc:  # noqa: BLE001 - netgen raises its own NgException
+            return RunStatus.FAILED, (
+                f"remeshing ({reason}) failed at t = {self.t:.6g}: {exc}; last good state kept"
+            )
+        self._keep()
+        return None
+
+    def _remesh(self) -> None:
+        """A new mesh from the current edge; the displacement restarts at zero."""
+        old, y_old = self._disc, self.state.y
+        try:
+            built = rebuild(
+                old.edge_curve(),
+                self.mesh_spec.h_edge,
+                self._discretise,
+                lambda b: b[0].edge_curve(),
+            )
+        except Exception:
+            old.set_state(y_old, check=False)  # keep the last good state on the old mesh
+            raise
+        self._accumulate_timings(old)
+        self._install(built)
+        st = self.state
+        st.remeshes += 1
+        st.evaluations += 1
+        st.scale = error_scale(self._disc.edge0.points)
+
+    def _accumulate_timings(self, d: Discretisation) -> None:
+        timings = self.state.timings
+        for key, val in d.fields.timings.items():
+            timings[key] = timings.get(key, 0.0) + val
+        timings["motion"] = timings.get("motion", 0.0) + d.timings["motion"]
+
+    def _initial_dt(self, scale: float) -> float:
+        if self.dt_initial is not None:
+            return float(self.dt_initial)
+        speed = float(np.max(np.abs(self.state.f))) or 1.0
+        sc = self.atol + self.rtol * scale
+        q = self.stepper.error_order
+        # the error of a step ~ (dt * speed / scale)^(q+1) * scale; aim at a tenth of sc
+        dt = 0.1 * (0.1 * sc / scale) ** (1.0 / (q + 1)) * scale / speed
+        if self.dt_max is not None:
+            dt = min(dt, self.dt_max)
+        return float(dt)
+
+    def _check_stops(self, row: Mapping[str, float]) -> str | None:
+        if self.max_steps is not None and self.n_steps >= self.max_steps:
+            return f"reached max_steps = {self.max_steps}"
+        wall = time.perf_counter() - self._wall0
+        if self.wall_time_limit is not None and wall > self.wall_time_limit:
+            return f"reached wall_time_limit = {self.wall_time_limit:g} s"
+        if self.L1_max is not None and abs(row["L1"]) > self.L1_max:
+            return f"|L1| = {abs(row['L1']):.4g} exceeded L1_max = {self.L1_max:g}"
+        for name, func in self.stop_conditions.items():
+            res = func(self)
+            if res:
+                return res if isinstance(res, str) else f"stop condition {name!r}"
+        return None

@@ -1,0 +1,125 @@
+"""When the ALE mesh of a run is rebuilt, and how (from the current edge curve).
+
+The mesh follows the edge by a harmonic extension of its displacement; elements distort as
+the edge deforms. :func:`remesh_reason` says when a new mesh is needed (quality, edge spacing,
+a sharpening corner), :func:`rebuild` makes it: a smooth curve through the current edge
+points resampled with curvature grading (points at most ``MAX_TURN`` radians apart in turning,
+spacing ``h_edge/2`` down to ``h_edge/8``), meshed anew, retried with other spacings when the
+mesher fails, and checked so that a remesh never creates a crossing edge.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TypeVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from monolayer.freeboundary.edge import EdgeCurve
+
+__all__ = ["edge_problem", "largest_turn", "remesh_reason", "rebuild"]
+
+#: Remeshing grades the edge points by curvature: at most this turning (radians) between
+#: neighbouring points, down to 1/REFINE of the spacing (EdgeCurve.resampled).
+MAX_TURN = 0.1
+REFINE = 4.0
+
+#: Remesh when the edge turns by more than this (radians) at one point whose segments are
+#: still longer than the finest graded spacing (a sharpening trough).
+TURN_TRIGGER = 0.35
+
+#: Edge-point spacings (in h_edge) tried in turn when the mesher fails.
+SPACINGS = (0.5, 0.45, 0.55, 0.4)
+
+D = TypeVar("D")
+
+
+def largest_turn(points: NDArray[np.float64]) -> tuple[float, float]:
+    """Largest turning angle between consecutive segments and the shorter segment there."""
+    seg = np.diff(points, axis=0)
+    length = np.linalg.norm(seg, axis=1)
+    a, b = seg[:-1], seg[1:]
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    dot = (a * b).sum(axis=1)
+    turn = np.abs(np.arctan2(cross, dot))
+    if not len(turn):
+        return 0.0, 0.0
+    i = int(np.argmax(turn))
+    return float(turn[i]), float(min(length[i], length[i + 1]))
+
+
+def edge_problem(curve: EdgeCurve) -> str | None:
+    """Diagnosis of an edge the solver cannot continue with, or ``None``."""
+    tol = 1e-9 * curve.width
+    x = curve.x
+    if np.any(x < -tol) or np.any(x > curve.width + tol):
+        return "the edge crossed a mirror line (a sulcus closing at the mirror)"
+    if not curve.is_graph() and curve.self_intersects():
+        return "the edge intersects itself (fingers or a sulcus touching)"
+    return None
+
+
+def remesh_reason(
+    quality: float,
+    fresh_quality: float,
+    spacing: tuple[float, float],
+    points: NDArray[np.float64],
+    h_edge: float,
+    remesh_quality: float,
+) -> str | None:
+    """Why the current mesh should be rebuilt, or ``None``.
+
+    Parameters
+    ----------
+    quality, fresh_quality : float
+        Smallest element quality now and right after the last (re)mesh.
+    spacing : (float, float)
+        Smallest and largest edge segment.
+    points : (N, 2) array
+        Edge points.
+    h_edge, remesh_quality : float
+        Target edge spacing and quality threshold.
+    """
+    # never chase a threshold a fresh mesh does not meet: also require a real drop
+    if quality < min(remesh_quality, 0.8 * fresh_quality):
+        return f"quality {quality:.3f} < {remesh_quality}"
+    smin, smax = spacing
+    if smax > 2.0 * h_edge:
+        return f"edge segment {smax:.3g} > 2 h_edge"
+    if smin < 0.2 * h_edge:
+        return f"edge segment {smin:.3g} < 0.2 h_edge"
+    turn, seg = largest_turn(points)
+    finest = 0.5 * h_edge / REFINE  # the graded spacing's floor
+    if turn > TURN_TRIGGER and seg > 1.5 * finest:
+        return f"edge turns by {np.degrees(turn):.0f} degrees at one point"
+    return None
+
+
+def rebuild(
+    current: EdgeCurve,
+    h_edge: float,
+    build: Callable[[EdgeCurve], D],
+    edge_of: Callable[[D], EdgeCurve],
+) -> D:
+    """A new discretisation from the current edge, trying the spacings :data:`SPACINGS`.
+
+    ``build(curve)`` meshes and solves on a curve (it may raise); ``edge_of(new)`` is the
+    edge of the new mesh (the mesher places its own boundary vertices on the spline: they
+    are checked too). The last failure is raised when every spacing fails.
+    """
+    for attempt, factor in enumerate(SPACINGS):
+        curve = current.resampled(spacing=factor * h_edge, max_turn=MAX_TURN, refine=REFINE)
+        try:
+            problem = edge_problem(curve)
+            if problem is not None:
+                raise RuntimeError(f"the resampled edge is invalid: {problem}")
+            new = build(curve)
+            problem = edge_problem(edge_of(new))
+            if problem is not None:
+                raise RuntimeError(f"the new mesh's edge is invalid: {problem}")
+            return new
+        except Exception:
+            if attempt == len(SPACINGS) - 1:
+                raise
+    raise AssertionError("unreachable")
