@@ -38,7 +38,7 @@ from numba import njit, vectorize
 from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import solve_ivp
 
-from monolayer.numerics.scalar import T1, T_divided1, expm1_1, sinhc1, tanhc1
+from monolayer.numerics.scalar import T1, T_divided1, coth1, expm1_1, lam_coth1, sinhc1
 from monolayer.numerics.special import divided_difference, sinhc, tanhc
 from monolayer.parameters import Parameters
 
@@ -83,7 +83,7 @@ def _coefficients1(L, Lambda):
     """:math:`\\Lambda\\coth(\\Lambda L)` and
     :math:`\\Lambda^2\\cosh(2\\Lambda L)/\\sinh^2(\\Lambda L)` (scalar, overflow-free)."""
     x = Lambda * L
-    lam_coth = 1.0 / (tanhc1(x) * L)
+    lam_coth = lam_coth1(Lambda, L)
     if x < 1.0:
         c2 = np.cosh(2.0 * x) / (sinhc1(x) ** 2 * L * L)
     else:
@@ -107,7 +107,25 @@ def _coefficients(L: NDArray, Lambda: NDArray) -> tuple[NDArray, NDArray]:
 
 
 def _as_arrays(*values: ArrayLike) -> list[NDArray]:
-    return [np.asarray(v, dtype=float) for v in np.broadcast_arrays(*values)]
+    """Broadcast float arrays; contiguous writeable copies (never read-only broadcast views)."""
+    arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in values))
+    return [np.array(a, dtype=float, order="C") for a in arrays]
+
+
+def _check_finite(what: str, result: NDArray, L0: NDArray, Lambda: NDArray, beta: NDArray) -> None:
+    """A non-finite result of finite inputs overflowed float64: refuse it, naming the point."""
+    bad = ~np.isfinite(result)
+    if np.any(bad):
+        i = np.flatnonzero(bad.ravel())[0]
+        raise ValueError(
+            f"{what}: the result overflows float64 at L0 = {L0.ravel()[i]:g}, "
+            f"Lambda = {Lambda.ravel()[i]:g}, beta = {beta.ravel()[i]:g} "
+            "(u0 grows like L0^2/6 for Lambda = beta = 0)"
+        )
+
+
+#: Smallest supported half-width: the variation scale 1/L0^2 of T(s) overflows far below it.
+L0_MIN = 1e-100
 
 
 def _check_domain(L0: NDArray, Lambda: NDArray, beta: NDArray, alpha: NDArray) -> None:
@@ -116,6 +134,8 @@ def _check_domain(L0: NDArray, Lambda: NDArray, beta: NDArray, alpha: NDArray) -
             raise ValueError(f"{name} must be finite")
     if np.any(L0 <= 0):
         raise ValueError("L0 must be > 0")
+    if np.any(L0 < L0_MIN):
+        raise ValueError(f"L0 must be >= {L0_MIN:g} (1/L0^2 overflows below), got {L0.min():g}")
     if np.any(Lambda < 0):
         raise ValueError("Lambda must be >= 0")
     if np.any(beta < 0):
@@ -175,21 +195,61 @@ def base_flow(
 
 
 @njit(cache=True, nogil=True)
-def _edge_speed_parts1(L, Lambda, beta):
-    """:math:`u_0(L_0) = E_0 + \\alpha E_1`: traction part and per-unit-alpha part (scalar)."""
+def _edge_speed_scaled1(L, Lambda, beta):
+    """:math:`u_0(L_0) = (e_0 + \\alpha e_1)/s`: traction part, per-unit-alpha part, scale.
+
+    For :math:`x = \\Lambda L_0 \\ge 1` and :math:`\\beta \\le \\Lambda^2` the closed form is
+    rearranged (exactly; ``docs/model.md``) into a form without cancellation or overflow,
+    scaled by :math:`s = \\Lambda` (the polarity is a boundary layer of width
+    :math:`1/\\Lambda`, and both parts are :math:`O(1/\\Lambda)`). With :math:`r = q/\\Lambda`,
+
+    .. math::
+
+        \\Lambda E_0 = \\frac{\\coth(x)\\,T(q^2) - 1/\\Lambda}{2(1 - r^2)}, \\qquad
+        \\Lambda E_1 = \\frac{\\coth x - \\tfrac12 r\\tanh(q L_0)
+          - x\\,T(q^2)/(L_0\\sinh^2 x)}{4 - r^2}.
+
+    Otherwise the divided-difference form of the module docstring, with ``s = 1``.
+    """
     q2 = 0.5 * beta
+    x = Lambda * L
+    if x >= 1.0 and beta <= Lambda * Lambda:
+        q = np.sqrt(q2)
+        r = q / Lambda
+        Tq = T1(q2, L)
+        cx = coth1(x)
+        xc = min(x, 400.0)  # x / sinh^2 x < 1e-340 beyond: the term is 0 (and x may be inf)
+        e = np.exp(-2.0 * xc)
+        inv_sinh2 = 4.0 * e / (1.0 - e) ** 2
+        e0 = 0.5 * (cx * Tq - 1.0 / Lambda) / (1.0 - r * r)
+        e1 = (cx - 0.5 * r * (q * Tq) - xc * (Tq / L) * inv_sinh2) / (4.0 - r * r)
+        return e0, e1, Lambda
     lam2 = Lambda * Lambda
     lam_coth, c2 = _coefficients1(L, Lambda)
     E0 = -0.5 * lam_coth * T_divided1(lam2, q2, L)
     E1 = 0.5 * T1(q2, L) + c2 * T_divided1(4.0 * lam2, q2, L)
-    return E0, E1
+    return E0, E1, 1.0
+
+
+@njit(cache=True, nogil=True)
+def _edge_speed_parts1(L, Lambda, beta):
+    """:math:`u_0(L_0) = E_0 + \\alpha E_1`: traction part and per-unit-alpha part (scalar)."""
+    e0, e1, s = _edge_speed_scaled1(L, Lambda, beta)
+    return e0 / s, e1 / s
+
+
+@njit(cache=True, nogil=True)
+def _alpha_c1(L, Lambda, beta):
+    """:math:`\\alpha_c = -E_0/E_1` from the scaled parts (no underflow for huge Lambda)."""
+    e0, e1, _ = _edge_speed_scaled1(L, Lambda, beta)
+    return -e0 / e1
 
 
 @njit(cache=True, nogil=True)
 def edge_speed_point(L, Lambda, beta, alpha):
     """Scalar compiled :func:`edge_speed`."""
-    E0, E1 = _edge_speed_parts1(L, Lambda, beta)
-    return E0 + alpha * E1
+    e0, e1, s = _edge_speed_scaled1(L, Lambda, beta)
+    return (e0 + alpha * e1) / s
 
 
 @vectorize(["float64(float64, float64, float64)"], cache=True)
@@ -200,6 +260,16 @@ def _E0(L, Lambda, beta):
 @vectorize(["float64(float64, float64, float64)"], cache=True)
 def _E1(L, Lambda, beta):
     return _edge_speed_parts1(L, Lambda, beta)[1]
+
+
+@vectorize(["float64(float64, float64, float64)"], cache=True)
+def _alpha_c(L, Lambda, beta):
+    return _alpha_c1(L, Lambda, beta)
+
+
+@vectorize(["float64(float64, float64, float64, float64)"], cache=True)
+def _edge_speed(L, Lambda, beta, alpha):
+    return edge_speed_point(L, Lambda, beta, alpha)
 
 
 def _edge_speed_parts(L0: NDArray, Lambda: NDArray, beta: NDArray) -> tuple[NDArray, NDArray]:
@@ -223,8 +293,10 @@ def edge_speed(L0: ArrayLike, Lambda: ArrayLike, beta: ArrayLike, alpha: ArrayLi
     """
     L0, Lambda, beta, alpha = _as_arrays(L0, Lambda, beta, alpha)
     _check_domain(L0, Lambda, beta, alpha)
-    E0, E1 = _edge_speed_parts(L0, Lambda, beta)
-    return E0 + alpha * E1
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # checked below
+        u0 = _edge_speed(L0, Lambda, beta, alpha)
+    _check_finite("edge_speed", u0, L0, Lambda, beta)
+    return u0
 
 
 def long_time_speed(Lambda: ArrayLike, beta: ArrayLike) -> NDArray:
@@ -253,8 +325,10 @@ def critical_alpha(Lambda: ArrayLike, beta: ArrayLike, L0: ArrayLike = 1.0) -> N
     """
     Lambda, beta, L0 = _as_arrays(Lambda, beta, L0)
     _check_domain(L0, Lambda, beta, np.zeros_like(L0))
-    E0, E1 = _edge_speed_parts(L0, Lambda, beta)
-    return -E0 / E1
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # checked below
+        ac = _alpha_c(L0, Lambda, beta)
+    _check_finite("critical_alpha", ac, L0, Lambda, beta)
+    return ac
 
 
 def wetting_state(params: Parameters, L0: float = 1.0, rtol: float = 1e-9) -> str:

@@ -60,13 +60,36 @@ def main(argv: list[str] | None = None) -> int:
             warnings.simplefilter("always")
             warnings.showwarning = _one_line_warning
             result = args.func(args)
-    except (ValueError, UsageError, FileNotFoundError) as exc:
-        print(f"monolayer {args.command}: error: {exc}", file=sys.stderr)
+    except (ValueError, UsageError) as exc:
+        _error(args.command, str(exc))
+        return 2
+    except OSError as exc:  # FileNotFoundError, PermissionError, IsADirectoryError, ...
+        _error(args.command, _os_message(exc))
+        return 2
+    except MemoryError:
+        _error(args.command, "out of memory (lower the grid sizes or --max-points)")
         return 2
     except KeyboardInterrupt:
         print(f"monolayer {args.command}: interrupted", file=sys.stderr)
         return 130
     return int(result or 0)
+
+
+def _error(command: str, message: str) -> None:
+    """One line on stderr, whatever the message holds."""
+    text = " ".join(message.split()) or "failed"
+    print(f"monolayer {command}: error: {text}", file=sys.stderr)
+
+
+def _os_message(exc: OSError) -> str:
+    """``REASON: 'PATH'`` of an OS error (the path named once)."""
+    reason = exc.strerror or str(exc)
+    if exc.filename is not None and str(exc.filename) not in reason:
+        where = repr(str(exc.filename))
+        if exc.filename2 is not None:
+            where += f" -> {str(exc.filename2)!r}"
+        return f"{reason}: {where}"
+    return reason
 
 
 def _one_line_warning(message, category, filename, lineno, file=None, line=None):  # noqa: ANN001

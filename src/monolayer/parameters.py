@@ -22,7 +22,7 @@ import math
 import numbers
 import tomllib
 import warnings
-from dataclasses import asdict, dataclass, fields
+from dataclasses import MISSING, asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -69,23 +69,49 @@ def _warn_range(name: str, value: float, low: float, high: float, unit: str) -> 
 
 
 def _read_toml(path: str | Path) -> dict[str, Any]:
+    """The TOML document of ``path``; every problem is a ``ValueError`` naming the file."""
     path = Path(path)
+    name = repr(str(path))
+    if not str(path).strip():
+        raise ValueError("parameter file: empty file name")
     try:
         with path.open("rb") as fh:
-            return tomllib.load(fh)
+            data = tomllib.load(fh)
     except FileNotFoundError:
-        raise ValueError(f"parameter file {str(path)!r} does not exist") from None
+        raise ValueError(f"parameter file {name} does not exist") from None
+    except IsADirectoryError:
+        raise ValueError(f"parameter file {name} is a directory, not a TOML file") from None
+    except OSError as exc:
+        raise ValueError(f"parameter file {name} cannot be read: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"parameter file {name} is not a text (UTF-8 TOML) file") from None
     except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"parameter file {str(path)!r} is not valid TOML: {exc}") from None
+        raise ValueError(f"parameter file {name} is not valid TOML: {exc}") from None
+    if not data:
+        raise ValueError(
+            f"parameter file {name} is empty: expected a [parameters] table (Lambda, beta, "
+            "alpha, Ca) or a [physical] table"
+        )
+    return data
 
 
 def _only_known(cls: type, data: dict[str, Any], where: str) -> dict[str, Any]:
+    """``data`` if its keys are fields of ``cls`` and every required field is there."""
+    if not isinstance(data, dict):
+        raise ValueError(f"{where} must be a table of values, got {type(data).__name__}")
     known = {f.name for f in fields(cls)}
     unknown = sorted(set(data) - known)
     if unknown:
         raise ValueError(
             f"unknown parameter(s) {', '.join(map(repr, unknown))} in {where}; "
             f"allowed: {', '.join(sorted(known))}"
+        )
+    required = [f.name for f in fields(cls) if f.default is MISSING]
+    missing = [n for n in required if n not in data]
+    if missing:
+        raise ValueError(
+            f"missing parameter(s) {', '.join(map(repr, missing))} in {where} "
+            f"(required: {', '.join(required)})"
         )
     return data
 
@@ -264,7 +290,12 @@ class PhysicalParameters:
         """Read the ``[physical]`` table (or top-level physical keys) of a TOML file."""
         data = _read_toml(path)
         table = data.get("physical", data)
-        return cls.from_dict(table)
+        return cls.from_dict_in(table, f"[physical] of {str(path)!r}")
+
+    @classmethod
+    def from_dict_in(cls, data: Any, where: str) -> PhysicalParameters:
+        """:meth:`from_dict` with ``where`` (e.g. the file) in every error message."""
+        return cls(**_only_known(cls, data, where))
 
     def to_toml(self, path: str | Path) -> None:
         """Write a ``[physical]`` TOML table."""
@@ -282,10 +313,36 @@ def load_parameters(path: str | Path) -> tuple[Parameters, PhysicalParameters | 
         The dimensionless groups, and the physical values they came from (or ``None``).
     """
     data = _read_toml(path)
-    if "physical" in data:
-        physical = PhysicalParameters.from_dict(data["physical"])
-        return physical.to_dimensionless(), physical
-    table = data.get("parameters", data)
-    if not isinstance(table, dict):
-        raise ValueError(f"{path}: [parameters] must be a table")
-    return Parameters.from_dict(table), None
+    name = repr(str(path))
+    if "physical" in data and "parameters" in data:
+        raise ValueError(
+            f"parameter file {name} has both [parameters] and [physical]; give one of them"
+        )
+    try:
+        if "physical" in data:
+            _only_tables(data, "physical", name)
+            physical = PhysicalParameters(
+                **_only_known(PhysicalParameters, data["physical"], f"[physical] of {name}")
+            )
+            return physical.to_dimensionless(), physical
+        if "parameters" in data:
+            _only_tables(data, "parameters", name)
+            table, where = data["parameters"], f"[parameters] of {name}"
+        else:
+            table, where = data, f"parameter file {name}"
+        return Parameters(**_only_known(Parameters, table, where)), None
+    except ValueError as exc:
+        message = str(exc)
+        if name not in message:
+            message = f"parameter file {name}: {message}"
+        raise ValueError(message) from None
+
+
+def _only_tables(data: dict[str, Any], table: str, name: str) -> None:
+    """Nothing but ``[table]`` in the file (other keys would be silently ignored)."""
+    other = sorted(k for k in data if k != table)
+    if other:
+        raise ValueError(
+            f"parameter file {name}: unexpected key(s) {', '.join(map(repr, other))} "
+            f"next to [{table}]"
+        )

@@ -68,11 +68,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run_figures(args: argparse.Namespace) -> int:
     """Handler: returns the exit code (ValueError for bad input)."""
+    from monolayer.commands.common import check_output_dir, check_output_file
     from monolayer.figures import make_figures, parse_only
+    from monolayer.io.atomic import atomic_write_text
 
     names = parse_only(args.only)  # validates before any work
     if args.max_run_seconds is not None and not args.max_run_seconds > 0:
         raise ValueError("--max-run-seconds must be > 0")
+    check_output_dir(args.out, "--out")
+    check_output_dir(args.cache, "--cache")
+    check_output_file(args.gallery, "--gallery")
 
     def log(msg: str) -> None:
         print(msg, file=sys.stderr, flush=True)
@@ -111,8 +116,8 @@ def run_figures(args: argparse.Namespace) -> int:
             [(r.name, x) for r in reports for x in r.runs], mode
         )
         out = Path(args.out)
-        (out / "statements.md").write_text(statements_markdown(rows))
-        (out / "statements.json").write_text(json.dumps(rows, indent=2))
+        atomic_write_text(out / "statements.md", statements_markdown(rows))
+        atomic_write_text(out / "statements.json", json.dumps(rows, indent=2))
         log(f"wrote {out / 'statements.md'}")
         if args.gallery:
             from monolayer.figures.gallery import gallery_markdown
@@ -120,7 +125,8 @@ def run_figures(args: argparse.Namespace) -> int:
             page = Path(args.gallery)
             page.parent.mkdir(parents=True, exist_ok=True)
             command = _command_line(args)
-            page.write_text(
+            atomic_write_text(
+                page,
                 gallery_markdown(
                     reports,
                     statements_markdown(rows),
@@ -128,10 +134,10 @@ def run_figures(args: argparse.Namespace) -> int:
                     image_dir=out,
                     mode=mode,
                     command=command,
-                )
+                ),
             )
             log(f"wrote {page}")
-    Path(args.out, "figures_summary.json").write_text(json.dumps(summary, indent=2))
+    atomic_write_text(Path(args.out, "figures_summary.json"), json.dumps(summary, indent=2))
     computed = sum(1 for r in reports for x in r.runs if not x.cached and x.status != "unavailable")
     cached = sum(1 for r in reports for x in r.runs if x.cached)
     print(

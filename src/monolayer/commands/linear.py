@@ -7,21 +7,36 @@ import argparse
 import numpy as np
 
 from monolayer.commands.common import (
+    add_max_points_option,
     add_parameter_options,
+    check_output_file,
     emit_json,
     parameters_from_args,
     parse_range,
+    point_limit,
     print_table,
+    refuse_conflicts,
 )
 from monolayer.io.netcdf import save_dataset
 from monolayer.linear.stability import LinearStability, most_unstable_map
+from monolayer.numerics.limits import check_size
 from monolayer.parameters import Parameters, load_parameters
 
+#: Trial wavenumbers per (Lambda, beta) point of the map's search (its largest array).
+MAP_K_GRID = 41
 
-def _outputs(p: argparse.ArgumentParser) -> None:
+
+def _outputs(p: argparse.ArgumentParser, grid: str) -> None:
     p.add_argument("--out", metavar="FILE.nc", help="write the result as NetCDF")
     p.add_argument("--plot", metavar="FILE.png", help="write a figure (PNG or PDF)")
     p.add_argument("--json", action="store_true", help="print scalar answers as JSON")
+    add_max_points_option(p, grid)
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Output paths are checked before any computation."""
+    check_output_file(args.out, "--out")
+    check_output_file(args.plot, "--plot")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -35,7 +50,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     d.add_argument("--k", default="0.01:10:200", help="wavenumbers (default 0.01:10:200)")
     d.add_argument("--log", action="store_true", help="log-spaced --k range")
     d.add_argument("--L0", default="1", help="front half-width(s) (default 1)")
-    _outputs(d)
+    _outputs(d, "a k x L0 grid")
     d.set_defaults(func=run_dispersion)
 
     a = subparsers.add_parser(
@@ -47,7 +62,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     a.add_argument("--k", default="0.1,0.5,1,2", help="wavenumbers (default 0.1,0.5,1,2)")
     a.add_argument("--log", action="store_true", help="log-spaced --k range")
     a.add_argument("--t", default="0:10:201", help="output times (default 0:10:201)")
-    _outputs(a)
+    _outputs(a, "a t x k grid")
     a.set_defaults(func=run_amplitude)
 
     m = subparsers.add_parser(
@@ -58,21 +73,24 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     m.add_argument("--Lambda", default="0:8:41", help="Lambda range (default 0:8:41)")
     m.add_argument("--beta", default="0:3.2:41", help="beta range (default 0:3.2:41)")
-    m.add_argument("--alpha", type=float, default=0.0, help="contractility (default 0)")
-    m.add_argument("--Ca", type=float, default=0.0, help="capillary number (default 0)")
+    m.add_argument("--alpha", type=float, default=None, help="contractility (default 0)")
+    m.add_argument("--Ca", type=float, default=None, help="capillary number (default 0)")
     m.add_argument(
         "--physical",
         metavar="FILE.toml",
-        help="take alpha and Ca from physical parameters in a TOML file",
+        help="take alpha and Ca from physical parameters in a TOML file (not with --alpha/--Ca)",
     )
-    _outputs(m)
+    _outputs(m, f"a Lambda x beta x {MAP_K_GRID} (trial k) grid")
     m.set_defaults(func=run_map)
 
 
 def run_dispersion(args: argparse.Namespace) -> int:
+    _check_outputs(args)
     params, _ = parameters_from_args(args)
-    k = parse_range(args.k, log=args.log, name="k", positive=True)
-    L0 = parse_range(args.L0, name="L0", positive=True)
+    limit = point_limit(args)
+    k = parse_range(args.k, log=args.log, name="k", positive=True, limit=limit)
+    L0 = parse_range(args.L0, name="L0", positive=True, limit=limit)
+    check_size("the k x L0 grid", (k.size, L0.size), limit)
     ls = LinearStability(params, L0_initial=float(L0[0]))
     ds = ls.dispersion(k, L0)
     best = ls.most_unstable()
@@ -110,9 +128,12 @@ def run_dispersion(args: argparse.Namespace) -> int:
 
 
 def run_amplitude(args: argparse.Namespace) -> int:
+    _check_outputs(args)
     params, _ = parameters_from_args(args)
-    k = parse_range(args.k, log=args.log, name="k", positive=True)
-    t = parse_range(args.t, name="t")
+    limit = point_limit(args)
+    k = parse_range(args.k, log=args.log, name="k", positive=True, limit=limit)
+    t = parse_range(args.t, name="t", limit=limit)
+    check_size("the t x k grid", (t.size, k.size), limit)
     if np.any(t < 0) or np.any(np.diff(t) < 0):
         raise ValueError("--t: times must be >= 0 and non-decreasing")
     res = LinearStability(params).amplitude(k, t)
@@ -153,14 +174,23 @@ def run_amplitude(args: argparse.Namespace) -> int:
 
 
 def run_map(args: argparse.Namespace) -> int:
-    alpha, Ca = args.alpha, args.Ca
-    if args.physical:
+    _check_outputs(args)
+    refuse_conflicts(args, ("alpha", "Ca"))
+    alpha = 0.0 if args.alpha is None else args.alpha
+    Ca = 0.0 if args.Ca is None else args.Ca
+    if args.physical is not None:
         params, _ = load_parameters(args.physical)
         alpha, Ca = params.alpha, params.Ca
-    Lambda = parse_range(args.Lambda, name="Lambda")
-    beta = parse_range(args.beta, name="beta")
+    limit = point_limit(args)
+    Lambda = parse_range(args.Lambda, name="Lambda", limit=limit)
+    beta = parse_range(args.beta, name="beta", limit=limit)
+    check_size(
+        f"the Lambda x beta x {MAP_K_GRID} (trial k) grid",
+        (Lambda.size, beta.size, MAP_K_GRID),
+        limit,
+    )
     Parameters(float(Lambda.min()), float(beta.min()), alpha, Ca)  # clear errors first
-    ds = most_unstable_map(Lambda, beta, alpha, Ca)
+    ds = most_unstable_map(Lambda, beta, alpha, Ca, n_grid=MAP_K_GRID)
     if args.out:
         save_dataset(ds, args.out)
     if args.plot:

@@ -53,6 +53,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--list-kinds", action="store_true", help="list the job kinds and exit")
+    p.add_argument(
+        "--max-jobs",
+        type=int,
+        metavar="N",
+        default=None,
+        help="refuse sweeps of more than N jobs, before any point is built (default "
+        "$MONOLAYER_MAX_JOBS or 100,000; one range holds at most $MONOLAYER_MAX_POINTS "
+        "or 10,000,000 values)",
+    )
     p.set_defaults(func=run)
 
 
@@ -85,11 +94,19 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(
             "--workers sizes the local cluster; it cannot go with --serial/--scheduler"
         )
+    from monolayer.commands.common import check_output_dir
+
     path = Path(args.sweep_file)
+    if path.is_dir():
+        raise ValueError(f"sweep file {str(path)!r} is a directory")
     if not path.is_file():
         raise FileNotFoundError(f"sweep file {str(path)!r} does not exist")
-    spec = load_sweep(path)
-    out = Path(args.out) if args.out else default_out(path)
+    out = Path(args.out) if args.out is not None else default_out(path)
+    check_output_dir(str(out) if args.out is None else args.out, "--out")
+    try:
+        spec = load_sweep(path, max_jobs=args.max_jobs)
+    except UnicodeDecodeError:
+        raise ValueError(f"sweep file {str(path)!r} is not a text (UTF-8 TOML) file") from None
 
     if args.status:
         from monolayer.sweep.runner import sweep_status
@@ -116,5 +133,6 @@ def run(args: argparse.Namespace) -> int:
         retry_failed=args.retry_failed,
         progress=not args.no_progress,
         echo=lambda msg: print(msg, file=sys.stderr),
+        max_jobs=args.max_jobs,
     )
     return 0 if result.status.n_failed == 0 else 1

@@ -103,7 +103,7 @@ def edge_response(k, L, lam2, beta, alpha):
     rho_p = 2.0 * (1.0 + eK * eL) / den
     rho_m = 2.0 * (eL + eK) / den
     m_p = K + lam
-    m_m = K - lam
+    m_m = k * k / (K + lam)  # = K - Lambda without cancellation for Lambda >> k
     ak = alpha * k
 
     # -P in x, -Q in y (traction of the perturbed polarity)
@@ -205,6 +205,9 @@ def _omega_loop(k, L, Lambda, beta, alpha, Ca, out):
         out[i] = _omega_point(k[i], L[i], Lambda[i], beta[i], alpha[i], Ca[i])
 
 
+#: Largest Lambda / max(k, sqrt(beta), 1/L0) :func:`growth_rate` accepts (see there).
+MAX_LAMBDA_RATIO = 1e4
+
 # Threads pay off only for large arrays; small calls (ODE right-hand sides, sweep jobs in
 # worker processes) stay on one thread to avoid oversubscribing the cores.
 _PARALLEL_MIN_SIZE = 50_000
@@ -241,6 +244,14 @@ def growth_rate(
     ndarray
         :math:`\\omega`, with the broadcast shape of the inputs.
 
+    Raises
+    ------
+    ValueError
+        For non-finite or out-of-range inputs, and for
+        :math:`\\Lambda > 10^4 \\max(k, \\sqrt\\beta, 1/L_0)` (``MAX_LAMBDA_RATIO``), where
+        :math:`\\omega = O(1/\\Lambda)` is a difference of :math:`O(1)` terms of the closed form
+        and fewer than about 8 digits would be right.
+
     Examples
     --------
     >>> round(float(growth_rate(1e-3, 1.0, 0.0, 0.0, 0.0)), 6)  # omega(k -> 0) = 1/3
@@ -250,7 +261,8 @@ def growth_rate(
         *(np.asarray(v, dtype=float) for v in (k, L0, Lambda, beta, alpha, Ca))
     )
     shape = arrays[0].shape
-    k, L0, Lambda, beta, alpha, Ca = (np.ascontiguousarray(a).ravel() for a in arrays)
+    # Copies: numba must not see read-only broadcast views (writeable-flag deprecation).
+    k, L0, Lambda, beta, alpha, Ca = (np.array(a, order="C").ravel() for a in arrays)
     for name, v in (
         ("k", k),
         ("L0", L0),
@@ -267,7 +279,27 @@ def growth_rate(
         raise ValueError("growth_rate: L0 must be > 0")
     if np.any(Lambda < 0) or np.any(beta < 0) or np.any(Ca < 0):
         raise ValueError("growth_rate: Lambda, beta and Ca must be >= 0")
+    if np.any(L0 < 1e-100):
+        raise ValueError("growth_rate: L0 must be >= 1e-100 (1/L0^2 overflows below)")
+    # omega ~ 1/Lambda for large Lambda is the difference of O(1) terms of the closed form:
+    # refuse where that cancellation (~ eps (Lambda/scale)^2) leaves fewer than ~8 digits.
+    with np.errstate(divide="ignore", over="ignore"):
+        ratio = Lambda / np.maximum(np.maximum(k, np.sqrt(beta)), 1.0 / L0)
+    if np.any(ratio > MAX_LAMBDA_RATIO):
+        i = int(np.argmax(ratio))
+        raise ValueError(
+            f"growth_rate: Lambda = {Lambda[i]:g} is {ratio[i]:.3g} times the largest of "
+            f"k, sqrt(beta), 1/L0 (limit {MAX_LAMBDA_RATIO:g}); the closed form loses "
+            "accuracy there (omega ~ 1/Lambda is a difference of O(1) terms)"
+        )
     out = np.empty(k.size)
     loop = _omega_loop_parallel if k.size >= _PARALLEL_MIN_SIZE else _omega_loop
-    loop(k, L0, Lambda, beta, alpha, Ca, out)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # checked below
+        loop(k, L0, Lambda, beta, alpha, Ca, out)
+    if not np.all(np.isfinite(out)):
+        i = int(np.flatnonzero(~np.isfinite(out))[0])
+        raise ValueError(
+            f"growth_rate: omega overflows float64 at k = {k[i]:g}, L0 = {L0[i]:g}, "
+            f"Lambda = {Lambda[i]:g}, beta = {beta[i]:g}, alpha = {alpha[i]:g}, Ca = {Ca[i]:g}"
+        )
     return out.reshape(shape)

@@ -10,7 +10,17 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["tanhc1", "sinhc1", "tanh1", "coth1", "expm1_1", "T1", "dT1", "T_divided1"]
+__all__ = [
+    "tanhc1",
+    "sinhc1",
+    "tanh1",
+    "coth1",
+    "expm1_1",
+    "lam_coth1",
+    "T1",
+    "dT1",
+    "T_divided1",
+]
 
 _JIT = {"cache": True, "nogil": True, "fastmath": False}
 
@@ -59,7 +69,9 @@ def _factorial(n):
 
 @njit(**_JIT)
 def tanh1(z):
-    """tanh(z) without overflow for large Re z."""
+    """tanh(z) without overflow for large Re z (exactly 1 in double precision beyond 20)."""
+    if z.real > 20.0:
+        return 1.0 + 0.0 * z.imag  # (z may be inf; 0 * inf is nan)
     e = np.exp(-2.0 * z)
     return (1.0 - e) / (1.0 + e)
 
@@ -74,15 +86,33 @@ def expm1_1(z):
 
 @njit(**_JIT)
 def coth1(z):
-    """coth(z) without overflow for large Re z."""
+    """coth(z) without overflow for large Re z (exactly 1 in double precision beyond 20)."""
+    if z.real > 20.0:
+        return 1.0 + 0.0 * z.imag  # (z may be inf; 0 * inf is nan)
     e = np.exp(-2.0 * z)
     return (1.0 + e) / (-expm1_1(-2.0 * z))
 
 
 @njit(**_JIT)
+def lam_coth1(lam, L):
+    """lam coth(lam L) (= 1/L at lam = 0); no subnormal 1/(lam L) for huge lam L."""
+    x = lam * L
+    if abs(x) < 1.0:
+        return 1.0 / (tanhc1(x) * L)
+    return lam * coth1(x)
+
+
+@njit(**_JIT)
 def T1(s, L):
-    """T(s) = tanh(sqrt(s) L)/sqrt(s), an even (hence analytic) function of sqrt(s)."""
-    return L * tanhc1(np.sqrt(s) * L)
+    """T(s) = tanh(sqrt(s) L)/sqrt(s), an even (hence analytic) function of sqrt(s).
+
+    ``tanh(z)/sqrt(s)`` for ``|z| >= 1``, so that huge ``L`` (``z`` = inf) gives ``1/sqrt(s)``.
+    """
+    r = np.sqrt(s)
+    z = r * L
+    if abs(z) < 1.0:
+        return L * tanhc1(z)
+    return tanh1(z) / r
 
 
 @njit(**_JIT)
@@ -98,8 +128,11 @@ def dT1(s, L):
         return L**3 * series
     e = np.exp(-2.0 * x)
     th = (1.0 - e) / (1.0 + e)
+    r = np.sqrt(s)
+    if x.real > 40.0:  # sech^2 x < 1e-34: dropped (and x = inf for huge L gives no nan)
+        return -th / (2.0 * s * r)
     sech2 = 4.0 * e / (1.0 + e) ** 2
-    return L**3 * (x * sech2 - th) / (2.0 * x**3)
+    return (x * sech2 - th) / (2.0 * s * r)  # = L^3 (x sech^2 x - tanh x)/(2 x^3)
 
 
 @njit(**_JIT)

@@ -33,7 +33,7 @@ from distributed.diagnostics.plugin import WorkerPlugin
 
 from monolayer.sweep.dataset import assemble, check_format, results_path, write_dataset
 from monolayer.sweep.kinds import get_kind
-from monolayer.sweep.spec import Sweep
+from monolayer.sweep.spec import Sweep, check_sweep
 from monolayer.sweep.store import DONE, FAILED, PENDING, ResultStore, job_key, package_version
 
 if TYPE_CHECKING:
@@ -309,6 +309,7 @@ def run_sweep(
     echo: Callable[[str], None] | None = None,
     on_result: Callback | None = None,
     write_results: bool = True,
+    max_jobs: int | None = None,
 ) -> SweepRun:
     """Run the missing jobs of ``sweep``, storing records in ``out``; assemble the dataset.
 
@@ -340,6 +341,8 @@ def run_sweep(
         Called with each job's record as it arrives (in the client process).
     write_results : bool, default True
         Write ``results.nc`` (or ``results.zarr``) into ``out``.
+    max_jobs : int, optional
+        Refuse sweeps of more jobs (default ``$MONOLAYER_MAX_JOBS`` or 100 000).
 
     Returns
     -------
@@ -350,6 +353,7 @@ def run_sweep(
         echo = (lambda msg: print(msg, file=sys.stderr)) if progress else (lambda msg: None)
     if write_results:
         check_format(sweep.format)
+    check_sweep(sweep, max_jobs=max_jobs)  # every point, before any job or folder
     kind = get_kind(sweep.kind)
     version = package_version()
     store = ResultStore(Path(out).resolve())

@@ -33,9 +33,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from monolayer.numerics.limits import check_size, max_points
+from monolayer.numerics.limits import max_jobs as job_limit
 from monolayer.sweep.kinds import Kind, get_kind
 
-__all__ = ["Sweep", "SweepSpecError", "load_sweep", "expand_range"]
+__all__ = ["Sweep", "SweepSpecError", "check_sweep", "load_sweep", "expand_range"]
 
 TOP_LEVEL_KEYS = ("kind", "combine", "format", "description", "fixed", "swept")
 COMBINE = ("grid", "zip")
@@ -98,6 +100,7 @@ class Sweep:
         combine: str = "grid",
         format: str = "netcdf",
         description: str = "",
+        max_jobs: int | None = None,
     ) -> Sweep:
         """Validate Python values (as the TOML tables would hold them) into a sweep.
 
@@ -109,7 +112,7 @@ class Sweep:
             table["description"] = description
         table["fixed"] = dict(fixed or {})
         table["swept"] = {name: _plain(values) for name, values in (swept or {}).items()}
-        return _validate(table, _Locator(None, None))
+        return _validate(table, _Locator(None, None), max_jobs=max_jobs)
 
     # -- points ------------------------------------------------------------------------
 
@@ -158,8 +161,12 @@ class Sweep:
             yield info.complete({**self.fixed, **swept})
 
 
-def load_sweep(path: str | os.PathLike[str]) -> Sweep:
+def load_sweep(path: str | os.PathLike[str], *, max_jobs: int | None = None) -> Sweep:
     """Read and validate a sweep file.
+
+    A sweep of more than ``max_jobs`` jobs (default ``$MONOLAYER_MAX_JOBS`` or 100 000) or
+    with a range of more than ``$MONOLAYER_MAX_POINTS`` values is refused before any point
+    is built.
 
     Raises
     ------
@@ -179,12 +186,15 @@ def load_sweep(path: str | os.PathLike[str]) -> Sweep:
             line = str(max(1, len(text.splitlines())))
         where = f"{path}:{line}" if line else str(path)
         raise SweepSpecError(f"{where}: not valid TOML: {exc}") from None
-    sweep = _validate(table, _Locator(str(path), text))
+    sweep = _validate(table, _Locator(str(path), text), max_jobs=max_jobs)
     return _replace(sweep, source=text, path=str(path))
 
 
-def expand_range(spec: Mapping[str, Any]) -> list[float | int]:
+def expand_range(spec: Mapping[str, Any], *, limit: int | None = None) -> list[float | int]:
     """Values of a range table ``{start, stop, num | step[, scale]}``; both ends included.
+
+    A range of more than ``limit`` values (default
+    :func:`~monolayer.numerics.limits.max_points`) is refused before it is built.
 
     Raises
     ------
@@ -201,6 +211,8 @@ def expand_range(spec: Mapping[str, Any]) -> list[float | int]:
             raise ValueError(f"range needs {key!r} (and 'num' or 'step')")
         if not _is_real(spec[key]):
             raise ValueError(f"range {key!r} must be a number, got {spec[key]!r}")
+        if not math.isfinite(spec[key]):
+            raise ValueError(f"range {key!r} must be finite, got {spec[key]!r}")
     if ("num" in spec) == ("step" in spec):
         raise ValueError("range needs exactly one of 'num' and 'step'")
     scale = spec.get("scale", "linear")
@@ -213,6 +225,7 @@ def expand_range(spec: Mapping[str, Any]) -> list[float | int]:
             raise ValueError(f"range 'num' must be an integer, got {num!r}")
         if num < 1:
             raise ValueError(f"empty range: 'num' = {num}")
+        check_size("the range", (num,), max_points(limit))
         if num == 1:
             return [start]
         if scale == "log":
@@ -228,9 +241,13 @@ def expand_range(spec: Mapping[str, Any]) -> list[float | int]:
         raise ValueError(f"range 'step' must be a number, got {step!r}")
     if step == 0:
         raise ValueError("range 'step' must not be 0")
+    for key, value in (("start", start), ("stop", stop), ("step", step)):
+        if not math.isfinite(value):
+            raise ValueError(f"range {key!r} must be finite, got {value!r}")
     count = math.floor((stop - start) / step + 1e-9) + 1
     if count < 1:
         raise ValueError(f"empty range: no values from {start} to {stop} by {step}")
+    check_size("the range", (count,), max_points(limit))
     integral = all(isinstance(v, int) for v in (start, stop, step))
     return [start + i * step if integral else _round(start + i * step) for i in range(count)]
 
@@ -310,7 +327,7 @@ class _Locator:
         )
 
 
-def _validate(table: dict[str, Any], loc: _Locator) -> Sweep:
+def _validate(table: dict[str, Any], loc: _Locator, *, max_jobs: int | None = None) -> Sweep:
     for key in table:
         if key not in TOP_LEVEL_KEYS:
             raise loc.error(
@@ -388,6 +405,10 @@ def _validate(table: dict[str, Any], loc: _Locator) -> Sweep:
                 "swept",
                 name,
             )
+        try:
+            check_size(f"swept parameter {name!r}", (len(values),), max_points())
+        except ValueError as exc:
+            raise loc.error(str(exc), "swept", name) from None
         coerced = tuple(coerce(name, v, "swept", "swept parameter") for v in values)
         if combine == "grid" and len(set(coerced)) != len(coerced):
             dup = next(v for v in coerced if coerced.count(v) > 1)
@@ -420,10 +441,29 @@ def _validate(table: dict[str, Any], loc: _Locator) -> Sweep:
             raise loc.error('combine = "zip": a point repeats', None, "combine")
 
     sweep = Sweep(kind.name, fixed, swept, combine, fmt, description)
+    try:  # before any point is built: a 10^5 x 10^5 grid is refused at once
+        check_size("the sweep", sweep.shape, job_limit(max_jobs), option="--max-jobs")
+    except ValueError as exc:
+        raise loc.error(str(exc), None, "combine" if "combine" in table else None) from None
     _check_points(sweep, kind, loc)
     if loc.lines is None:
         sweep = _replace(sweep, source=_to_toml(sweep))
     return sweep
+
+
+def check_sweep(sweep: Sweep, *, max_jobs: int | None = None) -> None:
+    """Check a sweep up front: its size, then the kind's check of every point.
+
+    :func:`load_sweep` and :meth:`Sweep.build` already do this; the runner calls it again
+    before any job starts (a :class:`Sweep` may also be built directly). The first bad
+    point raises :class:`SweepSpecError` naming the point and the parameter.
+    """
+    loc = _Locator(sweep.path, sweep.source if sweep.path else None)
+    try:
+        check_size("the sweep", sweep.shape, job_limit(max_jobs), option="--max-jobs")
+    except ValueError as exc:
+        raise loc.error(str(exc), None, None) from None
+    _check_points(sweep, get_kind(sweep.kind), loc)
 
 
 def _check_points(sweep: Sweep, kind: Kind, loc: _Locator) -> None:
