@@ -368,7 +368,7 @@ def _contact_config(tmp_path, stop: bool, t_end: float):
 
 def test_simulate_stops_at_edge_contact_by_default(tmp_path, capsys):
     path = _contact_config(tmp_path, stop=True, t_end=6.0)
-    assert cli_main(["simulate", str(path), "-o", str(tmp_path / "a")]) == 0
+    assert cli_main(["simulate", str(path), "-o", str(tmp_path / "a")]) == 3  # stopped early
     err = capsys.readouterr().err
     assert "edge self-contact at t = 4." in err and "mirror x=0" in err
     ts = xr.load_dataset(tmp_path / "a" / "timeseries.nc")

@@ -10,25 +10,52 @@ build the run with :meth:`Simulation.from_config <monolayer.freeboundary.Simulat
 from_config>` and its writers, check a checkpoint before touching any file, run with a
 progress bar, draw the pictures from the files, and turn the outcome into an exit code.
 
-Exit codes: 0 done, 1 the simulation failed (outputs up to the last good state written), 2 bad
-configuration or checkpoint, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
+Exit codes: 0 reached ``t_end``, 1 the simulation failed (outputs up to the last good state
+written), 2 bad input (configuration, options, output folder, checkpoint; nothing is created),
+3 stopped before ``t_end`` by a criterion (edge contact, ``max_steps``, ``wall_time_limit``,
+``L1_max``), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
+
+Everything is checked before any file or folder is created: the configuration, the options,
+the output folder (a directory, writable, no directory where an output file goes), and on
+``--resume`` the checkpoint and the field series. One run at a time writes into a folder: a
+lock (``DIR/.monolayer.lock``, held while the run goes on) refuses a second one.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import signal
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-__all__ = ["register", "run", "run_config", "simulate", "RunFailed"]
+__all__ = [
+    "register",
+    "run",
+    "run_config",
+    "simulate",
+    "RunFailed",
+    "OutputFolderError",
+    "EXIT_STOPPED",
+]
+
+#: Exit code of a run stopped before ``t_end`` by a criterion (contact, limits).
+EXIT_STOPPED = 3
+
+LOCK = ".monolayer.lock"
 
 
 class RunFailed(RuntimeError):
     """The run stopped on a failure (message says why); outputs so far are on disk."""
+
+
+class OutputFolderError(ValueError):
+    """The output folder cannot be used (not a directory, not writable, in use)."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -39,6 +66,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Run a free-boundary simulation described by a TOML configuration; "
         "see --print-config for all keys and their defaults. Exit codes: 0 done, 1 failed "
         "(outputs up to the last good state written), 2 bad config or checkpoint, "
+        "3 stopped before t_end by a criterion (contact, limits), "
         "130 Ctrl-C, 143 SIGTERM (resume with --resume).",
     )
     p.add_argument("config", nargs="?", help="TOML configuration file")
@@ -86,11 +114,13 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if not args.config:
         raise ValueError("give a CONFIG.toml (or --print-config)")
+    _check_options(args)
     cfg = load_config(args.config)  # every check happens here, before any mesh
 
     import tqdm
 
-    show = cfg.output.progress and not args.no_progress
+    # a progress bar only on a terminal (not in log files or pipes)
+    show = cfg.output.progress and not args.no_progress and sys.stderr.isatty()
     with tqdm.tqdm(
         total=cfg.t_end,
         disable=not show,
@@ -114,6 +144,90 @@ def run(args: argparse.Namespace) -> int:
             progress=progress,
             step_delay=args.step_delay,
         )
+
+
+def _check_options(args: argparse.Namespace) -> None:
+    """Refuse option values that cannot work (before anything is created)."""
+    steps = args.checkpoint_steps
+    if steps is not None and steps < 0:
+        raise ValueError(f"--checkpoint-steps must be >= 0 (0 = never), got {steps}")
+    for name, value in (
+        ("--checkpoint-seconds", args.checkpoint_seconds),
+        ("--step-delay", args.step_delay),
+    ):
+        if value is not None and not (math.isfinite(value) and value >= 0):
+            raise ValueError(f"{name} must be a finite number >= 0, got {value}")
+    if args.output is not None and not str(args.output).strip():
+        raise ValueError("--out must name a directory, got an empty string")
+
+
+def check_output_folder(out: Path, cfg: Any) -> None:
+    """Refuse an output folder that cannot be used, before anything is created in it."""
+    if out.exists() and not out.is_dir():
+        raise OutputFolderError(f"output folder {str(out)!r} is a file, not a directory")
+    ancestor = out
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise OutputFolderError(
+            f"output folder {str(out)!r} cannot be created: {str(ancestor)!r} is a file"
+        )
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise OutputFolderError(f"no permission to write in {str(ancestor)!r}")
+    opts = cfg.output
+    names = [opts.timeseries, opts.steps, opts.edges, "checkpoint.npz", LOCK]
+    if opts.vtk:
+        names.append(f"{opts.vtk}.pvd")
+    if opts.pictures:
+        names += ["edges.png", "snapshot_final.png"]
+    for name in filter(None, names):
+        if (out / name).is_dir():
+            raise OutputFolderError(
+                f"{str(out / name)!r} is a directory where the run writes a file"
+            )
+
+
+@contextmanager
+def output_lock(out: Path) -> Iterator[None]:
+    """Hold ``out/.monolayer.lock`` for the run; a second run into ``out`` is refused."""
+    import fcntl
+
+    out.mkdir(parents=True, exist_ok=True)
+    fd = os.open(out / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            owner = os.pread(fd, 64, 0).decode(errors="replace").strip() or "another process"
+            raise OutputFolderError(
+                f"output folder {str(out)!r} is in use by another run (pid {owner}); "
+                "wait for it or choose another --out"
+            ) from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        try:
+            yield
+        finally:
+            (out / LOCK).unlink(missing_ok=True)  # the folder holds only the run's files
+    finally:
+        os.close(fd)  # releases the lock
+
+
+def _check_field_series(out: Path, cfg: Any) -> None:
+    """On resume: the ParaView series must be readable before anything is rewritten."""
+    from monolayer.io.checkpoint import CheckpointError
+    from monolayer.io.vtk import read_pvd
+
+    pvd = out / f"{cfg.output.vtk}.pvd"
+    if not cfg.output.vtk or not pvd.exists():
+        return
+    try:
+        read_pvd(pvd)
+    except Exception as exc:  # noqa: BLE001 - any parse error means the same to the user
+        raise CheckpointError(
+            f"cannot resume: {str(pvd)!r} is unreadable ({exc}); move it away to resume "
+            "without the earlier field snapshots"
+        ) from None
 
 
 def _resume_state(out: Path, text: str, config_name: str) -> dict[str, Any] | None:
@@ -193,17 +307,44 @@ def run_config(
     """
     from monolayer.freeboundary import Simulation
     from monolayer.freeboundary.config import load_config
-    from monolayer.io.outputs import attach_config_outputs, record_crash
 
     log = log or sys.stderr
     cfg = load_config(config)
     opts = cfg.output
     out = Path(out_dir) if out_dir is not None else Path(opts.directory)
+    check_output_folder(out, cfg)
     state = _resume_state(out, cfg.text, cfg.source) if resume else None
     if resume and state is None:
         print(f"monolayer simulate: {out} already finished; nothing to resume", file=log)
         return None
-    sim = Simulation.from_config(cfg)
+    if resume:
+        _check_field_series(out, cfg)
+    sim = Simulation.from_config(cfg)  # argument checks (mesh size, ...) before any file
+    with output_lock(out):
+        return _run_locked(
+            sim, cfg, out, state, log, checkpoint_every_steps, checkpoint_every_seconds,
+            pictures, movies, force_gif, progress, step_delay,
+        )  # fmt: skip
+
+
+def _run_locked(
+    sim: Any,
+    cfg: Any,
+    out: Path,
+    state: dict[str, Any] | None,
+    log: Any,
+    checkpoint_every_steps: int | None,
+    checkpoint_every_seconds: float | None,
+    pictures: bool | None,
+    movies: bool | None,
+    force_gif: bool,
+    progress: bool | Callable[[float, float], Any],
+    step_delay: float,
+) -> Any:
+    """The run itself, with the output folder locked."""
+    from monolayer.io.outputs import attach_config_outputs, record_crash
+
+    opts = cfg.output
     outputs = attach_config_outputs(
         sim,
         out,
@@ -294,11 +435,12 @@ def simulate(config: Any, out_dir: str | Path | None = None, **kwargs: Any) -> i
         previous = signal.signal(signal.SIGTERM, terminate)
     except ValueError:  # not in the main thread: leave SIGTERM alone
         previous = None
-    interrupted = False
+    interrupted = stopped = False
     try:
         result = run_config(config, out_dir, **kwargs)
         interrupted = result is not None and str(result.message).startswith("interrupted")
-    except (ValueError, CheckpointError) as exc:
+        stopped = result is not None and result.status > 0 and not interrupted
+    except (ValueError, TypeError, CheckpointError, OSError) as exc:
         print(f"monolayer simulate: error: {exc}", file=sys.stderr)
         return 2
     except RunFailed as exc:
@@ -309,10 +451,29 @@ def simulate(config: Any, out_dir: str | Path | None = None, **kwargs: Any) -> i
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
-    if terminated:  # the solver stopped cleanly, but the run is not complete
-        print("monolayer simulate: terminated; resume with --resume", file=sys.stderr)
-        return 128 + signal.SIGTERM
-    if interrupted:
-        print("monolayer simulate: interrupted; resume with --resume", file=sys.stderr)
-        return 130
+    if terminated or interrupted:  # the solver stopped cleanly, but the run is not complete
+        word = "terminated" if terminated else "interrupted"
+        print(f"monolayer simulate: {word}; {_resume_hint(config, out_dir)}", file=sys.stderr)
+        return 128 + signal.SIGTERM if terminated else 130
+    if stopped:
+        print(
+            f"monolayer simulate: stopped before t_end (exit code {EXIT_STOPPED}): "
+            f"{result.message}",
+            file=sys.stderr,
+        )
+        return EXIT_STOPPED
     return 0
+
+
+def _resume_hint(config: Any, out_dir: str | Path | None) -> str:
+    """``resume with --resume`` when a checkpoint exists, else say that none was written."""
+    try:
+        from monolayer.freeboundary.config import load_config
+
+        cfg = load_config(config)
+        out = Path(out_dir) if out_dir is not None else Path(cfg.output.directory)
+        if (out / "checkpoint.npz").is_file():
+            return "resume with --resume"
+    except Exception:  # noqa: BLE001 - only a hint
+        return "resume with --resume"
+    return "no checkpoint was written yet: run again from the start"

@@ -65,6 +65,10 @@ __all__ = [
 ]
 
 
+#: Most output times of a run (each one is a record of the time series and a field snapshot).
+MAX_OUTPUTS = 100_000
+
+
 # --- the tables ---------------------------------------------------------------------------
 @dataclass(frozen=True)
 class InitialTable(Table):
@@ -119,6 +123,9 @@ class MeshTable(Table):
     )
     remesh_quality: float = option(
         0.45, "remesh from the edge curve when element quality drops below this", between(0, 1)
+    )
+    max_elements: int = option(
+        2_000_000, "refuse a mesh estimated to have more triangles than this", positive
     )
     tangential: str = option(
         "lagrangian",
@@ -208,7 +215,7 @@ class OutputTable(Table):
     n_outputs: int = option(
         21,
         "output times linspace(0, t_end, n_outputs) ...",
-        lambda n: None if n >= 2 else "must be >= 2",
+        lambda n: None if 2 <= n <= MAX_OUTPUTS else f"must be in 2..{MAX_OUTPUTS}",
     )
     output_times: list = option([], "... unless listed here explicitly")
     timeseries: str = option(
@@ -379,6 +386,7 @@ class RunConfig:
             "dt_min": opt(tm.dt_min),
             "remesh_quality": float(self.mesh.remesh_quality),
             "tangential": self.mesh.tangential,
+            "max_elements": int(self.mesh.max_elements),
             "linear_solver": self.solver.linear,
             "max_steps": int(tm.max_steps) or None,
             "wall_time_limit": opt(tm.wall_time_limit),
@@ -476,6 +484,8 @@ def parse_config(
         times = out.output_times
         if not all(isinstance(v, int | float) and not isinstance(v, bool) for v in times):
             raise loc.error("output", "output_times", "must be a list of numbers")
+        if len(times) > MAX_OUTPUTS:
+            raise loc.error("output", "output_times", f"has more than {MAX_OUTPUTS} times")
         if min(times) < 0 or max(times) > t_end * (1 + 1e-12):
             raise loc.error("output", "output_times", f"must lie in [0, t_end = {t_end:g}]")
     cfg = RunConfig(
@@ -486,11 +496,32 @@ def parse_config(
         text=text,
         **tables,  # type: ignore[arg-type]
     )
+    from monolayer.freeboundary.inputs import check_resolution, initial_edge
+
     try:
-        cfg.mesh_spec  # noqa: B018 - validates the resolved sizes (h_bulk >= h_edge)
+        spec = cfg.mesh_spec  # validates the resolved sizes (h_bulk >= h_edge)
+        curve = initial_edge(
+            float(ini.k),
+            float(ini.amplitude),
+            {int(m): float(a) for m, a in ini.modes.items()},
+            int(ini.random_modes),
+            float(ini.random_amplitude),
+            int(ini.seed),
+            cfg.edge_points,
+        )
+        check_resolution(spec, curve, cfg.mesh.max_elements)
     except ValueError as exc:
         raise loc.error("mesh", None, str(exc)) from None
     return cfg
+
+
+def _nonempty(data: Mapping[str, Any], where: str) -> None:
+    """A configuration file that sets nothing is a mistake (an empty or wrong file)."""
+    if not data:
+        raise ValueError(
+            f"{where}: the configuration sets nothing (an empty file?); "
+            "start from `monolayer simulate --print-config`"
+        )
 
 
 def load_config(source: str | Path | Mapping[str, Any] | RunConfig) -> RunConfig:
@@ -513,6 +544,7 @@ def load_config(source: str | Path | Mapping[str, Any] | RunConfig) -> RunConfig
             data = tomllib.loads(source)
         except tomllib.TOMLDecodeError as exc:
             raise ValueError(f"config: not valid TOML: {exc}") from None
+        _nonempty(data, "config")
         return parse_config(data, text=source)
     path = Path(source)
     if path.is_dir():
@@ -527,4 +559,5 @@ def load_config(source: str | Path | Mapping[str, Any] | RunConfig) -> RunConfig
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"config file {str(path)!r} is not valid TOML: {exc}") from None
+    _nonempty(data, str(path))
     return parse_config(data, where=str(path), base=path.parent, text=text)

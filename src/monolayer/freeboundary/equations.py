@@ -49,6 +49,26 @@ __all__ = ["FieldSolver", "bitarray_to_numpy", "LINEAR_SOLVERS", "choose_inverse
 LINEAR_SOLVERS = ("auto", "sparsecholesky", "umfpack")
 
 
+def deterministic_threads() -> None:
+    """Run NGSolve's sparse factorisations on one thread, so that runs are reproducible.
+
+    Measured: with NGSolve's default thread pool, ``sparsecholesky`` gives results that
+    differ in the last bits from one process (and one factorisation update) to the next;
+    two runs of the same configuration then split at the first remesh (netgen sees
+    slightly different edge points) and end up to 3 % apart in L1 at the end of Fig. 4(e).
+    With one thread every solve is bit-identical, and on this 2-core machine no slower.
+    """
+    import ngsolve as ngs
+
+    global _THREADS_SET
+    if not _THREADS_SET:  # GetNumThreads() says 1 before, yet the factorisation is threaded
+        ngs.SetNumThreads(1)
+        _THREADS_SET = True
+
+
+_THREADS_SET = False
+
+
 def choose_inverse(name: str, ndof: int) -> str:
     """Resolve ``"auto"`` to umfpack below 1500 unknowns and sparsecholesky above."""
     if name not in LINEAR_SOLVERS:
@@ -78,6 +98,7 @@ class FieldSolver:
     ) -> None:
         import ngsolve as ngs
 
+        deterministic_threads()
         self.mesh = mesh
         self.params = params
         self.order = int(order)

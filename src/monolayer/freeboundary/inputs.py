@@ -21,7 +21,20 @@ from monolayer.freeboundary.mesh import MeshSpec
 from monolayer.freeboundary.stepping import ERROR_NORMS
 from monolayer.parameters import Parameters
 
-__all__ = ["check_arguments", "initial_edge", "require_real", "require_count", "require_choice"]
+__all__ = [
+    "check_arguments",
+    "check_resolution",
+    "estimated_elements",
+    "initial_edge",
+    "require_real",
+    "require_count",
+    "require_choice",
+    "MAX_ELEMENTS",
+]
+
+#: Default limit of the estimated triangle count of a mesh (``[mesh] max_elements``). A P2
+#: run of 2e6 triangles has about 1.6e7 unknowns: minutes per step and tens of GB here.
+MAX_ELEMENTS = 2_000_000
 
 
 def require_real(name: str, value: Any, *, low: float | None = 0.0, optional: bool = False) -> None:
@@ -120,3 +133,46 @@ def initial_edge(
     if abs(curve.width - width) > 1e-12 * width:
         raise ValueError(f"edge width {curve.width} differs from pi/k = {width}")
     return curve
+
+
+def estimated_elements(width: float, height: float, edge_length: float, spec: MeshSpec) -> float:
+    """Upper estimate of the triangle count of the mesh of a half-cell.
+
+    Equilateral bulk triangles of size ``h_bulk`` fill the area ``width * height``
+    (:math:`A / (\\sqrt 3 h^2/4)`), and the grading from ``h_edge`` on the edge to ``h_bulk``
+    adds about four layers of edge triangles per factor ``1 + grading`` of size. On the
+    paper's Fig. 4(e) mesh (``k = 0.25``, 3.6e3 triangles) it gives 6.6e3; measured ratios
+    estimate/actual 1.8-4 over ``h_edge = 0.01..0.15``.
+    """
+    bulk = width * height / (math.sqrt(3) / 4 * spec.h_bulk**2)
+    layers = 1.0 + math.log(max(spec.h_bulk / spec.h_edge, 1.0)) / math.log(1.0 + spec.grading)
+    return bulk + 4.0 * edge_length / spec.h_edge * layers
+
+
+def check_resolution(spec: MeshSpec, curve: EdgeCurve, max_elements: float = MAX_ELEMENTS) -> None:
+    """Refuse mesh sizes that cannot resolve the domain, or that would make a huge mesh.
+
+    ``h_edge`` must be at most half the width :math:`\\pi/k` and half the mean height of
+    the domain (two elements across it), and the estimated triangle count
+    (:func:`estimated_elements`) at most ``max_elements``.
+    """
+    width = curve.width
+    height = (
+        float(np.trapezoid(curve.y, curve.x)) / width if curve.is_graph() else float(curve.y.mean())
+    )
+    length = float(np.sum(np.linalg.norm(np.diff(curve.points, axis=0), axis=1)))
+    if not height > 0:
+        raise ValueError(f"the initial domain has no area (mean height {height:g})")
+    smallest = min(width, height)
+    if spec.h_edge > 0.5 * smallest:
+        raise ValueError(
+            f"h_edge = {spec.h_edge:g} does not resolve the domain (width pi/k = {width:.4g}, "
+            f"mean height {height:.4g}): it must be <= {0.5 * smallest:.4g}"
+        )
+    n = estimated_elements(width, height, length, spec)
+    if n > max_elements:
+        raise ValueError(
+            f"the mesh would have about {n:.2g} triangles (h_edge = {spec.h_edge:g}, "
+            f"h_bulk = {spec.h_bulk:g}, width {width:.4g}), more than max_elements = "
+            f"{max_elements:.3g}; coarsen the mesh or raise [mesh] max_elements"
+        )

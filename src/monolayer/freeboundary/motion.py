@@ -65,8 +65,9 @@ class ALEMotion:
         c = 1.0 / ngs.specialcf.mesh_size
         self._aext = ngs.BilinearForm(c * ngs.InnerProduct(ngs.grad(d), ngs.grad(w)) * ngs.dx)
         self._aext.Assemble()
-        from monolayer.freeboundary.equations import choose_inverse
+        from monolayer.freeboundary.equations import choose_inverse, deterministic_threads
 
+        deterministic_threads()
         kind = choose_inverse("auto", self.V.ndof)
         self._inv_ext = self._aext.mat.Inverse(self.V.FreeDofs(), kind)
         self._edge = mesh.Boundaries("edge")

@@ -40,7 +40,12 @@ from monolayer.freeboundary.discretisation import (
     InvalidMeshError,
 )
 from monolayer.freeboundary.edge import EdgeCurve
-from monolayer.freeboundary.inputs import check_arguments, initial_edge, require_real
+from monolayer.freeboundary.inputs import (
+    check_arguments,
+    check_resolution,
+    initial_edge,
+    require_real,
+)
 from monolayer.freeboundary.mesh import MeshSpec, default_mesh
 from monolayer.freeboundary.meshed_run import MeshedRun, error_scale
 from monolayer.freeboundary.remeshing import edge_problem
@@ -132,6 +137,10 @@ class Simulation(MeshedRun):
     linear_solver : str
         Sparse direct solver of the field systems, from
         :data:`~monolayer.freeboundary.equations.LINEAR_SOLVERS` (``[solver] linear``).
+    max_elements : int
+        Refuse a mesh estimated to have more triangles than this
+        (:func:`~monolayer.freeboundary.inputs.check_resolution`; ``h_edge`` must also be at
+        most half the width and the mean height of the domain).
     max_steps, wall_time_limit, L1_max : optional
         Stop criteria (accepted steps; seconds; stop when :math:`|L_1|` exceeds it).
     metadata : mapping, optional
@@ -161,6 +170,7 @@ class Simulation(MeshedRun):
         remesh_quality: float = MeshTable.remesh_quality,
         tangential: str = MeshTable.tangential,
         linear_solver: str = SolverTable.linear,
+        max_elements: int = MeshTable.max_elements,
         max_steps: int | None = None,
         wall_time_limit: float | None = None,
         L1_max: float | None = None,
@@ -202,6 +212,8 @@ class Simulation(MeshedRun):
         self.initial_edge = initial_edge(
             self.k, amplitude, modes, random_modes, random_amplitude, seed, edge
         )
+        self.max_elements = max_elements
+        check_resolution(self.mesh_spec, self.initial_edge, max_elements)
         self.callbacks: dict[str, tuple[Callable[[Simulation], Any], Schedule]] = {}
         self.stop_conditions: dict[str, Callable[[Simulation], bool | str]] = {}
         self.writers: dict[str, tuple[Any, Schedule]] = {}

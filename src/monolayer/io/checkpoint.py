@@ -195,16 +195,28 @@ def load_checkpoint(path: str | Path, with_metadata: bool = False) -> Any:
     path = Path(path)
     if not path.is_file():
         raise CheckpointError(f"no checkpoint at {str(path)!r}")
+    with open(path, "rb") as fh:
+        magic = fh.read(4)
+    if magic != b"PK\x03\x04":  # every .npz is a zip archive
+        what = "empty" if not magic else "not an .npz archive"
+        raise CheckpointError(f"checkpoint {str(path)!r} is unreadable ({what})")
     try:
-        with np.load(path, allow_pickle=False) as data:
-            if _META not in data.files:
+        # the file is opened here so that it is closed even when the archive is truncated
+        with open(path, "rb") as fh, np.load(fh, allow_pickle=False) as data:
+            if not hasattr(data, "files") or _META not in data.files:
                 raise CheckpointError(f"{str(path)!r} is not a monolayer checkpoint (no header)")
             meta = json.loads(str(data[_META]))
             arrays = {name[2:]: data[name] for name in data.files if name.startswith(f"d{_SEP}")}
     except CheckpointError:
         raise
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError, KeyError) as exc:
+    except ValueError as exc:
+        # never suggest allow_pickle: a checkpoint holds no Python objects
+        what = "holds Python objects" if "pickle" in str(exc) else f"is unreadable ({exc})"
+        raise CheckpointError(f"{str(path)!r} is not a monolayer checkpoint: it {what}") from None
+    except (OSError, zipfile.BadZipFile, EOFError, KeyError) as exc:
         raise CheckpointError(f"checkpoint {str(path)!r} is unreadable: {exc}") from None
+    if not isinstance(meta, dict):
+        raise CheckpointError(f"{str(path)!r} is not a monolayer checkpoint (bad header)")
     if meta.get("format") != FORMAT:
         raise CheckpointError(f"{str(path)!r} is not a monolayer checkpoint")
     if int(meta.get("format_version", 0)) > FORMAT_VERSION:

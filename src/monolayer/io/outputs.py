@@ -34,8 +34,9 @@ from numpy.typing import NDArray
 
 from monolayer.freeboundary.result import DIAGNOSTICS, RunStatus, status_name
 from monolayer.freeboundary.schedules import AtEnd, AtOutputTimes, IterationInterval
+from monolayer.io.atomic import write_netcdf_atomic
 from monolayer.io.checkpoint import CheckpointSchedule, save_checkpoint
-from monolayer.io.timeseries import TimeseriesRecorder, write_netcdf_atomic
+from monolayer.io.timeseries import TimeseriesRecorder, pad_edges
 from monolayer.io.vtk import PVDWriter, extract_fields
 
 __all__ = [
@@ -243,23 +244,13 @@ class EdgesOutput:
         return None
 
     def finalize(self, sim: Any, result: Any) -> None:
-        from monolayer.io.timeseries import timeseries_dataset
-
         times = sorted(result.edges)
-        padded = timeseries_dataset(times, {}, [result.edges[t] for t in times])
+        x, y, n = pad_edges([result.edges[t] for t in times])
         ds = xr.Dataset(
             {
-                "x": (
-                    ("t", "point"),
-                    padded["edge_x"].values,
-                    {"long_name": "edge x (NaN-padded)"},
-                ),
-                "y": (
-                    ("t", "point"),
-                    padded["edge_y"].values,
-                    {"long_name": "edge y (NaN-padded)"},
-                ),
-                "n_points": ("t", padded["edge_n"].values, {"long_name": "edge points at t"}),
+                "x": (("t", "point"), x, {"long_name": "edge x (NaN-padded)"}),
+                "y": (("t", "point"), y, {"long_name": "edge y (NaN-padded)"}),
+                "n_points": ("t", n, {"long_name": "edge points at t"}),
             },
             coords={"t": np.array(times, dtype=float)},
             attrs={
@@ -331,10 +322,10 @@ def attach_outputs(
     times = AtOutputTimes(np.asarray(output_times, dtype=float))
     recorder = None
     t_resume = None if resume_state is None else float(resume_state["t"])
-    if t_resume is not None and (out / timeseries_name).is_file():
-        recorder = TimeseriesRecorder.load(out / timeseries_name)
-        recorder.truncate(t_resume)
-        recorder.attrs.update(RUNNING, message=f"running, resumed at t = {t_resume:.6g}")
+    if resume_state is not None:
+        # the checkpoint holds the diagnostics and edges at every output time so far: the
+        # time series is rebuilt from it (a damaged or missing file loses nothing)
+        recorder = _recorder_from_checkpoint(out / timeseries_name, sim, attrs, resume_state)
     ts = TimeseriesOutput(out / timeseries_name, times, attrs, recorder)
     sim.add_writer("timeseries", ts, times)
     flushes = [ts.flush]
@@ -366,6 +357,21 @@ def attach_outputs(
     else:
         sim.add_writer("checkpoint", ck, AtEnd())
     return Outputs(out, ts, fw, ck, sched, {"resumed_from": t_resume}, steps, edges)
+
+
+def _recorder_from_checkpoint(
+    path: Path, sim: Any, attrs: dict[str, Any] | None, state: dict[str, Any]
+) -> TimeseriesRecorder:
+    from monolayer.freeboundary.runstate import RunState
+
+    run = RunState.from_checkpoint(state)
+    rec = TimeseriesRecorder(path, {**sim.attrs(), **dict(attrs or {})}, DIAGNOSTICS)
+    rec.attrs.update(RUNNING, message=f"running, resumed at t = {run.t:.6g}")
+    for row in run.out_rows:
+        t = float(row["t"])
+        if t in run.edges:
+            rec.append(t, row, run.edges[t], write=False)
+    return rec
 
 
 def config_attrs(cfg: Any) -> dict[str, Any]:
