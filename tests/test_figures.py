@@ -117,7 +117,7 @@ def test_cache_round_trip(tmp_path: Path) -> None:
         f = {n: np.arange(12.0).reshape(2, 6) + i for i, n in enumerate("xyup")}
         return RunRecord(
             s,
-            "ok",
+            "reached_end",
             "reached",
             t=np.array([0.0, 0.5, 1.0]),
             L1=np.array([0.01, 0.011, 0.012]),
@@ -176,7 +176,13 @@ def test_nonlinear_statements_and_table() -> None:
     t = np.array([0.0, 1.0, 2.0])
     lin = ml.perturbation_amplitude([0.5], t, 1.0, 0.0, 0.0).amplitude[:, 0]
     rec = RunRecord(
-        spec, "ok", "reached", t=t, L1=0.01 * lin, L1_cos=0.01 * lin * 1.001, L_mean=np.ones(3)
+        spec,
+        "reached_end",
+        "reached",
+        t=t,
+        L1=0.01 * lin,
+        L1_cos=0.01 * lin * 1.001,
+        L_mean=np.ones(3),
     )
     rows = nonlinear_statements([("fig2", rec)], "quick")
     assert len(rows) == 1 and rows[0]["verdict"] == "agree"

@@ -57,7 +57,14 @@ def toy_logged(*, i: int, log: str, delay: float = 0.0, slow: int = -1, fail: st
 
 
 def starts(log: Path) -> list[dict]:
-    return [json.loads(p.read_text()) for p in log.glob("*.start")]
+    """The start records so far (one being written by a worker is skipped until complete)."""
+    out = []
+    for p in log.glob("*.start"):
+        try:
+            out.append(json.loads(p.read_text()))
+        except json.JSONDecodeError:
+            continue
+    return out
 
 
 def toy_sweep(log: Path, n: int, **fixed) -> Sweep:

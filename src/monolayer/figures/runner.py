@@ -38,7 +38,7 @@ from monolayer.parameters import Parameters
 __all__ = ["RunSpec", "RunRecord", "run_simulation", "solver_fingerprint", "SOLVER_CALLS"]
 
 #: Version of the stored record layout and of this runner; part of every cache key.
-RECORD_VERSION = 2
+RECORD_VERSION = 3
 
 #: Number of simulations actually run in this process (cache hits do not count).
 SOLVER_CALLS = {"count": 0}
@@ -152,7 +152,8 @@ class RunRecord:
     ----------
     spec : RunSpec
     status : str
-        ``"ok"`` (reached ``t_end``), ``"stopped"`` (a stop criterion), ``"failed"`` (the
+        :func:`~monolayer.freeboundary.result.status_name` of the run's status:
+        ``"reached_end"`` (reached ``t_end``), ``"stopped"`` (a stop criterion), ``"failed"`` (the
         solver broke down; data up to the last good state) or ``"unavailable"`` (no data).
     message : str
     t : ndarray
@@ -284,7 +285,9 @@ def run_simulation(spec: RunSpec) -> RunRecord:
             fields[float(t[-1])] = _sample_fields(sim)
         except Exception:  # noqa: BLE001
             pass
-    status = {0: "ok", 1: "stopped"}.get(int(res.status), "failed")
+    from monolayer.freeboundary.result import status_name
+
+    status = status_name(res.status)  # the run-status words: reached_end, stopped, failed
     # keep only the requested output times (snapshots are in fields/edges)
     keep = np.array([np.any(np.abs(spec.output_times - ti) <= 1e-9 * max(1.0, ti)) for ti in t])
     if t.size and not keep[-1]:

@@ -41,10 +41,10 @@ def require_real(name: str, value: Any, *, low: float | None = 0.0, optional: bo
     """Refuse a value that is not a finite real number ``> low`` (``None`` if optional)."""
     if value is None and optional:
         return
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-        raise (TypeError if not isinstance(value, numbers.Real) else ValueError)(
-            f"{name} must be a finite number, got {value!r}"
-        )
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a finite number, got {value!r}")
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
     if low is not None and not value > low:
         raise ValueError(f"{name} must be > {low:g}, got {value!r}")
 
@@ -129,7 +129,15 @@ def initial_edge(
     elif isinstance(edge, EdgeCurve):
         curve = edge
     else:
-        curve = EdgeCurve(np.asarray(edge, float), width)
+        points = np.asarray(edge, float)
+        if points.ndim != 2 or points.shape[1:] != (2,) or len(points) < 3:
+            raise ValueError(f"edge must be an (N >= 3, 2) array of points, got {points.shape}")
+        if abs(points[0, 0]) > 1e-9 * width or abs(points[-1, 0] - width) > 1e-9 * width:
+            raise ValueError(
+                f"edge must run from x = 0 to x = pi/k = {width:.6g} (the half-cell width), "
+                f"got x = {points[0, 0]:.6g} .. {points[-1, 0]:.6g}"
+            )
+        curve = EdgeCurve(points, width)
     if abs(curve.width - width) > 1e-12 * width:
         raise ValueError(f"edge width {curve.width} differs from pi/k = {width}")
     return curve

@@ -10,6 +10,10 @@ and curved to the element order (isoparametric). Each call returns a new mesh.
 
 from __future__ import annotations
 
+import os
+import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -148,7 +152,8 @@ def build_mesh(edge: EdgeCurve, spec: MeshSpec):  # noqa: ANN201 (ngsolve.Mesh)
             e.maxh = spec.h_edge
     geo = OCCGeometry(face, dim=2)
     mean_height = float(np.trapezoid(edge.y, edge.x)) / W if edge.is_graph() else edge.y.mean()
-    ngmesh = geo.GenerateMesh(maxh=spec.bulk_size(mean_height), grading=spec.grading)
+    with _native_stdout_captured() as said:
+        ngmesh = geo.GenerateMesh(maxh=spec.bulk_size(mean_height), grading=spec.grading)
     mesh = ngs.Mesh(ngmesh)
     # netgen reports "Problem in Surface mesh generation / NOT ALL FACES HAVE BEEN MESHED" on
     # stdout only and returns a partial mesh; the field solve on it then gives NaN velocities
@@ -158,15 +163,42 @@ def build_mesh(edge: EdgeCurve, spec: MeshSpec):  # noqa: ANN201 (ngsolve.Mesh)
     y = np.concatenate([pts[:, 1], [0.0, 0.0]])
     expected = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
     if not (mesh.ne and abs(area - expected) <= 1e-3 * expected):
+        told = " ".join(line.strip() for line in said() if line.strip())
         raise RuntimeError(
             f"netgen did not mesh the whole domain ({mesh.ne} elements, area {area:.6g} "
             f"of {expected:.6g}; edge spline through {len(pts)} points)"
+            + (f"; netgen: {told[:200]}" if told else "")
         )
     names = set(mesh.GetBoundaries())
     if names != {"bottom", "left", "right", "edge"}:
         raise RuntimeError(f"meshing lost boundary names: {sorted(names)}")
     mesh.Curve(int(spec.order))
     return mesh
+
+
+@contextmanager
+def _native_stdout_captured() -> Iterator[Callable[[], list[str]]]:
+    """Capture what native code (netgen) prints on file descriptor 1 during the block.
+
+    Netgen prints its meshing problems ("Problem in Surface mesh generation ... GIVING UP")
+    on the process's stdout, where they interleave with the command's output; they are kept
+    instead and reported in the error when the mesh is incomplete.
+    """
+    import tempfile
+
+    sys.stdout.flush()
+    saved = os.dup(1)
+    lines: list[str] = []
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        os.dup2(tmp.fileno(), 1)
+        try:
+            yield lambda: lines
+        finally:
+            sys.stdout.flush()
+            os.dup2(saved, 1)
+            os.close(saved)
+            tmp.seek(0)
+            lines += tmp.read().decode(errors="replace").splitlines()
 
 
 def triangle_quality(
