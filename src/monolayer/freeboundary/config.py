@@ -442,6 +442,7 @@ def parse_config(
     where: str = "config",
     base: Path | None = None,
     text: str = "",
+    locate: bool = True,
 ) -> RunConfig:
     """Validate a configuration mapping (as read from TOML) into a :class:`RunConfig`.
 
@@ -455,8 +456,10 @@ def parse_config(
         Directory of the config file (``[initial] edge_file`` is relative to it).
     text : str
         The TOML text, for line numbers in error messages and for the outputs.
+    locate : bool
+        Give line numbers of ``text`` in error messages (not for a mapping made in code).
     """
-    loc = Where(where, text)
+    loc = Where(where, text if locate else None)
     known = ["parameters", "physical", *(t.name for t in TABLES)]
     unknown = sorted(set(data) - set(known))
     if unknown:
@@ -538,7 +541,7 @@ def load_config(source: str | Path | Mapping[str, Any] | RunConfig) -> RunConfig
     if isinstance(source, Mapping):
         import tomli_w
 
-        return parse_config(source, text=tomli_w.dumps(dict(source)))
+        return parse_config(source, text=tomli_w.dumps(dict(source)), locate=False)
     if isinstance(source, str) and ("\n" in source or "=" in source):
         try:
             data = tomllib.loads(source)
