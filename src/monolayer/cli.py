@@ -16,6 +16,7 @@ import warnings
 # (a feature not installed yet) is skipped silently so the rest of the CLI keeps working.
 COMMAND_MODULES = (
     "monolayer.commands.baseflow",
+    "monolayer.commands.disc",
     "monolayer.commands.linear",
     "monolayer.commands.simulate",
     "monolayer.commands.sweep",
