@@ -104,7 +104,9 @@ def test_collocation_regularity_at_centre():
 @pytest.mark.parametrize(("lam", "beta", "alpha"), [(1.0, 1.0, -0.5), (0.3, 0.1, 0.0), (8, 2, -1)])
 def test_large_disc_tends_to_strip_with_1_over_R_correction(lam, beta, alpha):
     R = np.geomspace(200.0, 2e4, 6)
-    diff = np.abs(radial.edge_speed(R, lam, beta, alpha) - monolayer.edge_speed(R, lam, beta, alpha))
+    diff = np.abs(
+        radial.edge_speed(R, lam, beta, alpha) - monolayer.edge_speed(R, lam, beta, alpha)
+    )
     slope = np.polyfit(np.log(R), np.log(diff), 1)[0]
     assert abs(slope + 1) < 0.05
     assert diff[-1] < 1e-3 * abs(float(monolayer.edge_speed(R[-1], lam, beta, alpha)))

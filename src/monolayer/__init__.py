@@ -51,6 +51,7 @@ __all__ = [
     "SimulationError",
     "MeshSpec",
     "EdgeCurve",
+    "radial",
 ]
 
 # The free-boundary solver imports NGSolve (about a second): load it on first use only.
@@ -61,6 +62,10 @@ _LAZY = {
 
 
 def __getattr__(name: str):
+    if name == "radial":  # discs and rings: imported on first use (scipy.special, solve_ivp)
+        import importlib
+
+        return importlib.import_module("monolayer.radial")
     if name in _LAZY:
         import importlib
 
