@@ -174,7 +174,7 @@ class SolverTable(Table):
 
     linear: str = option(
         "auto",
-        '"auto" (umfpack below 1500 unknowns), "sparsecholesky", "umfpack"',
+        '"auto" = "direct" (refactorise at every solve), "reuse" (CG, one factorisation a step)',
         one_of(LINEAR_SOLVERS),
     )
 

@@ -125,6 +125,10 @@ class Discretisation:
                 raise InvalidMeshError("displaced mesh has inverted elements")
         self._current = np.array(y, copy=True)
 
+    def begin_step(self) -> None:
+        """A step attempt starts: the field solver factorises at its next solve."""
+        self.fields.refresh()
+
     def solve(self) -> None:
         """Polarity and velocity on the current geometry."""
         self.fields.solve(self.capillary_dt)

@@ -158,11 +158,13 @@ class MeshedRun:
             raise SimulationError(
                 f"restart state has {y.size} unknowns, the rebuilt mesh {self._disc.size}"
             )
+        # the rebuilt mesh must be the checkpoint's: F(y) agrees to the linear solver's
+        # tolerance (the stored f, not this one, is used, so the continuation is exact)
         f_check = self._disc.rhs(y)  # also leaves the fields solved at y
-        if not np.array_equal(f_check, f):
+        gap = float(np.max(np.abs(f_check - f))) if f.size else 0.0
+        if gap > 1e-8 * max(1.0, float(np.max(np.abs(f))) if f.size else 1.0):
             warnings.warn(
-                "restart is not bit-reproducible: F(y) differs from the checkpoint by "
-                f"{np.max(np.abs(f_check - f)):.3g}",
+                f"the rebuilt mesh differs from the checkpoint's: F(y) differs by {gap:.3g}",
                 RuntimeWarning,
                 stacklevel=3,
             )

@@ -400,6 +400,7 @@ class Simulation(MeshedRun):
                 "(stiffness, a singular edge or an invalid mesh); last good state kept"
             )
         y_old = st.y
+        disc.begin_step()  # the linear solver's kept factorisation depends on y_old only
         out = self.stepper.step(disc.rhs, y_old, st.f, dt_try, self.rtol, self.atol, st.scale)
         st.evaluations += out.evaluations
         if not out.accepted:
