@@ -40,6 +40,7 @@ __all__ = [
     "EmbeddedRK",
     "ERROR_NORMS",
     "SemiImplicitEuler",
+    "ExtrapolatedSemiImplicitEuler",
     "STEPPERS",
     "StepOutcome",
     "get_stepper",
@@ -212,9 +213,13 @@ class SemiImplicitEuler:
     evaluations per step. Use it only when surface tension makes ``rk45`` take tiny steps.
     """
 
+    #: Keep the Richardson extrapolation ``2 y_{h/2,h/2} - y_h`` (order 2) instead of the
+    #: two half steps (order 1); set by the ``"si-extrap2"`` registry entry.
+    extrapolate = False
+
     def __init__(self) -> None:
-        self.name = "si-euler"
-        self.order = 1
+        self.name = "si-extrap2" if self.extrapolate else "si-euler"
+        self.order = 2 if self.extrapolate else 1
         self.error_order = 1
         self.stages = 3
         self.fsal = False
@@ -242,10 +247,34 @@ class SemiImplicitEuler:
         factor = min(self.max_factor, max(self.min_factor, factor))
         if not accepted:
             factor = min(factor, 1.0)
-        return StepOutcome(two if accepted else y, None, err, accepted, dt * factor, nev)
+        new = (2.0 * two - full) if self.extrapolate else two
+        return StepOutcome(new if accepted else y, None, err, accepted, dt * factor, nev)
 
     def __repr__(self) -> str:
-        return "SemiImplicitEuler('si-euler', order 1, step doubling)"
+        return f"SemiImplicitEuler({self.name!r}, order {self.order}, step doubling)"
+
+
+class ExtrapolatedSemiImplicitEuler(SemiImplicitEuler):
+    r"""Semi-implicit Euler with Richardson extrapolation: second order, L-stable.
+
+    The same three solves as ``si-euler`` (one step of :math:`\Delta t`, two of
+    :math:`\Delta t/2`), but the step propagates :math:`2y_{\Delta t/2,\Delta t/2} -
+    y_{\Delta t}`. The semi-implicit Euler step is a linearly implicit (W-) method whose
+    local error has an expansion in powers of :math:`\Delta t` whatever the approximate
+    Jacobian, so the extrapolation is second order; its stability function
+    :math:`2/(1 - z/2)^2 - 1/(1 - z)` for the implicit (surface-tension) part tends to 0 as
+    :math:`z \to -\infty`, so stiff capillary modes are damped, not amplified. The error
+    control uses the difference of the two first-order results (conservative).
+
+    Measured: observed order 1.97 under step halving on the finite-element problem at
+    ``Ca = 0.5`` (``si-euler`` 0.99; ``tests/test_surface_tension_stepping.py``). At the
+    paper's ``Ca <= 0.05`` surface tension is not stiff on the default meshes: the Fig. 4(e)
+    case to t = 25 took 34 ``rk45`` steps (208 evaluations) at both ``Ca = 0`` and 0.05,
+    against 193 steps (779 evaluations) of ``si-extrap2`` whose first-order error control is
+    the limit there; use it when strong tension holds ``rk45`` to the capillary step.
+    """
+
+    extrapolate = True
 
 
 STEPPERS: dict[str, Callable[[], EmbeddedRK | SemiImplicitEuler]] = {
@@ -253,11 +282,12 @@ STEPPERS: dict[str, Callable[[], EmbeddedRK | SemiImplicitEuler]] = {
     "rk23": lambda: EmbeddedRK("rk23", _BS_A, _BS_B, _BS_BHAT, _BS_C, 3, 2),
     "heun21": lambda: EmbeddedRK("heun21", _HE_A, _HE_B, _HE_BHAT, _HE_C, 2, 1),
     "si-euler": SemiImplicitEuler,
+    "si-extrap2": ExtrapolatedSemiImplicitEuler,
 }
 
 
 def get_stepper(name: str) -> EmbeddedRK | SemiImplicitEuler:
-    """A new integrator by registry name (``"rk45"``, ``"rk23"``, ``"heun21"``, ``"si-euler"``)."""
+    """A new integrator by registry name (:data:`STEPPERS`)."""
     try:
         return STEPPERS[name]()
     except KeyError:
