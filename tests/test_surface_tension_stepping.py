@@ -44,3 +44,18 @@ def test_semi_implicit_steppers_converge_at_their_order(reference, stepper, orde
     slope = -np.polyfit(np.log(ns), np.log(errors), 1)[0]
     # measured: si-euler 0.99, si-extrap2 1.97 (n = 4..32)
     assert abs(slope - order) < 0.15, (stepper, slope, errors)
+
+
+@pytest.mark.parametrize("k", [1.0, 2.0])
+def test_small_amplitude_run_with_surface_tension_follows_linear_theory(k):
+    """Table 1's largest Ca: L1(t)/L1(0) against perturbation_amplitude (measured: 2e-5 at
+    k = 1, 6e-5 at k = 2 over t <= 4)."""
+    from monolayer import perturbation_amplitude
+
+    params = Parameters(1.0, 0.1, 0.0, Ca=0.05)
+    t = np.linspace(0.0, 4.0, 5)
+    sim = Simulation(params, k=k, amplitude=1e-3, mesh=MeshSpec(0.05, 0.1), rtol=1e-6, atol=1e-10)
+    res = sim.run(4.0, output_times=t)
+    ratio = res.timeseries.L1_cos.values / res.timeseries.L1_cos.values[0]
+    linear = perturbation_amplitude([k], t, 1.0, 0.1, 0.0, 0.05).amplitude[:, 0]
+    np.testing.assert_allclose(ratio, linear, rtol=5e-4)
