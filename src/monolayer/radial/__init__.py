@@ -3,11 +3,19 @@
 
 * :mod:`~monolayer.radial.baseflow`: closed-form polarity and edge speeds;
 * :mod:`~monolayer.radial.collocation`: an independent Chebyshev-collocation solution;
-* :mod:`~monolayer.radial.kinematics`: radius trajectories and the critical radius.
+* :mod:`~monolayer.radial.kinematics`: radius trajectories and the critical radius;
+* :mod:`~monolayer.radial.stability`, :mod:`~monolayer.radial.stability_collocation`,
+  :mod:`~monolayer.radial.amplitude`: linear stability of a disc to azimuthal edge modes.
 """
 
 from __future__ import annotations
 
+from monolayer.radial.amplitude import (
+    DiscAmplitudeResult,
+    MostUnstableMode,
+    most_unstable_mode,
+    perturbation_amplitude,
+)
 from monolayer.radial.baseflow import (
     disc_polarity,
     edge_speed,
@@ -26,6 +34,8 @@ from monolayer.radial.kinematics import (
     radius,
     ring_radii,
 )
+from monolayer.radial.stability import growth_rate
+from monolayer.radial.stability_collocation import growth_rate_chebyshev
 
 __all__ = [
     "disc_polarity",
@@ -43,4 +53,10 @@ __all__ = [
     "critical_radius",
     "CriticalRadius",
     "critical_radius_map",
+    "growth_rate",
+    "growth_rate_chebyshev",
+    "perturbation_amplitude",
+    "DiscAmplitudeResult",
+    "most_unstable_mode",
+    "MostUnstableMode",
 ]
