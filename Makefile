@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test lint bench clean browser
 
 $(STAMP): pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
@@ -15,8 +15,22 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/python -m monolayer.demo --out out
 
-test: $(STAMP)
+test: $(STAMP) browser
 	$(BIN)/python -m pytest -q
+
+# The browser test of `monolayer explore` (tests/test_explore.py) drives Debian's chromium
+# through chromium-driver. Installed here when missing and we are root; otherwise the test
+# fails saying so (MONOLAYER_NO_BROWSER=1 turns it into a skip).
+browser:
+	@if [ -x /usr/bin/chromium ] && [ -x /usr/bin/chromedriver ]; then :; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+		echo "installing chromium and chromium-driver for the browser test"; \
+		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+			--no-install-recommends chromium chromium-driver; \
+	else \
+		echo "warning: no /usr/bin/chromium + /usr/bin/chromedriver and not root with apt-get:" \
+			"the browser test will fail (MONOLAYER_NO_BROWSER=1 skips it)"; \
+	fi
 
 lint: $(STAMP)
 	$(BIN)/ruff check . && $(BIN)/ruff format --check .
@@ -25,6 +39,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_growth_rate.py
 	$(BIN)/python benchmarks/bench_freeboundary.py
 	$(BIN)/python benchmarks/bench_fig4e.py
+	$(BIN)/python benchmarks/bench_explore.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache

@@ -21,6 +21,7 @@ COMMAND_MODULES = (
     "monolayer.commands.simulate",
     "monolayer.commands.sweep",
     "monolayer.commands.figures",
+    "monolayer.commands.explore",
 )
 
 
