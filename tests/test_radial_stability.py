@@ -4,6 +4,7 @@ finite differences, m = 0 (change of radius), m = 1 (translation), the hand-deri
 Lambda = beta = alpha = 0 rates, the strip limit and surface tension."""
 
 import itertools
+import json
 import warnings
 
 import numpy as np
@@ -331,3 +332,17 @@ def test_perturbation_amplitude_follows_radius_and_events():
 def test_bad_input_is_refused(m, R):
     with pytest.raises(ValueError):
         radial.growth_rate(m, R, 1.0, 1.0, -0.5)
+
+
+def test_cli_modes(capsys):
+    from monolayer.cli import main
+
+    argv = ["disc", "--Lambda", "0", "--beta", "0", "--alpha", "0", "--R", "2,4"]
+    assert main([*argv, "--modes", "2,3,9", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    expected = _exact_parameter_free(np.array([2, 3, 9])[None, :], np.array([[2.0], [4.0]]), 0.0)
+    np.testing.assert_allclose(out["omega_m"], expected, rtol=1e-12)
+    for bad in (["--modes", "2.5"], ["--modes", "-1"], ["--R-in", "1", "--modes", "2"]):
+        assert main([*argv, *bad]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and err.startswith("monolayer disc: error:")

@@ -23,7 +23,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="axisymmetric discs and rings: edge speed, R(t), critical radius",
         description="Axisymmetric monolayers (docs/radial.md). --R: edge speed dR/dt of discs "
         "of radius R (with --R-in: the two edge speeds of rings R_in < r < R); --R0 with --t: "
-        "the radius trajectory R(t); --critical: the radius where dR/dt changes sign.",
+        "the radius trajectory R(t); --critical: the radius where dR/dt changes sign; --modes "
+        "with --R: growth rates of azimuthal edge modes.",
     )
     add_parameter_options(p)
     p.add_argument(
@@ -33,6 +34,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--R0", type=float, help="initial radius of the trajectory (with --t)")
     p.add_argument("--t", metavar="T", help="output times for --R0: comma list or START:STOP:NUM")
     p.add_argument("--critical", action="store_true", help="the critical radius R_c")
+    p.add_argument(
+        "--modes",
+        metavar="M",
+        help="azimuthal modes, e.g. 2,3,4: growth rates omega_m of the edge modes "
+        "R + R1 cos(m theta) at each --R (disc only)",
+    )
     p.add_argument("--json", action="store_true", help="print a JSON object")
     p.set_defaults(func=run_disc)
 
@@ -41,6 +48,18 @@ def _positive(name: str, value: float) -> float:
     if not (math.isfinite(value) and value > 0):
         raise ValueError(f"--{name} must be a finite number > 0, got {value!r}")
     return value
+
+
+def _modes(text: str) -> np.ndarray:
+    from monolayer.radial.stability import M_MAX
+
+    try:
+        modes = np.array([int(v) for v in text.split(",")], dtype=int)
+    except ValueError:
+        raise ValueError(f"--modes must be a comma list of integers, got {text!r}") from None
+    if np.any(modes < 0) or np.any(modes > M_MAX):
+        raise ValueError(f"--modes must lie in [0, {M_MAX}]")
+    return modes
 
 
 def run_disc(args: argparse.Namespace) -> int:
@@ -53,6 +72,9 @@ def run_disc(args: argparse.Namespace) -> int:
         raise ValueError("--R0 and --t go together")
     if args.R_in is not None and args.R is None:
         raise ValueError("--R-in needs --R (the outer radius)")
+    modes = _modes(args.modes) if args.modes is not None else None
+    if modes is not None and (args.R is None or args.R_in is not None):
+        raise ValueError("--modes needs --R (a disc, without --R-in)")
     P = (params.Lambda, params.beta, params.alpha, params.Ca)
     out: dict = {"Lambda": P[0], "beta": P[1], "alpha": P[2], "Ca": P[3]}
     rows: list[tuple[str, object, str]] = [
@@ -85,6 +107,12 @@ def run_disc(args: argparse.Namespace) -> int:
                 out["edge_speed_um_per_h"] = u * vs
             for Ri, ui in zip(R, np.atleast_1d(u), strict=True):
                 rows.append((f"dR/dt at R={Ri:g}", float(ui), ""))
+            if modes is not None:
+                w = radial.growth_rate(modes[None, :], np.atleast_1d(R)[:, None], *P)
+                out.update({"m": modes, "omega_m": w})
+                for Ri, wi in zip(np.atleast_1d(R), w, strict=True):
+                    for mi, wm in zip(modes, wi, strict=True):
+                        rows.append((f"omega_m at R={Ri:g} m={mi}", float(wm), "d ln R1/dt"))
     if args.R0 is not None:
         R0 = _positive("R0", args.R0)
         t = parse_range(args.t, name="t")
