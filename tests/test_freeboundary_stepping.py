@@ -31,11 +31,17 @@ def _fixed_step_error(method, n):
     return np.abs(y - _exact(T, y0)).max()
 
 
+#: Multistep methods: a Dormand-Prince start and larger error constants put the asymptotic
+#: range at more steps (abm4: local slopes 2.5, 3.4, 3.7, 3.9, 3.9 from n = 8 to 256).
+MULTISTEP = {"abm4"}
+
+
 @pytest.mark.parametrize("name", sorted(STEPPERS))
 def test_observed_order(name):
+    ns = np.array([8, 16, 32, 64]) * (4 if name in MULTISTEP else 1)
+    # a fresh integrator per run: a multistep method keeps its history
+    errs = np.array([_fixed_step_error(get_stepper(name), n) for n in ns])
     method = get_stepper(name)
-    ns = np.array([8, 16, 32, 64])
-    errs = np.array([_fixed_step_error(method, n) for n in ns])
     slope = -np.polyfit(np.log(ns), np.log(errs), 1)[0]
     assert abs(slope - method.order) < 0.25, (name, slope, errs)
 
@@ -51,7 +57,34 @@ def test_error_estimate_has_embedded_order(name):
     assert abs(slope - (method.error_order + 1)) < 0.3, (name, slope)
 
 
-@pytest.mark.parametrize("name", sorted(STEPPERS))
+def _adaptive(name, rtol):
+    """Global error at t = 1 and accepted steps of an adaptive integration."""
+    method = get_stepper(name)
+    y0 = np.array([1.0, 0.0, 0.5])
+    t, y, f, dt, n = 0.0, y0.copy(), _rhs(y0), 1e-3, 0
+    while t < 1.0 - 1e-14:
+        dt = min(dt, 1.0 - t)
+        out = method.step(_rhs, y, f, dt, rtol, rtol, 1.0)
+        if out.accepted:
+            t, y, n = t + dt, out.y, n + 1
+            f = out.f_new if out.f_new is not None else _rhs(y)
+        dt = out.dt_next
+    return np.abs(y - _exact(1.0, y0)).max(), n
+
+
+def test_multistep_global_error_follows_its_per_step_control():
+    """abm4 controls the error of the propagated solution itself (no local extrapolation):
+    the global error decreases with the tolerance and stays below (steps x tol) times the
+    growth of perturbations of this problem (y3' = y3^2 amplifies them 4-fold by t = 1)."""
+    errors = []
+    for rtol in (1e-4, 1e-5, 1e-6, 1e-7, 1e-8):
+        err, n = _adaptive("abm4", rtol)
+        assert err < 4.0 * n * rtol, (rtol, err, n)
+        errors.append(err)
+    assert all(a > b for a, b in zip(errors, errors[1:], strict=False)), errors
+
+
+@pytest.mark.parametrize("name", sorted(set(STEPPERS) - MULTISTEP))
 def test_adaptive_global_error_follows_tolerance(name):
     """Per-step error control: global error ~ tol^(p/(q+1)) (p propagated, q embedded order)."""
     method = get_stepper(name)

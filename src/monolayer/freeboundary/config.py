@@ -148,7 +148,7 @@ class TimeTable(Table):
     )
     stepper: str = option(
         "rk45",
-        "rk45 (Dormand-Prince 5(4)), rk23, heun21, si-euler, si-extrap2 (implicit tension)",
+        "rk45 (Dormand-Prince 5(4)), rk23, heun21, abm4 (Adams PECE), si-euler, si-extrap2",
         one_of(tuple(STEPPERS)),
     )
     rtol: float = option(1e-5, "relative tolerance of the local error (edge positions)", positive)

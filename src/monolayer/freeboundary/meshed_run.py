@@ -169,6 +169,9 @@ class MeshedRun:
                 stacklevel=3,
             )
         st.y, st.f = y, f
+        restore = getattr(self.stepper, "set_state", None)
+        if callable(restore) and st.stepper_state:
+            restore(st.stepper_state)
 
     # --- state helpers ----------------------------------------------------------------------
     def _discretise(self, edge: EdgeCurve) -> tuple[Discretisation, NDArray[np.float64]]:
@@ -190,7 +193,10 @@ class MeshedRun:
     def _keep(self) -> None:
         """Remember the accepted state a checkpoint continues from (consistent even if an
         interrupt arrives in the middle of a step or a remesh)."""
-        self._accepted = (self._disc, self.state.snapshot())
+        snap = self.state.snapshot()
+        history = getattr(self.stepper, "state", None)  # a multistep method's past steps
+        snap.stepper_state = history() if callable(history) else {}
+        self._accepted = (self._disc, snap)
 
     def _record(self, dt: float) -> None:
         st = self.state

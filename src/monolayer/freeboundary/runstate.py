@@ -79,6 +79,8 @@ class RunState:
         Seconds spent meshing.
     stepper : str
         Name of the integrator (a checkpoint of another stepper is refused).
+    stepper_state : dict of arrays
+        The integrator's own history (a multistep method's past steps; empty otherwise).
     """
 
     t: float = 0.0
@@ -97,6 +99,7 @@ class RunState:
     timings: dict[str, float] = field(default_factory=dict)
     mesh_time: float = 0.0
     stepper: str = ""
+    stepper_state: dict[str, NDArray[np.float64]] = field(default_factory=dict)
 
     def snapshot(self) -> RunState:
         """A copy of the scalars with the arrays and histories shared (they are replaced,
@@ -125,6 +128,7 @@ class RunState:
             "timings": {k: float(v) for k, v in self.timings.items()},
             "mesh_time": float(self.mesh_time),
             "stepper": self.stepper,
+            "stepper_state": {k: np.array(v, dtype=float) for k, v in self.stepper_state.items()},
         }
 
     @classmethod
@@ -154,6 +158,10 @@ class RunState:
                 timings={k: float(v) for k, v in dict(state.get("timings", {})).items()},
                 mesh_time=float(state.get("mesh_time", 0.0)),
                 stepper=str(state.get("stepper", "")),
+                stepper_state={
+                    k: np.array(v, dtype=float)
+                    for k, v in dict(state.get("stepper_state", {})).items()
+                },
             )
         except (TypeError, ValueError, KeyError) as exc:
             raise ValueError(f"checkpoint is malformed: {exc}") from None

@@ -413,6 +413,9 @@ class Simulation(MeshedRun):
         problem = edge_problem(curve)
         if problem is None:
             return self._accept(out, dt_try, clipped, t_target, curve)
+        undo = getattr(self.stepper, "undo", None)  # a multistep history takes it back
+        if callable(undo):
+            undo()
         if dt_try < _GEOMETRIC_DT_MIN * max(1.0, st.t):
             disc.set_state(y_old, check=False)
             return RunStatus.FAILED, (
@@ -516,6 +519,9 @@ class Simulation(MeshedRun):
     def _start(self, resume: Mapping[str, Any] | None) -> None:
         """Build the mesh and the state (fresh, or restored from a checkpoint)."""
         if resume is None:
+            reset = getattr(self.stepper, "reset", None)  # a multistep method's history
+            if callable(reset):
+                reset()
             self.state = st = RunState(stepper=self.stepper.name)
             try:
                 self._install(self._discretise(self.initial_edge))

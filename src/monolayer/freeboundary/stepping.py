@@ -41,6 +41,7 @@ __all__ = [
     "ERROR_NORMS",
     "SemiImplicitEuler",
     "ExtrapolatedSemiImplicitEuler",
+    "AdamsPECE",
     "STEPPERS",
     "StepOutcome",
     "get_stepper",
@@ -277,16 +278,151 @@ class ExtrapolatedSemiImplicitEuler(SemiImplicitEuler):
     extrapolate = True
 
 
-STEPPERS: dict[str, Callable[[], EmbeddedRK | SemiImplicitEuler]] = {
+class AdamsPECE:
+    r"""Variable-step Adams-Bashforth-Moulton of order 4 in PECE mode: two evaluations a step.
+
+    From :math:`y_n` with :math:`f_n` and the derivatives at the three previous accepted
+    times, the predictor integrates the cubic through :math:`f_{n-3}, \dots, f_n` over the
+    step (Adams-Bashforth), the derivative is evaluated there, the corrector integrates the
+    cubic through :math:`f_{n-2}, \dots, f_n, f^{p}_{n+1}` (Adams-Moulton), and the derivative
+    is evaluated at the corrected state (it is the next step's :math:`f_n`). The weights are
+    those of the actual (variable) step sizes. The local error is Milne's estimate
+    :math:`C_c/(C_p - C_c)\,(y^c - y^p)`, with :math:`C_{p,c} = \int_0^1 \prod_j (s - s_j)\,ds`
+    over the scaled nodes of each formula (19/270 for equal steps).
+
+    Until three steps are on record (at the start and after every remesh, which changes the
+    unknowns) a Dormand-Prince step is taken instead; the history is valid only for a step
+    from the state the last accepted step produced (any other ``y`` starts afresh). Step
+    sizes grow at most twofold a step (variable-step multistep stability). The history is
+    part of the run state (:meth:`state`, :meth:`set_state`), so checkpoints resume it
+    exactly.
+    """
+
+    def __init__(self) -> None:
+        self.name = "abm4"
+        self.order = 4
+        self.error_order = 4
+        self.stages = 2
+        self.fsal = True
+        self.safety = 0.9
+        self.min_factor = 0.2
+        self.max_factor = 2.0
+        self._norm = "max"
+        self.starter = EmbeddedRK("rk45", _DP_A, _DP_B, _DP_BHAT, _DP_C, 5, 4)
+        self.reset()
+
+    @property
+    def norm(self) -> str:
+        return self._norm
+
+    @norm.setter
+    def norm(self, value: str) -> None:
+        self._norm = value
+        self.starter.norm = value
+
+    # --- history -------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Forget the history (the unknowns changed: start, remesh)."""
+        self._h: list[float] = []  # h_{n-1}, h_{n-2}, h_{n-3}: the previous step sizes
+        self._f: list[Array] = []  # f_{n-1}, f_{n-2}, f_{n-3}
+        self._y_last: Array | None = None  # the state the history leads to
+        self._undo: tuple[list[float], list[Array], Array | None] | None = None
+
+    def _push(self, h: float, f_n: Array, y_new: Array) -> None:
+        self._undo = (list(self._h), list(self._f), self._y_last)
+        self._h = [float(h), *self._h][:3]
+        self._f = [np.array(f_n, dtype=float), *self._f][:3]
+        self._y_last = np.array(y_new, dtype=float)
+
+    def undo(self) -> None:
+        """Take back the last accepted step (the run rejected it after all)."""
+        if self._undo is not None:
+            self._h, self._f, self._y_last = self._undo
+            self._undo = None
+
+    def state(self) -> dict[str, Array]:
+        """The history as arrays (for a checkpoint)."""
+        n = len(self._f[0]) if self._f else 0
+        return {
+            "h": np.array(self._h, dtype=float),
+            "f": np.array(self._f, dtype=float).reshape(len(self._f), n),
+            "y_last": np.zeros(0) if self._y_last is None else np.array(self._y_last),
+        }
+
+    def set_state(self, state: dict[str, Array]) -> None:
+        """Restore a history from :meth:`state`."""
+        self.reset()
+        self._h = [float(v) for v in np.atleast_1d(state["h"])]
+        self._f = [np.array(row, dtype=float) for row in np.atleast_2d(state["f"])][: len(self._h)]
+        y_last = np.asarray(state["y_last"], dtype=float)
+        self._y_last = y_last if y_last.size else None
+
+    # --- the step ------------------------------------------------------------------------
+    def step(self, fun, y, f0, dt, rtol, atol, scale):  # noqa: ANN001, ANN201
+        """Attempt one step of size ``dt`` from ``y`` with ``f0 = F(y)``."""
+        last = self._y_last
+        if self._h and (last is None or last.shape != y.shape or not np.array_equal(last, y)):
+            self.reset()  # not a continuation of the recorded steps
+        if len(self._h) < 3:
+            out = self.starter.step(fun, y, f0, dt, rtol, atol, scale)
+            if out.accepted:
+                self._push(dt, f0, out.y)
+            out.dt_next = min(out.dt_next, self.max_factor * dt)
+            return out
+        nodes_p = -np.cumsum([0.0, *self._h]) / dt  # 0, -h1/dt, -(h1+h2)/dt, ...
+        nodes_c = np.concatenate([[1.0], nodes_p[:3]])
+        wp, cp = _adams_weights(nodes_p)
+        wc, cc = _adams_weights(nodes_c)
+        fs = [f0, *self._f]
+        nev = 0
+        try:
+            y_p = y + dt * sum(w * f for w, f in zip(wp, fs, strict=True))
+            f_p = fun(y_p)
+            nev += 1
+            y_c = y + dt * (wc[0] * f_p + sum(w * f for w, f in zip(wc[1:], fs[:3], strict=True)))
+            f_c = fun(y_c)
+            nev += 1
+            if not (np.all(np.isfinite(f_p)) and np.all(np.isfinite(f_c))):
+                raise FloatingPointError("non-finite stage derivative")
+        except (ArithmeticError, _StageFailure):
+            return StepOutcome(y, None, np.inf, False, 0.5 * dt, nev)
+        err_vec = cc / (cp - cc) * (y_c - y_p)
+        err = scaled_error(err_vec, atol + rtol * scale, self.norm)
+        accepted = err <= 1.0
+        factor = self.max_factor if err == 0 else self.safety * err ** (-1.0 / 5.0)
+        factor = min(self.max_factor, max(self.min_factor, factor))
+        if not accepted:
+            return StepOutcome(y, None, err, False, dt * min(factor, 1.0), nev)
+        self._push(dt, f0, y_c)
+        return StepOutcome(y_c, f_c, err, True, dt * factor, nev)
+
+    def __repr__(self) -> str:
+        return "AdamsPECE('abm4', order 4, variable step, rk45 start)"
+
+
+def _adams_weights(nodes: Array) -> tuple[Array, float]:
+    r"""Weights of :math:`\int_0^1 p(s)\,ds` for the interpolant through ``nodes``, and the
+    error constant :math:`\int_0^1 \prod_j (s - s_j)\,ds`."""
+    n = len(nodes)
+    vander = np.vander(nodes, n, increasing=True)  # row j: s_j^k
+    moments = 1.0 / np.arange(1, n + 1)
+    weights = np.linalg.solve(vander.T, moments)
+    poly = np.poly(nodes)[::-1]  # coefficients of prod (s - s_j), increasing powers
+    constant = float(np.sum(poly / np.arange(1, n + 2)))
+    return weights, constant
+
+
+STEPPERS: dict[str, Callable[[], EmbeddedRK | SemiImplicitEuler | AdamsPECE]] = {
     "rk45": lambda: EmbeddedRK("rk45", _DP_A, _DP_B, _DP_BHAT, _DP_C, 5, 4),
     "rk23": lambda: EmbeddedRK("rk23", _BS_A, _BS_B, _BS_BHAT, _BS_C, 3, 2),
     "heun21": lambda: EmbeddedRK("heun21", _HE_A, _HE_B, _HE_BHAT, _HE_C, 2, 1),
     "si-euler": SemiImplicitEuler,
     "si-extrap2": ExtrapolatedSemiImplicitEuler,
+    "abm4": AdamsPECE,
 }
 
 
-def get_stepper(name: str) -> EmbeddedRK | SemiImplicitEuler:
+def get_stepper(name: str) -> EmbeddedRK | SemiImplicitEuler | AdamsPECE:
     """A new integrator by registry name (:data:`STEPPERS`)."""
     try:
         return STEPPERS[name]()

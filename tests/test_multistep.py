@@ -1,0 +1,44 @@
+"""The multistep integrator in the run loop: its history is part of the run state, so a run
+stopped and resumed from a checkpoint file continues bit for bit; and it follows the linear
+theory like the Runge-Kutta pairs."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from monolayer import Parameters, perturbation_amplitude
+from monolayer.freeboundary import MeshSpec, Simulation
+from monolayer.io.checkpoint import load_checkpoint, save_checkpoint
+
+P = Parameters(1.0, 0.1, 0.0)
+TIMES = [0.0, 1.0, 2.0]
+
+
+def _sim(**kw) -> Simulation:
+    return Simulation(P, k=1.0, amplitude=0.02, mesh=MeshSpec(0.12, 0.25), stepper="abm4", **kw)
+
+
+def test_abm4_resumes_from_a_checkpoint_file_bit_for_bit(tmp_path):
+    full = _sim().run(2.0, output_times=TIMES)
+    sim = _sim(max_steps=7)  # past the Dormand-Prince start: the history is in use
+    assert sim.run(2.0, output_times=TIMES).status == 1
+    state = sim.checkpoint_state()
+    assert len(state["stepper_state"]["h"]) == 3
+    save_checkpoint(tmp_path / "c.npz", state)
+    resumed = _sim()
+    rest = resumed.run(2.0, output_times=TIMES, resume=load_checkpoint(tmp_path / "c.npz"))
+    assert rest.status == 0 and rest.stats["steps"] == full.stats["steps"]
+    np.testing.assert_array_equal(rest.steps.L1.values, full.steps.L1.values)
+    np.testing.assert_array_equal(rest.edge.points, full.edge.points)
+
+
+def test_abm4_small_amplitude_run_follows_linear_theory():
+    t = np.array(TIMES)
+    sim = Simulation(
+        P, k=1.0, amplitude=1e-3, mesh=MeshSpec(0.05, 0.1), stepper="abm4", rtol=1e-7, atol=1e-11
+    )
+    res = sim.run(2.0, output_times=t)
+    ratio = res.timeseries.L1_cos.values / res.timeseries.L1_cos.values[0]
+    linear = perturbation_amplitude([1.0], t, 1.0, 0.1, 0.0).amplitude[:, 0]
+    np.testing.assert_allclose(ratio, linear, rtol=5e-4)
+    assert res.stats["evaluations"] < 3 * res.stats["steps"] + 20  # two a step after the start
