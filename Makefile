@@ -39,6 +39,8 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_growth_rate.py
 	$(BIN)/python benchmarks/bench_freeboundary.py
 	$(BIN)/python benchmarks/bench_fig4e.py
+	$(BIN)/python benchmarks/bench_linear_solvers.py
+	$(BIN)/python benchmarks/bench_steppers.py
 	$(BIN)/python benchmarks/bench_explore.py
 
 clean:
