@@ -34,6 +34,12 @@ from monolayer.radial.kinematics import (
     radius,
     ring_radii,
 )
+from monolayer.radial.ring_stability import (
+    RingGrowthRates,
+    ring_growth_matrix,
+    ring_growth_rates,
+)
+from monolayer.radial.ring_stability_collocation import ring_growth_matrix_chebyshev
 from monolayer.radial.stability import growth_rate
 from monolayer.radial.stability_collocation import growth_rate_chebyshev
 
@@ -59,4 +65,8 @@ __all__ = [
     "DiscAmplitudeResult",
     "most_unstable_mode",
     "MostUnstableMode",
+    "ring_growth_matrix",
+    "ring_growth_matrix_chebyshev",
+    "ring_growth_rates",
+    "RingGrowthRates",
 ]
