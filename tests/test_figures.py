@@ -192,3 +192,61 @@ def test_nonlinear_statements_and_table() -> None:
     assert md.count("\n") == 3 and "**agree**" in md
     # the printed closed form of alpha_c is minus ours (the erratum the gallery reports)
     assert printed_alpha_c(1.0, 1.0) == pytest.approx(-float(ml.critical_alpha(1.0, 1.0)))
+
+
+def test_snapshot_panel_true_aspect_zoom_with_inset() -> None:
+    """A snapshot of a tall layer with small fingers: equal aspect, zoomed on the edge, and
+    an inset of the whole domain."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from monolayer.figures.panels import draw_snapshot
+
+    k, height = 0.5, 20.0
+    width = np.pi / k
+    xs = np.linspace(0.0, width, 9)
+    ys = np.linspace(0.0, height, 11)
+    # two triangles per cell, six nodes each (vertices, then edge midpoints)
+    elems = []
+    for i in range(len(xs) - 1):
+        for j in range(len(ys) - 1):
+            a, b = (xs[i], ys[j]), (xs[i + 1], ys[j])
+            c, d = (xs[i + 1], ys[j + 1]), (xs[i], ys[j + 1])
+            for p, q, r in ((a, b, c), (a, c, d)):
+                mid = [np.add(p, q) / 2, np.add(q, r) / 2, np.add(r, p) / 2]
+                elems.append([p, q, r, *mid])
+    nodes = np.asarray(elems)  # (n_el, 6, 2)
+    f = {"x": nodes[..., 0], "y": nodes[..., 1]}
+    f["u"] = f["y"] / height
+    f["p"] = 1.0 - f["u"]
+    xe = np.linspace(0.0, width, 50)
+    edge = np.column_stack([xe, height + 0.5 * np.cos(k * xe)])
+    spec = RunSpec(1.0, 0.1, 0.0, k=k, amplitude=0.01, t_end=1.0, n_out=2, snapshots=(1.0,))
+    rec = RunRecord(
+        spec,
+        "reached_end",
+        "reached",
+        t=np.array([0.0, 1.0]),
+        L1=np.array([0.01, 0.5]),
+        L1_cos=np.array([0.01, 0.5]),
+        L_mean=np.full(2, height),
+        edges={1.0: edge},
+        fields={1.0: f},
+    )
+    fig, ax = plt.subplots(layout="constrained")
+    assert draw_snapshot(ax, rec, fields=("u", "p"), n_wavelengths=2, fig=fig) == "fields"
+    fig.canvas.draw()
+    assert ax.get_aspect() == 1.0
+    y0, y1 = ax.get_ylim()
+    assert y0 > 0.5 * height and y1 < height + 1.5  # zoomed on the edge
+    x0, x1 = ax.get_xlim()
+    assert 2 * width - 1e-9 <= x1 - x0 <= 4 * width + 1e-9
+    insets = [c for c in ax.child_axes]
+    assert len(insets) == 1
+    ins = insets[0]
+    assert ins.get_aspect() == 1.0
+    assert ins.get_ylim()[0] == 0.0 and ins.get_ylim()[1] >= height
+    assert len(ins.patches) == 1  # the rectangle marking the zoom
+    plt.close(fig)

@@ -69,8 +69,8 @@ def compute(ctx: Context) -> dict:
 
 
 def plot(d: dict) -> Figure:
-    fig = plt.figure(figsize=(13, 9.5), layout="constrained")
-    gs = fig.add_gridspec(3, 2, height_ratios=[1, 1, 1.15])
+    fig = plt.figure(figsize=(13, 8.6), layout="constrained")
+    gs = fig.add_gridspec(3, 2, height_ratios=[1, 1, 0.6])  # (e, f): true-aspect strips
     for col, (lam, fr) in enumerate(d["fronts"].items()):
         ax = fig.add_subplot(gs[0, col])
         t = d["ta"]

@@ -60,11 +60,12 @@ def compute(ctx: Context) -> dict:
 
 
 def plot(d: dict) -> Figure:
-    fig = plt.figure(figsize=(13, 8.4), layout="constrained")
-    gs = fig.add_gridspec(2, 1, height_ratios=[1, 1.05])
+    fig = plt.figure(figsize=(13, 9.6), layout="constrained")
+    gs = fig.add_gridspec(2, 1, height_ratios=[1, 1.25])
     top, bottom = fig.add_subfigure(gs[0]), fig.add_subfigure(gs[1])
     axes_top = top.subplots(1, 4)
-    axes_bottom = bottom.subplots(1, 3)
+    # (e-g) one above the other: a wavelength (63 wide) at true aspect is a strip
+    axes_bottom = bottom.subplots(3, 1)
     cm = plt.colormaps["viridis"]
     for col, (alpha, prof) in enumerate(d["profiles"].items()):
         ax = axes_top[col]

@@ -36,11 +36,13 @@ def compute(ctx: Context) -> dict:
 
 
 def plot(d: dict) -> Figure:
-    fig, axes = plt.subplots(len(ROWS), len(BETAS), figsize=(13, 6.6), layout="constrained")
+    # one panel a row: a wavelength (63 wide) at true aspect is a strip
+    n = len(ROWS) * len(BETAS)
+    fig, axes = plt.subplots(n, 1, figsize=(13, 10.5), layout="constrained")
     letters = iter("abcdef")
     for r, (lam, _alpha, _t) in enumerate(ROWS):
         for c, b in enumerate(BETAS):
-            ax = axes[r, c]
+            ax = axes[r * len(BETAS) + c]
             item = d["runs"][(lam, b)]
             rec = item["run"]
             draw_snapshot(ax, rec, fields=("u",), n_wavelengths=1, fig=fig)

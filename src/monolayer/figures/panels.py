@@ -4,24 +4,37 @@
   linear-theory panel, or a visible note when the run is unavailable;
 * :func:`draw_snapshot` - the edge of a run mirrored across :math:`x = 0` and
   :math:`x = \\pi/k` (several wavelengths), filled with :math:`|u|` and/or :math:`|p|` when
-  the fields were sampled, else the edge curves at several times;
+  the fields were sampled, else the edge curves at several times: a true-aspect zoom on the
+  edge region (:func:`zoom_window`) with an inset of the whole domain;
 * :func:`note` - a boxed message on a panel.
 """
 
 from __future__ import annotations
 
 import textwrap
+from dataclasses import dataclass
 
+import matplotlib
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure, SubFigure
+from matplotlib.patches import Rectangle
+from matplotlib.ticker import MaxNLocator
 from matplotlib.tri import Triangulation
 
 from monolayer.figures.runner import SUBDIVISION_TRIANGLES, RunRecord
 from monolayer.plotting.mirror import mirror_images, mirrored_polyline
 from monolayer.plotting.style import CMAP_POLARITY, CMAP_SPEED
 
-__all__ = ["note", "overlay_amplitude", "draw_snapshot", "panel_label", "unavailable_reason"]
+__all__ = [
+    "ZoomWindow",
+    "draw_snapshot",
+    "note",
+    "overlay_amplitude",
+    "panel_label",
+    "unavailable_reason",
+    "zoom_window",
+]
 
 
 def panel_label(ax: Axes, letter: str) -> None:
@@ -117,32 +130,88 @@ def _edge_line(edge: np.ndarray, width: float, n_wavelengths: int) -> tuple[np.n
     return line[:, 0], line[:, 1]
 
 
-def draw_snapshot(
+#: Smallest height/width of a snapshot's zoom window (equal aspect): a panel of a wide, thin
+#: layer stays a readable strip instead of a hairline.
+ZOOM_MIN_ASPECT = 0.05
+#: Height/width the zoom window aims for when choosing between one and all wavelengths.
+ZOOM_TARGET_ASPECT = 0.5
+#: Margin above the highest crest and below the lowest trough, as a fraction of their distance.
+ZOOM_PAD = 0.15
+
+
+@dataclass(frozen=True)
+class ZoomWindow:
+    """The zoomed region of a snapshot (data coordinates) and the whole domain around it."""
+
+    x0: float
+    x1: float
+    y0: float
+    y1: float
+    full_x0: float
+    full_x1: float
+    top: float
+
+    @property
+    def whole(self) -> bool:
+        """The window already shows the whole domain (no inset needed)."""
+        return (
+            self.x0 <= self.full_x0 + 1e-9
+            and self.x1 >= self.full_x1 - 1e-9
+            and self.y0 <= 1e-9
+            and self.y1 >= self.top
+        )
+
+
+def zoom_window(
+    y_min: float, y_max: float, top: float, width: float, n_wavelengths: int
+) -> ZoomWindow:
+    """The edge region a snapshot panel shows at equal aspect (unscaled lengths).
+
+    The mirrored range is :math:`-W \\le x \\le (2n - 1)W` (:math:`W = \\pi/k`, ``n``
+    wavelengths); the edge lies in :math:`y_{min} \\le y \\le y_{max}` and the domain in
+    :math:`0 \\le y \\le` ``top``. The rule:
+
+    * height :math:`h = (1 + 2p)(y_{max} - y_{min})` with :math:`p` = :data:`ZOOM_PAD`;
+    * width :math:`h` / :data:`ZOOM_TARGET_ASPECT`, clipped to between one wavelength
+      :math:`2W` and the whole mirrored range :math:`2nW`, plus half a cell :math:`W/2` on
+      each side when that is still inside the range (so the crests and troughs on the
+      mirror lines at its ends are seen whole), centred on the range;
+    * the window runs from :math:`p (y_{max} - y_{min})` below the lowest trough to as much
+      above the highest crest, but is at least :data:`ZOOM_MIN_ASPECT` times its width tall
+      (grown downwards first, never below :math:`y = 0`; above the crest only when the
+      whole layer is thinner than that).
+    """
+    full_x0, full_x1 = -width, (2 * n_wavelengths - 1) * width
+    extent = max(y_max - y_min, 1e-12)
+    pad = ZOOM_PAD * extent
+    w = float(np.clip((extent + 2 * pad) / ZOOM_TARGET_ASPECT, 2 * width, full_x1 - full_x0))
+    if w < full_x1 - full_x0:  # half a cell more on each side: the extrema at its ends whole
+        w = min(w + width, full_x1 - full_x0)
+    xc = 0.5 * (full_x0 + full_x1)
+    y0, y1 = max(0.0, y_min - pad), y_max + pad
+    h_min = ZOOM_MIN_ASPECT * w
+    if y1 - y0 < h_min:
+        y0 = max(0.0, y1 - h_min)
+        y1 = y0 + h_min
+    return ZoomWindow(xc - w / 2, xc + w / 2, y0, y1, full_x0, full_x1, top)
+
+
+def _draw_content(
     ax: Axes,
     rec: RunRecord,
-    fields: tuple[str, ...] = ("u",),
-    n_wavelengths: int = 2,
-    length_scale: float = 1.0,
-    value_scale: dict[str, float] | None = None,
-    cbar_labels: dict[str, str] | None = None,
-    fig: Figure | SubFigure | None = None,
-    n_edges: int = 5,
-) -> str:
-    """Draw the run's last snapshot; returns what was drawn ("fields", "edges" or "none").
+    fields: tuple[str, ...],
+    n_wavelengths: int,
+    s: float,
+    value_scale: dict[str, float],
+    n_edges: int,
+) -> tuple[str, dict[str, object], float]:
+    """Fields (or edge curves) of the run's last snapshot on ``ax``.
 
-    With ``fields = ("u", "p")`` the left half of the copies shows :math:`|u|` and the right
-    half :math:`|p|`, each with its colour bar.
+    Returns what was drawn, the field mappables by name and the time of the zoomed edge.
     """
-    value_scale = value_scale or {}
-    cbar_labels = cbar_labels or {"u": r"$|\mathbf{u}|$", "p": r"$|\mathbf{p}|$"}
     width = np.pi / rec.spec.k
-    if not rec.usable:
-        note(ax, f"nonlinear run unavailable: {unavailable_reason(rec)}", loc="upper left")
-        ax.set_xlim(-width * length_scale, (2 * n_wavelengths - 1) * width * length_scale)
-        return "none"
-    s = length_scale
     t_snap = max(rec.fields) if rec.fields else None
-    drawn = "edges"
+    mappables: dict[str, object] = {}
     if t_snap is not None:
         f = rec.fields[t_snap]
         copies_x = mirror_images(f["x"], width, _copies(n_wavelengths))
@@ -159,43 +228,118 @@ def draw_snapshot(
             base = np.arange(xs.size).reshape(-1, 6)
             tri = Triangulation(xs, ys, base[:, SUBDIVISION_TRIANGLES].reshape(-1, 3))
             cmap = CMAP_SPEED if name == "u" else CMAP_POLARITY
-            m = ax.tripcolor(tri, vs, shading="gouraud", cmap=cmap, rasterized=True)
-            if fig is not None:
-                fig.colorbar(m, ax=ax, label=cbar_labels[name], shrink=0.85, pad=0.01)
-        drawn = "fields"
-        t_edge = min(rec.edges, key=lambda t: abs(t - t_snap)) if rec.edges else None
-        if t_edge is not None:
+            mappables[name] = ax.tripcolor(tri, vs, shading="gouraud", cmap=cmap, rasterized=True)
+        if rec.edges:
+            t_edge = min(rec.edges, key=lambda t: abs(t - t_snap))
             ex, ey = _edge_line(rec.edges[t_edge], width, n_wavelengths)
             ax.plot(ex * s, ey * s, color="k", lw=0.6)
-    else:
-        times = sorted(rec.edges)
-        pick = [times[i] for i in np.unique(np.linspace(0, len(times) - 1, n_edges).astype(int))]
-        cm = __import__("matplotlib").colormaps[CMAP_SPEED]
-        for i, t in enumerate(pick):
-            ex, ey = _edge_line(rec.edges[t], width, n_wavelengths)
-            ax.plot(
-                ex * s, ey * s, color=cm(i / max(1, len(pick) - 1)), lw=1.0, label=f"t = {t:.3g}"
-            )
-        ax.legend(fontsize=6, loc="lower right")
-        note(ax, "fields not sampled: edge curves only", loc="upper left")
+        return "fields", mappables, t_snap
+    times = sorted(rec.edges)
+    pick = [times[i] for i in np.unique(np.linspace(0, len(times) - 1, n_edges).astype(int))]
+    cm = matplotlib.colormaps[CMAP_SPEED]
+    for i, t in enumerate(pick):
+        ex, ey = _edge_line(rec.edges[t], width, n_wavelengths)
+        ax.plot(ex * s, ey * s, color=cm(i / max(1, len(pick) - 1)), lw=1.0, label=f"t = {t:.3g}")
+    return "edges", mappables, times[-1]
+
+
+def _inset_corner(edge: np.ndarray, win: ZoomWindow, width: float, n_wavelengths: int) -> str:
+    """ "left" or "right": the lower corner of the zoom where the edge is higher (more bulk)."""
+    ex, ey = _edge_line(edge, width, n_wavelengths)
+    span = win.x1 - win.x0
+    left = (ex >= win.x0) & (ex <= win.x0 + 0.3 * span)
+    right = (ex <= win.x1) & (ex >= win.x1 - 0.3 * span)
+    lo_left = float(np.min(ey[left])) if left.any() else np.inf
+    lo_right = float(np.min(ey[right])) if right.any() else np.inf
+    return "left" if lo_left >= lo_right else "right"
+
+
+def draw_snapshot(
+    ax: Axes,
+    rec: RunRecord,
+    fields: tuple[str, ...] = ("u",),
+    n_wavelengths: int = 2,
+    length_scale: float = 1.0,
+    value_scale: dict[str, float] | None = None,
+    cbar_labels: dict[str, str] | None = None,
+    fig: Figure | SubFigure | None = None,
+    n_edges: int = 5,
+) -> str:
+    """Draw the run's last snapshot; returns what was drawn ("fields", "edges" or "none").
+
+    The panel shows the edge region at equal aspect (true shape), the window chosen by
+    :func:`zoom_window` from the last edge: at least one wavelength and at most the
+    ``n_wavelengths`` mirrored ones wide, from a little below the lowest trough to a little
+    above the highest crest (at least :data:`ZOOM_MIN_ASPECT` times its width tall). An inset
+    in a lower corner (the one where the edge is higher) shows the whole mirrored domain
+    :math:`0 \\le y \\le \\max L` at equal aspect with a rectangle marking the zoomed region;
+    it is left out when the window already is the whole domain. With
+    ``fields = ("u", "p")`` the left half of the copies shows :math:`|u|` and the right half
+    :math:`|p|`, each with its colour bar; without sampled fields the edge curves at
+    ``n_edges`` times are drawn (the zoom follows the last one).
+    """
+    value_scale = value_scale or {}
+    cbar_labels = cbar_labels or {"u": r"$|\mathbf{u}|$", "p": r"$|\mathbf{p}|$"}
+    width = np.pi / rec.spec.k
+    s = length_scale
+    if not rec.usable or not rec.edges:
+        reason = unavailable_reason(rec) if not rec.usable else "no edge recorded"
+        note(ax, f"nonlinear run unavailable: {reason}", loc="upper left")
+        ax.set_xlim(-width * s, (2 * n_wavelengths - 1) * width * s)
+        return "none"
+    drawn, mappables, t_zoom = _draw_content(
+        ax, rec, fields, n_wavelengths, s, value_scale, n_edges
+    )
+    if fig is not None:
+        for name, m in mappables.items():
+            cb = fig.colorbar(m, ax=ax, label=cbar_labels[name], shrink=0.85, pad=0.01)  # type: ignore[arg-type]
+            cb.ax.yaxis.set_major_locator(MaxNLocator(4))
+            cb.ax.tick_params(labelsize=7)
+    edge = rec.edges[min(rec.edges, key=lambda t: abs(t - t_zoom))]
+    top = max(float(np.nanmax(e[:, 1])) for e in rec.edges.values())
+    win = zoom_window(
+        float(np.nanmin(edge[:, 1])), float(np.nanmax(edge[:, 1])), top, width, n_wavelengths
+    )
+    line = "w" if drawn == "fields" else "0.7"
     for j in range(1, 2 * n_wavelengths):
-        ax.axvline((j - 1) * width * s, color="w" if drawn == "fields" else "0.7", lw=0.3, ls=":")
-    ax.set_xlim(-width * s, (2 * n_wavelengths - 1) * width * s)
-    y_top = max(float(np.nanmax(e[:, 1])) for e in rec.edges.values()) if rec.edges else 1.0
-    ax.set_ylim(0, 1.05 * y_top * s)
-    ratio = y_top / (2 * n_wavelengths * width)
-    if ratio >= 0.25:
-        ax.set_aspect("equal", adjustable="box")
-    else:  # a long flat front: keep it readable and say so
-        ax.text(
-            0.99,
-            0.01,
-            f"not to scale: height/width = {ratio:.2g}",
-            transform=ax.transAxes,
-            ha="right",
-            va="bottom",
-            fontsize=6.5,
-            color="w" if drawn == "fields" else "k",
-        )
+        ax.axvline((j - 1) * width * s, color=line, lw=0.3, ls=":")
+    ax.set_xlim(win.x0 * s, win.x1 * s)
+    ax.set_ylim(win.y0 * s, win.y1 * s)
+    ax.set_aspect("equal", adjustable="box")
     ax.grid(False)
+    if drawn == "edges":
+        ax.legend(
+            fontsize=6,
+            title="fields not sampled:\nedge curves only",
+            title_fontsize=6,
+            loc="upper left",
+            bbox_to_anchor=(1.01, 1.0),
+        )
+    if not win.whole:
+        side = _inset_corner(edge, win, width, n_wavelengths)
+        bounds = [0.01, 0.04, 0.2, 0.9] if side == "left" else [0.79, 0.04, 0.2, 0.9]
+        ins = ax.inset_axes(bounds)
+        _draw_content(ins, rec, fields, n_wavelengths, s, value_scale, n_edges)
+        ins.set_xlim(win.full_x0 * s, win.full_x1 * s)
+        ins.set_ylim(0.0, 1.02 * win.top * s)
+        ins.set_aspect("equal", adjustable="box")
+        ins.set_anchor("SW" if side == "left" else "SE")
+        ins.set_xticks([])
+        ins.set_yticks([])
+        ins.grid(False)
+        ins.set_facecolor("w")
+        for sp in ins.spines.values():
+            sp.set_visible(True)
+            sp.set_color("w" if drawn == "fields" else "0.3")
+            sp.set_linewidth(0.8)
+        ins.add_patch(
+            Rectangle(
+                (win.x0 * s, win.y0 * s),
+                (win.x1 - win.x0) * s,
+                (win.y1 - win.y0) * s,
+                fill=False,
+                ec="r",
+                lw=0.9,
+            )
+        )
     return drawn
