@@ -38,7 +38,7 @@ from monolayer.parameters import Parameters
 __all__ = ["RunSpec", "RunRecord", "run_simulation", "solver_fingerprint", "SOLVER_CALLS"]
 
 #: Version of the stored record layout and of this runner; part of every cache key.
-RECORD_VERSION = 3
+RECORD_VERSION = 4
 
 #: Number of simulations actually run in this process (cache hits do not count).
 SOLVER_CALLS = {"count": 0}
@@ -306,10 +306,14 @@ def run_simulation(spec: RunSpec) -> RunRecord:
                 series[name] = np.append(series[name], float(row[name]))
         if t.size:
             edges[float(t[-1])] = np.asarray(res.edge.points, float)
-        if res.status == 1 and t.size and float(t[-1]) not in fields and spec.snapshots:
-            try:  # stopped right after an accepted step: the solved fields are that state's
+        if t.size and float(t[-1]) not in fields and spec.snapshots:
+            try:
+                if res.status < 0:
+                    # a failure leaves the mesh at the last good state but the fields at the
+                    # attempt that failed: solve them again at the last good state
+                    sim.disc.rhs(sim.state.y)
                 fields[float(t[-1])] = _sample_fields(sim)
-            except Exception:  # noqa: BLE001
+            except Exception:  # noqa: BLE001 - fields are optional
                 pass
     return RunRecord(
         spec=spec,
