@@ -72,7 +72,7 @@ def _message(text: str, kind: str) -> str:
 
 
 class ExplorePage:
-    """One browser session's page: widgets, data sources and the update that links them.
+    """One browser tab's page: widgets, data sources and the update that links them.
 
     Parameters
     ----------
@@ -459,7 +459,7 @@ class ExplorePage:
 
 
 def make_document(doc, config_path: str = "explore_simulate.toml") -> ExplorePage:
-    """Fill a Bokeh document with a new page (one per browser session)."""
+    """Fill a Bokeh document with a new page (one per browser tab that opens it)."""
     page = ExplorePage(config_path=config_path)
     doc.add_root(page.layout)
     doc.title = "monolayer explore"
