@@ -163,17 +163,11 @@ def _check_options(args: argparse.Namespace) -> None:
 
 def check_output_folder(out: Path, cfg: Any) -> None:
     """Refuse an output folder that cannot be used, before anything is created in it."""
-    if out.exists() and not out.is_dir():
-        raise OutputFolderError(f"output folder {str(out)!r} is a file, not a directory")
-    ancestor = out
-    while not ancestor.exists():
-        ancestor = ancestor.parent
-    if not ancestor.is_dir():
-        raise OutputFolderError(
-            f"output folder {str(out)!r} cannot be created: {str(ancestor)!r} is a file"
-        )
-    if not os.access(ancestor, os.W_OK | os.X_OK):
-        raise OutputFolderError(f"no permission to write in {str(ancestor)!r}")
+    from monolayer.commands.common import check_output_dir
+
+    check_output_dir(str(out), "--out")  # a folder, or creatable in a writable one
+    if out.is_dir() and not os.access(out, os.W_OK | os.X_OK):
+        raise OutputFolderError(f"no permission to write in {str(out)!r}")
     opts = cfg.output
     names = [opts.timeseries, opts.steps, opts.edges, "checkpoint.npz", LOCK]
     if opts.vtk:

@@ -65,7 +65,7 @@ class MeshedRun:
     stop_conditions: dict[str, Any]
     _accepted: tuple[Discretisation, RunState] | None
     _q_fresh: float
-    _outs: NDArray[np.float64] | None
+    _outs: Any  # AtOutputTimes or None
     _wall0: float
     metadata: dict[str, Any]
 
@@ -203,7 +203,7 @@ class MeshedRun:
         row = {"t": st.t, "dt": dt, **self.diagnostics()}
         st.rows.append(row)
         outs = self._outs
-        if outs is None or np.any(np.abs(outs - st.t) <= 1e-12 * max(1.0, st.t)):
+        if outs is None or outs.matches(st.t):
             st.out_rows.append(row)
             if outs is not None:
                 st.edges[float(st.t)] = self._disc.edge_points()

@@ -57,7 +57,7 @@ from monolayer.freeboundary.result import (
     diagnostics_dataset,
 )
 from monolayer.freeboundary.runstate import RunState
-from monolayer.freeboundary.schedules import AtEnd, IterationInterval, Schedule
+from monolayer.freeboundary.schedules import AtEnd, AtOutputTimes, IterationInterval, Schedule
 from monolayer.freeboundary.stepping import StepOutcome, get_stepper
 from monolayer.parameters import Parameters
 
@@ -226,7 +226,7 @@ class Simulation(MeshedRun):
         self._good: tuple[EdgeCurve, float] | None = None
         self._q_fresh = 1.0
         self._t_end = math.inf
-        self._outs: NDArray[np.float64] | None = None
+        self._outs: AtOutputTimes | None = None  # the run's own output times
         self._progress: Callable[[float, float], Any] | None = None
         self._wall0 = 0.0
 
@@ -429,11 +429,8 @@ class Simulation(MeshedRun):
         """The step to try, whether it was clipped, and the time it must not pass."""
         st = self.state
         t_target = self._t_end
-        if self._outs is not None:
-            ahead = self._outs[self._outs > st.t * (1 + 1e-13) + 1e-14]
-            if ahead.size:
-                t_target = min(t_target, float(ahead[0]))
-        for _, schedule in self.writers.values():
+        schedules = [schedule for _, schedule in self.writers.values()]
+        for schedule in (self._outs, *schedules):
             landing = getattr(schedule, "next_time", None)
             t_next = landing(st.t) if callable(landing) else None
             if t_next is not None:
@@ -514,7 +511,8 @@ class Simulation(MeshedRun):
         elif cfg is not None:
             outs = cfg.output_times()
             outs = outs[outs <= t_end * (1 + 1e-12)]
-        self._t_end, self._outs = float(t_end), outs
+        self._t_end = float(t_end)
+        self._outs = None if outs is None else AtOutputTimes(outs)
 
     def _start(self, resume: Mapping[str, Any] | None) -> None:
         """Build the mesh and the state (fresh, or restored from a checkpoint)."""
