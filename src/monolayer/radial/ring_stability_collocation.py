@@ -39,9 +39,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from monolayer.numerics.chebyshev import BoundaryCondition, PiecewiseChebyshev, solve_linear_bvp
+from monolayer.numerics.chebyshev import PiecewiseChebyshev, solve_linear_bvp
 from monolayer.radial.collocation import DEGREES, TAIL_TOLERANCE, ResolutionWarning, _breaks
 from monolayer.radial.collocation import _solve_on as _base_state
+from monolayer.radial.stability_collocation import _bc, polarity_operator, velocity_operator
 
 __all__ = ["RingPerturbation", "solve_ring_mode", "ring_growth_matrix_chebyshev"]
 
@@ -66,10 +67,6 @@ class RingPerturbation:
     u0: FloatArray = field(repr=False)
 
 
-def _bc(value: list, slope: list, rhs: list) -> BoundaryCondition:
-    return BoundaryCondition(np.array(value, float), np.array(slope, float), np.array(rhs, float))
-
-
 def edge_forcing(
     m: int, R_e: float, outer: bool, u0e: float, beta: float, Ca: float
 ) -> tuple[float, float, float]:
@@ -92,15 +89,9 @@ def _solve_on(
     mesh: PiecewiseChebyshev, m: int, Lambda: float, beta: float, alpha: float, Ca: float
 ) -> tuple[FloatArray, list, FloatArray]:
     R_in, R_out = float(mesh.breaks[0]), float(mesh.breaks[-1])
-    r = mesh.points
-    c = mesh.breaks[1] - mesh.breaks[0]
-    g = r**2 / (r**2 + c**2)
-    inv = 1.0 / (r**2 + c**2)
     p0, u0 = _base_state(mesh, R_in, R_out, Lambda, beta, alpha, Ca)
     dp0, du0 = mesh.derivative(p0), mesh.derivative(u0)
     edges = [(R_out, True, -1, -1), (R_in, False, 0, 0)]
-    diag = -(m * m + 1.0 + Lambda**2 * r**2) * inv
-    off = -2.0 * m * inv
     fields = []
     for j, (R_e, outer, i0, i1) in enumerate(edges):
         n_r, G_r, G_t = edge_forcing(m, R_e, outer, float(u0[i0, i1]), beta, Ca)
@@ -109,17 +100,8 @@ def _solve_on(
         pol[j] = _bc([[1, 0], [0, 1]], [[0, 0], [0, 0]], [P_e, Q_e])
         # P(R_in) first (left end), then the outer edge.
         P, Q = solve_linear_bvp(
-            mesh,
-            [[g, 0.0], [0.0, g]],
-            [[r * inv, 0.0], [0.0, r * inv]],
-            [[diag, off], [off, diag]],
-            [0.0, 0.0],
-            pol[1],
-            pol[0],
+            mesh, *polarity_operator(mesh, m, Lambda), [0.0, 0.0], pol[1], pol[0]
         )
-        dP, dQ = mesh.derivative(P), mesh.derivative(Q)
-        f_r = alpha * (2.0 * r**2 * (dp0 * P + p0 * dP) + 2.0 * r * p0 * P + m * r * p0 * Q)
-        f_t = alpha * (r**2 * (dp0 * Q + p0 * dQ) + 2.0 * r * p0 * Q)
         vel = []
         for k, (R_k, outer_k, _, _) in enumerate(edges):
             pk = 1.0 if outer_k else -1.0  # p0 at that edge
@@ -133,16 +115,7 @@ def _solve_on(
                 )
             )
         U, V = solve_linear_bvp(
-            mesh,
-            [[2.0 * g, 0.0], [0.0, g]],
-            [[2.0 * r * inv, m * r * inv], [-m * r * inv, r * inv]],
-            [
-                [-(2.0 + m * m + beta * r**2) * inv, -3.0 * m * inv],
-                [-3.0 * m * inv, -(1.0 + 2.0 * m * m + beta * r**2) * inv],
-            ],
-            [(f_r - r**2 * P) * inv, (f_t - r**2 * Q) * inv],
-            vel[1],
-            vel[0],
+            mesh, *velocity_operator(mesh, m, beta, alpha, p0, dp0, P, Q), vel[1], vel[0]
         )
         fields.append((P, Q, U, V))
     (_, _, UA, _), (_, _, UB, _) = fields

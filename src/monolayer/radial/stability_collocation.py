@@ -65,6 +65,54 @@ def _bc(value: list, slope: list, rhs: list) -> BoundaryCondition:
     return BoundaryCondition(np.array(value, float), np.array(slope, float), np.array(rhs, float))
 
 
+def _weights(mesh: PiecewiseChebyshev) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``r``, ``g = r^2/(r^2 + c^2)`` and ``1/(r^2 + c^2)``: the scaling that keeps the
+    equations regular at ``r = 0`` (``c`` the first panel's width)."""
+    r = mesh.points
+    c = mesh.breaks[1] - mesh.breaks[0]
+    return r, r**2 / (r**2 + c**2), 1.0 / (r**2 + c**2)
+
+
+def polarity_operator(mesh: PiecewiseChebyshev, m: int, Lambda: float) -> tuple[list, list, list]:
+    """Coefficients ``(A2, A1, A0)`` of the perturbed polarity equations for ``(P, Q)``
+    (mode ``m >= 1``), scaled as in :func:`_weights`; shared by discs and rings."""
+    r, g, inv = _weights(mesh)
+    diag = -(m * m + 1.0 + Lambda**2 * r**2) * inv
+    off = -2.0 * m * inv
+    return (
+        [[g, 0.0], [0.0, g]],
+        [[r * inv, 0.0], [0.0, r * inv]],
+        [[diag, off], [off, diag]],
+    )
+
+
+def velocity_operator(
+    mesh: PiecewiseChebyshev,
+    m: int,
+    beta: float,
+    alpha: float,
+    p0: FloatArray,
+    dp0: FloatArray,
+    P: FloatArray,
+    Q: FloatArray,
+) -> tuple[list, list, list, list]:
+    """Coefficients ``(A2, A1, A0, f)`` of the perturbed force balance for ``(U, V)``
+    (mode ``m``, forced by the perturbed polarity ``P, Q``); shared by discs and rings."""
+    r, g, inv = _weights(mesh)
+    dP, dQ = mesh.derivative(P), mesh.derivative(Q)
+    f_r = alpha * (2.0 * r**2 * (dp0 * P + p0 * dP) + 2.0 * r * p0 * P + m * r * p0 * Q)
+    f_t = alpha * (r**2 * (dp0 * Q + p0 * dQ) + 2.0 * r * p0 * Q)
+    return (
+        [[2.0 * g, 0.0], [0.0, g]],
+        [[2.0 * r * inv, m * r * inv], [-m * r * inv, r * inv]],
+        [
+            [-(2.0 + m * m + beta * r**2) * inv, -3.0 * m * inv],
+            [-3.0 * m * inv, -(1.0 + 2.0 * m * m + beta * r**2) * inv],
+        ],
+        [(f_r - r**2 * P) * inv, (f_t - r**2 * Q) * inv],
+    )
+
+
 def _solve_on(
     mesh: PiecewiseChebyshev, m: int, Lambda: float, beta: float, alpha: float, Ca: float
 ) -> tuple[FloatArray, ...]:
@@ -107,28 +155,16 @@ def _solve_on(
         left = _bc([[1, 1], [0, 0]], [[0, 0], [1, 0]], [0, 0])
     else:
         left = _bc([[1, 0], [0, 1]], [[0, 0], [0, 0]], [0, 0])
-    off = -2.0 * m * inv
     P, Q = solve_linear_bvp(
         mesh,
-        [[g, 0.0], [0.0, g]],
-        [[r * inv, 0.0], [0.0, r * inv]],
-        [[diag, off], [off, diag]],
+        *polarity_operator(mesh, m, Lambda),
         [0.0, 0.0],
         left,
         _bc([[1, 0], [0, 1]], [[0, 0], [0, 0]], [P_R, Q_R]),
     )
-    dP, dQ = mesh.derivative(P), mesh.derivative(Q)
-    f_r = alpha * (2.0 * r**2 * (dp0 * P + p0 * dP) + 2.0 * r * p0 * P + m * r * p0 * Q)
-    f_t = alpha * (r**2 * (dp0 * Q + p0 * dQ) + 2.0 * r * p0 * Q)
     U, V = solve_linear_bvp(
         mesh,
-        [[2.0 * g, 0.0], [0.0, g]],
-        [[2.0 * r * inv, m * r * inv], [-m * r * inv, r * inv]],
-        [
-            [-(2.0 + m * m + beta * r**2) * inv, -3.0 * m * inv],
-            [-3.0 * m * inv, -(1.0 + 2.0 * m * m + beta * r**2) * inv],
-        ],
-        [(f_r - r**2 * P) * inv, (f_t - r**2 * Q) * inv],
+        *velocity_operator(mesh, m, beta, alpha, p0, dp0, P, Q),
         left,
         _bc(
             [[0, 0], [-m / R, -1.0 / R]],
