@@ -52,6 +52,7 @@ import time
 import numpy as np
 from numpy.typing import NDArray
 
+from monolayer.freeboundary.layout import STRIP_LAYOUT, BoundaryLayout
 from monolayer.parameters import Parameters
 
 __all__ = [
@@ -152,17 +153,25 @@ class FieldSolver:
     Parameters
     ----------
     mesh : ngsolve.Mesh
-        Mesh with boundaries ``bottom``, ``left``, ``right``, ``edge``.
+        Mesh with the boundaries named in ``layout``.
     params : Parameters
         Dimensionless groups (Lambda, beta, alpha, Ca).
     order : int
         Polynomial order of ``p`` and ``u``.
     inverse : str
         Linear solver from :data:`LINEAR_SOLVERS` (``"auto"`` is ``"direct"``).
+    layout : BoundaryLayout
+        Free edges and mirror lines (default: the strip's ``edge``, ``left``, ``right``,
+        ``bottom``).
     """
 
     def __init__(  # noqa: ANN001
-        self, mesh, params: Parameters, order: int = 2, inverse: str = "auto"
+        self,
+        mesh,
+        params: Parameters,
+        order: int = 2,
+        inverse: str = "auto",
+        layout: BoundaryLayout = STRIP_LAYOUT,
     ) -> None:
         import ngsolve as ngs
 
@@ -176,10 +185,17 @@ class FieldSolver:
         self._stale = True  # the next solve factorises (start of a step, new mesh)
         self.timings = {"assemble": 0.0, "factorise": 0.0, "solve": 0.0}
         self.counts = {"factorisations": 0, "cg_solves": 0, "cg_iterations": 0}
+        self.layout = layout
+        free = layout.free_names
         self.Vp = ngs.VectorH1(
-            mesh, order=order, dirichletx="left|right|edge", dirichlety="bottom|edge"
+            mesh,
+            order=order,
+            dirichletx=layout.dirichlet_x(free),
+            dirichlety=layout.dirichlet_y(free),
         )
-        self.Vu = ngs.VectorH1(mesh, order=order, dirichletx="left|right", dirichlety="bottom")
+        self.Vu = ngs.VectorH1(
+            mesh, order=order, dirichletx=layout.dirichlet_x(), dirichlety=layout.dirichlet_y()
+        )
         self.p = ngs.GridFunction(self.Vp, name="p")
         self.u = ngs.GridFunction(self.Vu, name="u")
         n = ngs.specialcf.normal(2)
@@ -188,9 +204,9 @@ class FieldSolver:
         Lam, beta, alpha, Ca = params.Lambda, params.beta, params.alpha, params.Ca
 
         p, q = self.Vp.TnT()
-        self.ap = ngs.BilinearForm(
-            ngs.InnerProduct(ngs.grad(p), ngs.grad(q)) * ngs.dx + Lam**2 * p * q * ngs.dx
-        )
+        pform = ngs.InnerProduct(ngs.grad(p), ngs.grad(q)) * ngs.dx + Lam**2 * p * q * ngs.dx
+        mirror_p = layout.penalty_form(p, q)  # p.nu = 0 on oblique mirror lines
+        self.ap = ngs.BilinearForm(pform if mirror_p is None else pform + mirror_p)
         u, v = self.Vu.TnT()
         self._tau = ngs.Parameter(0.0)
         form = 2 * ngs.InnerProduct(ngs.Sym(ngs.grad(u)), ngs.Sym(ngs.grad(v))) * ngs.dx
@@ -199,20 +215,27 @@ class FieldSolver:
         if Ca > 0:
             gu = ngs.grad(u).Trace() * t
             gv = ngs.grad(v).Trace() * t
-            form += Ca * self._tau * ngs.InnerProduct(gu, gv) * ngs.ds("edge")
+            form += Ca * self._tau * ngs.InnerProduct(gu, gv) * ngs.ds(free)
+        mirror_u = layout.penalty_form(u, v)
+        if mirror_u is not None:
+            form += mirror_u
         self.au = ngs.BilinearForm(form)
         rhs = self.p * v * ngs.dx
         if alpha != 0:
             pp = ngs.OuterProduct(self.p, self.p)
             rhs += alpha * ngs.InnerProduct(pp, ngs.grad(v)) * ngs.dx
         if Ca > 0:
-            rhs += -Ca * ngs.InnerProduct(ngs.grad(v).Trace() * t, t) * ngs.ds("edge")
+            rhs += -Ca * ngs.InnerProduct(ngs.grad(v).Trace() * t, t) * ngs.ds(free)
         self.fu = ngs.LinearForm(rhs)
         self._inv_p = None
         self._inv_u = None
-        mirror = ngs.VectorH1(mesh, order=order, dirichletx="left|right").FreeDofs()
-        self._mirror_x_np = ~bitarray_to_numpy(mirror)
-        self._edge = mesh.Boundaries("edge")
+        # the lift p = n on the free edges, with the mirror components zeroed where an
+        # edge meets an axis mirror (the normal is along the mirror there)
+        mirror_x = ngs.VectorH1(mesh, order=order, dirichletx=layout.dirichlet_x()).FreeDofs()
+        mirror_y = ngs.VectorH1(mesh, order=order, dirichlety=layout.dirichlet_y()).FreeDofs()
+        self._mirror_x_np = ~bitarray_to_numpy(mirror_x)
+        self._mirror_y_np = ~bitarray_to_numpy(mirror_y)
+        self._edge = mesh.Boundaries(free)
         self._p_free = bitarray_to_numpy(self.Vp.FreeDofs())
 
     def refresh(self) -> None:
@@ -237,6 +260,7 @@ class FieldSolver:
         pv[:] = 0.0
         self.p.Set(self.normal, ngs.BND, definedon=self._edge)  # p = n on the edge: the lift
         pv.FV().NumPy()[self._mirror_x_np] = 0.0
+        pv.FV().NumPy()[self._mirror_y_np] = 0.0
         r = pv.CreateVector()
         r.data = -1.0 * (self.ap.mat * pv)  # p = lift + c, A c = -A lift on the free dofs
         if not direct:

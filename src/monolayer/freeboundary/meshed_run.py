@@ -20,11 +20,19 @@ from numpy.typing import NDArray
 
 from monolayer._version import __version__
 from monolayer.freeboundary import diagnostics as diag
+from monolayer.freeboundary.curves import Boundary
 from monolayer.freeboundary.discretisation import Discretisation, InvalidMeshError
 from monolayer.freeboundary.edge import EdgeCurve
-from monolayer.freeboundary.remeshing import rebuild, remesh_reason
+from monolayer.freeboundary.geometry import Strip
+from monolayer.freeboundary.remeshing import edge_problem, rebuild, remesh_reason
 from monolayer.freeboundary.result import RunStatus, SimulationError, diagnostics_dataset
 from monolayer.freeboundary.runstate import RunState
+from monolayer.freeboundary.shaped import (
+    ShapedDiscretisation,
+    boundary_problem,
+    shaped_diagnostics,
+    shaped_error_scale,
+)
 
 if TYPE_CHECKING:
     from monolayer.freeboundary.mesh import MeshSpec
@@ -46,6 +54,7 @@ class MeshedRun:
     """Mesh and state bookkeeping of a run (mixed into :class:`Simulation`)."""
 
     params: Parameters
+    geometry: Any
     k: float
     width: float
     mesh_spec: MeshSpec
@@ -75,9 +84,17 @@ class MeshedRun:
             raise RuntimeError("the simulation has not been started (call run)")
         return self.disc
 
+    @property
+    def shaped(self) -> bool:
+        """Whether the run is a disc or a ring (not the strip)."""
+        return not isinstance(self.geometry, Strip)
+
     def diagnostics(self) -> dict[str, float]:
-        """Diagnostics (:data:`DIAGNOSTICS` but ``dt``) of the current (solved) state."""
+        """Diagnostics (:data:`DIAGNOSTICS`, or :data:`SHAPED_DIAGNOSTICS` for discs and
+        rings, but ``dt``) of the current (solved) state."""
         d = self._disc
+        if self.shaped:
+            return shaped_diagnostics(d, self.state.remeshes)  # type: ignore[arg-type]
         pts = d.edge_points()
         un = d.normal_speed()
         area = d.area()
@@ -120,10 +137,15 @@ class MeshedRun:
         return state
 
     def attrs(self) -> dict[str, Any]:
-        """Attributes of the output datasets: parameters, numerics, package version."""
+        """Attributes of the output datasets: parameters, geometry, numerics, version."""
+        shape = {"k": self.k}
+        if self.shaped:  # NetCDF attributes hold no None: m = 0 is the whole shape
+            shape = {
+                f"geometry_{k}": (0 if v is None else v) for k, v in self.geometry.to_dict().items()
+            }
         return {
             **{f"param_{k}": v for k, v in self.params.to_dict().items()},
-            "k": self.k,
+            **shape,
             "h_edge": self.mesh_spec.h_edge,
             "h_bulk": self.mesh_spec.h_bulk,
             "order": self.mesh_spec.order,
@@ -151,7 +173,7 @@ class MeshedRun:
         y, f = st.y, st.f
         self.state = st
         try:
-            self._install(self._discretise(EdgeCurve(st.edge_ref, self.width)))
+            self._install(self._discretise(self._curve_of(st.edge_ref)))
         except InvalidMeshError as exc:
             raise SimulationError(f"restart mesh is invalid: {exc}") from None
         if y.shape != (self._disc.size,):
@@ -174,11 +196,38 @@ class MeshedRun:
             restore(st.stepper_state)
 
     # --- state helpers ----------------------------------------------------------------------
-    def _discretise(self, edge: EdgeCurve) -> tuple[Discretisation, NDArray[np.float64]]:
-        """Mesh the domain below ``edge`` and solve at zero displacement: (disc, F(0))."""
-        disc = Discretisation(
-            edge, self.params, self.mesh_spec, self.tangential, self.linear_solver
-        )
+    def _curve_of(self, points: NDArray[np.float64]) -> EdgeCurve | Boundary:
+        """The edge (strip) or free edges (disc, ring) stored as ``points``."""
+        if self.shaped:
+            return Boundary.unpack(points, self.geometry.mirror_angles)
+        return EdgeCurve(points, self.width)
+
+    def _edge_problem(self, curve: EdgeCurve | Boundary) -> str | None:
+        """Why the solver cannot go on with this edge, or ``None``."""
+        return boundary_problem(curve) if self.shaped else edge_problem(curve)  # type: ignore[arg-type]
+
+    def _error_scale(self, points: NDArray[np.float64]) -> float:
+        return shaped_error_scale(points) if self.shaped else error_scale(points)
+
+    def _discretise(self, edge: EdgeCurve | Boundary) -> tuple[Discretisation, NDArray[np.float64]]:
+        """Mesh the domain bounded by ``edge`` and solve at zero displacement: (disc, F(0))."""
+        if self.shaped:
+            disc: Discretisation = ShapedDiscretisation(
+                edge,  # type: ignore[arg-type]
+                self.geometry,
+                self.params,
+                self.mesh_spec,
+                self.tangential,
+                self.linear_solver,
+            )
+        else:
+            disc = Discretisation(
+                edge,
+                self.params,
+                self.mesh_spec,
+                self.tangential,
+                self.linear_solver,  # type: ignore[arg-type]
+            )
         return disc, disc.rhs(np.zeros(disc.size))
 
     def _install(self, built: tuple[Discretisation, NDArray[np.float64]]) -> None:
@@ -215,7 +264,7 @@ class MeshedRun:
             d.min_quality(),
             self._q_fresh,
             d.edge_spacing(),
-            d.edge_points(),
+            d.turn_points() if self.shaped else d.edge_points(),  # type: ignore[attr-defined]
             self.mesh_spec.h_edge,
             self.remesh_quality,
         )
@@ -239,6 +288,7 @@ class MeshedRun:
                 self.mesh_spec.h_edge,
                 self._discretise,
                 lambda b: b[0].edge_curve(),
+                problem=self._edge_problem,
             )
         except Exception:
             old.set_state(y_old, check=False)  # keep the last good state on the old mesh
@@ -248,7 +298,7 @@ class MeshedRun:
         st = self.state
         st.remeshes += 1
         st.evaluations += 1
-        st.scale = error_scale(self._disc.edge0.points)
+        st.scale = self._error_scale(self._disc.edge0.points)
 
     def _accumulate_timings(self, d: Discretisation) -> None:
         timings = self.state.timings
@@ -274,8 +324,9 @@ class MeshedRun:
         wall = time.perf_counter() - self._wall0
         if self.wall_time_limit is not None and wall > self.wall_time_limit:
             return f"reached wall_time_limit = {self.wall_time_limit:g} s"
-        if self.L1_max is not None and abs(row["L1"]) > self.L1_max:
-            return f"|L1| = {abs(row['L1']):.4g} exceeded L1_max = {self.L1_max:g}"
+        amp = "R1" if self.shaped else "L1"
+        if self.L1_max is not None and abs(row[amp]) > self.L1_max:
+            return f"|{amp}| = {abs(row[amp]):.4g} exceeded L1_max = {self.L1_max:g}"
         for name, func in self.stop_conditions.items():
             res = func(self)
             if res:

@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from monolayer.freeboundary.equations import bitarray_to_numpy
+from monolayer.freeboundary.layout import STRIP_LAYOUT, BoundaryLayout
 
 __all__ = ["ALEMotion"]
 
@@ -44,35 +45,49 @@ class ALEMotion:
         Order of the displacement field (equal to the geometry order: isoparametric).
     """
 
-    def __init__(self, mesh, order: int = 2) -> None:  # noqa: ANN001
+    def __init__(self, mesh, order: int = 2, layout: BoundaryLayout = STRIP_LAYOUT) -> None:  # noqa: ANN001
         import ngsolve as ngs
 
         self.mesh = mesh
+        self.layout = layout
         mesh.UnsetDeformation()
+        free = layout.free_names
         self.V = ngs.VectorH1(
-            mesh, order=order, dirichletx="left|right|edge", dirichlety="bottom|edge"
+            mesh,
+            order=order,
+            dirichletx=layout.dirichlet_x(free),
+            dirichlety=layout.dirichlet_y(free),
         )
         self.d = ngs.GridFunction(self.V, name="deformation")
         self.rate_gf = ngs.GridFunction(self.V)
         ndof = self.V.ndof
-        edge = ~bitarray_to_numpy(ngs.VectorH1(mesh, order=order, dirichlet="edge").FreeDofs())
-        mx = ~bitarray_to_numpy(ngs.VectorH1(mesh, order=order, dirichletx="left|right").FreeDofs())
-        my = ~bitarray_to_numpy(ngs.VectorH1(mesh, order=order, dirichlety="bottom").FreeDofs())
+        edge = ~bitarray_to_numpy(ngs.VectorH1(mesh, order=order, dirichlet=free).FreeDofs())
+        mx = ~bitarray_to_numpy(
+            ngs.VectorH1(mesh, order=order, dirichletx=layout.dirichlet_x()).FreeDofs()
+        )
+        my = ~bitarray_to_numpy(
+            ngs.VectorH1(mesh, order=order, dirichlety=layout.dirichlet_y()).FreeDofs()
+        )
         self.state_index = np.flatnonzero(edge & ~mx & ~my)
         self._mirror = mx | my
         self.ndof = ndof
         d, w = self.V.TnT()
         c = 1.0 / ngs.specialcf.mesh_size
-        self._aext = ngs.BilinearForm(c * ngs.InnerProduct(ngs.grad(d), ngs.grad(w)) * ngs.dx)
+        form = c * ngs.InnerProduct(ngs.grad(d), ngs.grad(w)) * ngs.dx
+        slide = layout.penalty_form(d, w)  # nodes slide along oblique mirror lines
+        self._aext = ngs.BilinearForm(form if slide is None else form + slide)
         self._aext.Assemble()
         from monolayer.freeboundary.equations import choose_inverse, deterministic_threads
 
         deterministic_threads()
         kind = choose_inverse("auto", self.V.ndof)
         self._inv_ext = self._aext.mat.Inverse(self.V.FreeDofs(), kind)
-        self._edge = mesh.Boundaries("edge")
-        self._init_edge_sampling()
+        self._edge = mesh.Boundaries(free)
         self._init_vertices()
+        self._chains = {name: self._chain(name) for name in layout.free}
+        self._edge_index = self._chains[layout.free[0]]
+        self.n_edge_segments = (len(self._edge_index) - 1) // 2
+        self._init_corner_projection()
         self.state = np.zeros(len(self.state_index))
 
     # --- state <-> mesh ----------------------------------------------------------------------
@@ -103,57 +118,111 @@ class ALEMotion:
         arr = self.rate_gf.vec.FV().NumPy()
         arr[:] = 0.0
         self.rate_gf.Set(velocity, ngs.BND, definedon=self._edge)
-        return arr[self.state_index].copy()
+        rate = arr[self.state_index].copy()
+        for ix, iy, (tx, ty) in self._corners:  # corners slide along oblique mirror lines
+            along = rate[ix] * tx + rate[iy] * ty
+            rate[ix], rate[iy] = along * tx, along * ty
+        return rate
 
     # --- edge sampling -----------------------------------------------------------------------
-    def _init_edge_sampling(self) -> None:
+    def _chain(self, name: str) -> NDArray[np.int64]:
+        """Indices into the boundary sample points of the free edge ``name``, in order.
+
+        The sample points are the vertices and midpoints of every boundary segment. An open
+        edge runs from the end on the first mirror line (the strip: ``x = 0``; a wedge:
+        ``theta = 0``); a closed one from its point nearest the ray ``theta = 0``,
+        counterclockwise, its first point not repeated.
+        """
         import ngsolve as ngs
 
         mesh = self.mesh
-        ir = ngs.IntegrationRule([(0.0, 0, 0), (0.5, 0, 0), (1.0, 0, 0)], [1.0, 1.0, 1.0])
-        self._pts = mesh.MapToAllElements({ngs.ET.SEGM: ir}, ngs.BND)
-        xy = np.asarray(ngs.CoefficientFunction((ngs.x, ngs.y))(self._pts)).reshape(-1, 3, 2)
-        mats = [el.mat for el in mesh.Elements(ngs.BND)]
-        segs = [i for i, m in enumerate(mats) if m == "edge"]
-        # chain the edge segments from x = 0 to x = W by matching end points
+        if not hasattr(self, "_pts"):
+            ir = ngs.IntegrationRule([(0.0, 0, 0), (0.5, 0, 0), (1.0, 0, 0)], [1.0, 1.0, 1.0])
+            self._pts = mesh.MapToAllElements({ngs.ET.SEGM: ir}, ngs.BND)
+            self._xy = np.asarray(ngs.CoefficientFunction((ngs.x, ngs.y))(self._pts)).reshape(
+                -1, 3, 2
+            )
+            self._mats = [el.mat for el in mesh.Elements(ngs.BND)]
+        xy = self._xy
+        segs = [i for i, m in enumerate(self._mats) if m == name]
+
+        def key_of(i: int, j: int) -> tuple[float, float]:
+            return (round(xy[i, j, 0], 10), round(xy[i, j, 1], 10))
+
         ends: dict[tuple[float, float], list[tuple[int, int]]] = {}
         for i in segs:
             for j in (0, 2):
-                key = (round(xy[i, j, 0], 10), round(xy[i, j, 1], 10))
-                ends.setdefault(key, []).append((i, j))
-        start = min((key for key, v in ends.items() if len(v) == 1), key=lambda k: k[0])
+                ends.setdefault(key_of(i, j), []).append((i, j))
+        loose = [key for key, v in ends.items() if len(v) == 1]
+        if loose:
+            if self.layout.polar:
+                start = min(loose, key=lambda k: np.arctan2(k[1], k[0]))
+            else:
+                start = min(loose, key=lambda k: k[0])
+            first = None
+        else:  # closed: start nearest theta = 0, go counterclockwise
+            start = min(ends, key=lambda k: abs(np.arctan2(k[1], k[0])))
+            options = ends[start]
+            first = max(options, key=lambda ij: _turn(start, xy[ij[0], 2 - ij[1]]))
         order = []
         key = start
-        used = set()
+        used: set[int] = set()
         while True:
             nxt = [(i, j) for i, j in ends[key] if i not in used]
+            if first is not None:
+                nxt, first = [first], None
             if not nxt:
                 break
             i, j = nxt[0]
             used.add(i)
             order.append((i, j))
-            other = 2 - j
-            key = (round(xy[i, other, 0], 10), round(xy[i, other, 1], 10))
+            key = key_of(i, 2 - j)
         if len(order) != len(segs):
-            raise RuntimeError("edge boundary is not a single chain of segments")
+            raise RuntimeError(f"boundary {name!r} is not a single chain of segments")
         idx = []
         for i, j in order:
             idx += [3 * i + j, 3 * i + 1]
-        i, j = order[-1]
-        idx.append(3 * i + (2 - j))
-        self._edge_index = np.array(idx)
-        self.n_edge_segments = len(order)
+        if loose:
+            i, j = order[-1]
+            idx.append(3 * i + (2 - j))
+        return np.array(idx)
 
-    def edge_values(self, cf) -> NDArray[np.float64]:  # noqa: ANN001
-        """Values of ``cf`` at the ordered edge vertices and segment midpoints (2N+1 points)."""
-        vals = np.asarray(cf(self._pts))
-        return vals.reshape(vals.shape[0], -1)[self._edge_index].squeeze()
-
-    def edge_points(self) -> NDArray[np.float64]:
-        """Current (deformed) edge points, vertices and midpoints, ordered from x = 0."""
+    def _init_corner_projection(self) -> None:
+        """State positions of the edge vertices on oblique mirror lines, and the lines'
+        directions: their rate is projected onto the line."""
         import ngsolve as ngs
 
-        return self.edge_values(ngs.CoefficientFunction((ngs.x, ngs.y)))
+        self._corners: list[tuple[int, int, tuple[float, float]]] = []
+        if not self.layout.oblique:
+            return
+        position = {int(dof): pos for pos, dof in enumerate(self.state_index)}
+        free = set(self.layout.free)
+        for name, (nx, ny) in self.layout.oblique:
+            on_line = set()
+            on_edge = set()
+            for el in self.mesh.Elements(ngs.BND):
+                vs = {v.nr for v in el.vertices}
+                if el.mat == name:
+                    on_line |= vs
+                elif el.mat in free:
+                    on_edge |= vs
+            for v in sorted(on_line & on_edge):
+                ix, iy = position.get(v), position.get(v + self._ncomp)
+                if ix is not None and iy is not None:
+                    self._corners.append((ix, iy, (-ny, nx)))
+
+    def edge_values(self, cf, name: str | None = None) -> NDArray[np.float64]:  # noqa: ANN001
+        """Values of ``cf`` at the ordered vertices and segment midpoints of a free edge
+        (2N+1 points on an open edge, 2N on a closed one; default: the first free edge)."""
+        vals = np.asarray(cf(self._pts))
+        index = self._edge_index if name is None else self._chains[name]
+        return vals.reshape(vals.shape[0], -1)[index].squeeze()
+
+    def edge_points(self, name: str | None = None) -> NDArray[np.float64]:
+        """Current (deformed) points of a free edge, vertices and midpoints, in order."""
+        import ngsolve as ngs
+
+        return self.edge_values(ngs.CoefficientFunction((ngs.x, ngs.y)), name)
 
     # --- vertices and quality ----------------------------------------------------------------
     def _init_vertices(self) -> None:
@@ -183,3 +252,8 @@ class ALEMotion:
     @property
     def triangles(self) -> NDArray[np.int64]:
         return self._tris
+
+
+def _turn(a: tuple[float, float], b: NDArray[np.float64]) -> float:
+    """Sign of the turn from point ``a`` to point ``b`` about the origin (> 0 counterclockwise)."""
+    return float(a[0] * b[1] - a[1] * b[0])

@@ -10,7 +10,7 @@ mesher fails, and checked so that a remesh never creates a crossing edge.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import TypeVar
 
 import numpy as np
@@ -33,6 +33,7 @@ TURN_TRIGGER = 0.35
 SPACINGS = (0.5, 0.45, 0.55, 0.4)
 
 D = TypeVar("D")
+C = TypeVar("C")
 
 
 def largest_turn(points: NDArray[np.float64]) -> tuple[float, float]:
@@ -64,7 +65,7 @@ def remesh_reason(
     quality: float,
     fresh_quality: float,
     spacing: tuple[float, float],
-    points: NDArray[np.float64],
+    points: NDArray[np.float64] | Sequence[NDArray[np.float64]],
     h_edge: float,
     remesh_quality: float,
 ) -> str | None:
@@ -76,8 +77,8 @@ def remesh_reason(
         Smallest element quality now and right after the last (re)mesh.
     spacing : (float, float)
         Smallest and largest edge segment.
-    points : (N, 2) array
-        Edge points.
+    points : (N, 2) array or sequence of them
+        Edge points (of every free edge; a closed one with its first point repeated).
     h_edge, remesh_quality : float
         Target edge spacing and quality threshold.
     """
@@ -89,7 +90,8 @@ def remesh_reason(
         return f"edge segment {smax:.3g} > 2 h_edge"
     if smin < 0.2 * h_edge:
         return f"edge segment {smin:.3g} < 0.2 h_edge"
-    turn, seg = largest_turn(points)
+    curves = [points] if isinstance(points, np.ndarray) else list(points)
+    turn, seg = max((largest_turn(p) for p in curves), key=lambda ts: ts[0])
     finest = 0.5 * h_edge / REFINE  # the graded spacing's floor
     if turn > TURN_TRIGGER and seg > 1.5 * finest:
         return f"edge turns by {np.degrees(turn):.0f} degrees at one point"
@@ -97,27 +99,30 @@ def remesh_reason(
 
 
 def rebuild(
-    current: EdgeCurve,
+    current: C,
     h_edge: float,
-    build: Callable[[EdgeCurve], D],
-    edge_of: Callable[[D], EdgeCurve],
+    build: Callable[[C], D],
+    edge_of: Callable[[D], C],
+    problem: Callable[[C], str | None] = edge_problem,  # type: ignore[assignment]
 ) -> D:
     """A new discretisation from the current edge, trying the spacings :data:`SPACINGS`.
 
     ``build(curve)`` meshes and solves on a curve (it may raise); ``edge_of(new)`` is the
     edge of the new mesh (the mesher places its own boundary vertices on the spline: they
-    are checked too). The last failure is raised when every spacing fails.
+    are checked too; ``problem(curve)`` says what is wrong with an edge). The last failure
+    is raised when every spacing fails. ``current`` is an :class:`EdgeCurve` or a
+    :class:`~monolayer.freeboundary.curves.Boundary`.
     """
     for attempt, factor in enumerate(SPACINGS):
         curve = current.resampled(spacing=factor * h_edge, max_turn=MAX_TURN, refine=REFINE)
         try:
-            problem = edge_problem(curve)
-            if problem is not None:
-                raise RuntimeError(f"the resampled edge is invalid: {problem}")
+            wrong = problem(curve)
+            if wrong is not None:
+                raise RuntimeError(f"the resampled edge is invalid: {wrong}")
             new = build(curve)
-            problem = edge_problem(edge_of(new))
-            if problem is not None:
-                raise RuntimeError(f"the new mesh's edge is invalid: {problem}")
+            wrong = problem(edge_of(new))
+            if wrong is not None:
+                raise RuntimeError(f"the new mesh's edge is invalid: {wrong}")
             return new
         except Exception:
             if attempt == len(SPACINGS) - 1:

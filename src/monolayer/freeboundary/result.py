@@ -104,10 +104,15 @@ class SimulationResult:
 
 
 def diagnostics_dataset(rows: list[dict[str, float]], attrs: dict[str, Any]) -> xr.Dataset:
-    """Rows of diagnostics (``t`` and :data:`DIAGNOSTICS`) as a dataset on ``t``."""
+    """Rows of diagnostics (``t`` and :data:`DIAGNOSTICS`, or a disc's or ring's
+    :data:`~monolayer.freeboundary.shaped.SHAPED_DIAGNOSTICS`) as a dataset on ``t``."""
+    from monolayer.freeboundary.shaped import SHAPED_DIAGNOSTICS
+
     t = np.array([r["t"] for r in rows])
+    shaped = bool(rows) and "R_mean" in rows[0]
+    described = SHAPED_DIAGNOSTICS if shaped else DIAGNOSTICS
     data = {
         key: ("t", np.array([r[key] for r in rows]), {"long_name": desc})
-        for key, desc in DIAGNOSTICS.items()
+        for key, desc in described.items()
     }
     return xr.Dataset(data, coords={"t": t}, attrs=attrs)

@@ -34,12 +34,14 @@ from monolayer.freeboundary.config import (
     TimeTable,
     load_config,
 )
+from monolayer.freeboundary.curves import Boundary
 from monolayer.freeboundary.discretisation import (
     TANGENTIAL_MOTIONS,
     Discretisation,
     InvalidMeshError,
 )
 from monolayer.freeboundary.edge import EdgeCurve
+from monolayer.freeboundary.geometry import Disc, Geometry, Ring, Strip
 from monolayer.freeboundary.inputs import (
     check_arguments,
     check_resolution,
@@ -47,8 +49,7 @@ from monolayer.freeboundary.inputs import (
     require_real,
 )
 from monolayer.freeboundary.mesh import MeshSpec, default_mesh
-from monolayer.freeboundary.meshed_run import MeshedRun, error_scale
-from monolayer.freeboundary.remeshing import edge_problem
+from monolayer.freeboundary.meshed_run import MeshedRun
 from monolayer.freeboundary.result import (
     DIAGNOSTICS,
     RunStatus,
@@ -58,6 +59,7 @@ from monolayer.freeboundary.result import (
 )
 from monolayer.freeboundary.runstate import RunState
 from monolayer.freeboundary.schedules import AtEnd, AtOutputTimes, IterationInterval, Schedule
+from monolayer.freeboundary.shaped import check_shaped_input, initial_boundary
 from monolayer.freeboundary.stepping import StepOutcome, get_stepper
 from monolayer.parameters import Parameters
 
@@ -77,6 +79,20 @@ _GEOMETRIC_DT_MIN = 1e-5
 #: dimensionless groups and mesh sizes (besides the keyword arguments of Simulation).
 _GROUP_OVERRIDES = ("Lambda", "beta", "alpha", "Ca")
 _MESH_OVERRIDES = ("h_edge", "h_bulk", "grading", "bulk_growth")
+
+
+def _resolve_geometry(k: float | None, geometry: Geometry | None) -> Geometry:
+    """The run's geometry from ``k`` (the strip's shorthand) or ``geometry``."""
+    if geometry is None:
+        if k is None:
+            raise TypeError("give the wavenumber k (the strip) or geometry=Disc(...)/Ring(...)")
+        require_real("wavenumber k", k)
+        return Strip(k)
+    if not isinstance(geometry, Strip | Disc | Ring):
+        raise TypeError(f"geometry must be a Strip, Disc or Ring, got {type(geometry).__name__}")
+    if k is not None and not (isinstance(geometry, Strip) and k == geometry.k):
+        raise ValueError(f"give k or geometry, not both (k = {k!r}, geometry = {geometry})")
+    return geometry
 
 
 def _hook(obj: Any, *names: str) -> Callable[..., Any] | None:
@@ -100,11 +116,18 @@ class Simulation(MeshedRun):
     params : Parameters
         Dimensionless groups :math:`(\\Lambda, \\beta, \\alpha, \\mathrm{Ca})`.
     k : float
-        Wavenumber; the domain is :math:`0 \\le x \\le \\pi/k`.
+        Wavenumber; the domain is :math:`0 \\le x \\le \\pi/k` (shorthand for
+        ``geometry=Strip(k)``).
     amplitude : float
-        :math:`L_{1,0}` of the initial edge :math:`y = 1 - L_{1,0}\\cos kx` (0: flat front).
+        :math:`L_{1,0}` of the initial edge :math:`y = 1 - L_{1,0}\\cos kx` (0: flat front);
+        for a :class:`~monolayer.freeboundary.geometry.Disc` or ``Ring`` with symmetry ``m``,
+        :math:`a` of the outer edge :math:`R_0 + a\\cos m\\theta` (0: axisymmetric).
+    geometry : Strip, Disc or Ring, optional
+        The shape of the monolayer (:mod:`~monolayer.freeboundary.geometry`); default
+        ``Strip(k)``.
     modes : mapping of int to float, optional
-        Extra initial cosine modes ``{m: a_m}`` added as :math:`a_m\\cos(mkx)`.
+        Extra initial cosine modes ``{m: a_m}`` added as :math:`a_m\\cos(mkx)` (a disc or
+        ring: :math:`a_j\\cos(jm\\theta)`, or :math:`a_n\\cos n\\theta` without symmetry).
     random_modes : int, optional
         Add this many random modes (standard deviation ``random_amplitude``, seed ``seed``).
     random_amplitude, seed : float, int
@@ -150,9 +173,10 @@ class Simulation(MeshedRun):
     def __init__(
         self,
         params: Parameters,
-        k: float,
+        k: float | None = None,
         amplitude: float = InitialTable.amplitude,
         *,
+        geometry: Geometry | None = None,
         modes: Mapping[int, float] | None = None,
         random_modes: int = InitialTable.random_modes,
         random_amplitude: float = InitialTable.random_amplitude,
@@ -176,9 +200,11 @@ class Simulation(MeshedRun):
         L1_max: float | None = None,
         metadata: Mapping[str, Any] | None = None,
     ) -> None:
+        geometry = _resolve_geometry(k, geometry)
+        strip = isinstance(geometry, Strip)
         check_arguments(
             params=params,
-            k=k,
+            k=geometry.k if strip else 1.0,
             amplitude=amplitude,
             random_modes=random_modes,
             random_amplitude=random_amplitude,
@@ -197,8 +223,9 @@ class Simulation(MeshedRun):
             mesh=mesh,
         )
         self.params = params
-        self.k = float(k)
-        self.width = math.pi / self.k
+        self.geometry = geometry
+        self.k = float(geometry.k) if strip else math.nan
+        self.width = math.pi / self.k if strip else math.nan
         self.mesh_spec = mesh if mesh is not None else default_mesh(params.Lambda, order)
         self.stepper = get_stepper(stepper)
         self.stepper.norm = error_norm
@@ -209,11 +236,26 @@ class Simulation(MeshedRun):
         self.linear_solver = linear_solver
         self.max_steps, self.wall_time_limit, self.L1_max = max_steps, wall_time_limit, L1_max
         self.metadata = dict(metadata or {})
-        self.initial_edge = initial_edge(
-            self.k, amplitude, modes, random_modes, random_amplitude, seed, edge
-        )
         self.max_elements = max_elements
-        check_resolution(self.mesh_spec, self.initial_edge, max_elements)
+        self.initial_edge: EdgeCurve | Boundary
+        if strip:
+            self.initial_edge = initial_edge(
+                self.k, amplitude, modes, random_modes, random_amplitude, seed, edge
+            )
+            check_resolution(self.mesh_spec, self.initial_edge, max_elements)
+        else:
+            if edge is not None:
+                raise ValueError("edge= gives the strip's initial edge; discs and rings take modes")
+            if tangential != "lagrangian":
+                raise ValueError(
+                    f"tangential = {tangential!r} is defined for the strip only; discs and "
+                    "rings move their edge nodes with u (lagrangian)"
+                )
+            perturbation = geometry.perturbation(
+                amplitude, modes, random_modes, random_amplitude, seed
+            )
+            check_shaped_input(geometry, params, perturbation, self.mesh_spec, max_elements)
+            self.initial_edge = initial_boundary(geometry, perturbation, self.mesh_spec)
         self.callbacks: dict[str, tuple[Callable[[Simulation], Any], Schedule]] = {}
         self.stop_conditions: dict[str, Callable[[Simulation], bool | str]] = {}
         self.writers: dict[str, tuple[Any, Schedule]] = {}
@@ -283,7 +325,7 @@ class Simulation(MeshedRun):
         kwargs.update(overrides)
         sim = cls(**kwargs)
         sim.config = cfg
-        if contact is not False:
+        if contact is not False and not sim.shaped:  # (the contact check is the strip's)
             from monolayer.freeboundary.contact import attach_contact_stop
 
             attach_contact_stop(
@@ -410,7 +452,7 @@ class Simulation(MeshedRun):
         # collapses and the run stops with this diagnosis
         disc.set_state(out.y, check=False)
         curve = disc.edge_curve()
-        problem = edge_problem(curve)
+        problem = self._edge_problem(curve)
         if problem is None:
             return self._accept(out, dt_try, clipped, t_target, curve)
         undo = getattr(self.stepper, "undo", None)  # a multistep history takes it back
@@ -529,7 +571,7 @@ class Simulation(MeshedRun):
             self._record(0.0)
             if self._outs is None:
                 st.edges[0.0] = self._disc.edge_points()
-            st.scale = error_scale(self.initial_edge.points)
+            st.scale = self._error_scale(self.initial_edge.points)
             st.dt = self._initial_dt(st.scale)
         else:
             self._restore(resume)
@@ -579,7 +621,8 @@ class Simulation(MeshedRun):
 
     def __repr__(self) -> str:
         m = self.mesh_spec
+        where = f"k={self.k:g}" if self.shaped is False else f"geometry={self.geometry}"
         return (
-            f"Simulation({self.params}, k={self.k:g}, h_edge={m.h_edge:g}, "
+            f"Simulation({self.params}, {where}, h_edge={m.h_edge:g}, "
             f"h_bulk={m.h_bulk:g}, P{m.order}, {self.stepper.name}, rtol={self.rtol:g})"
         )

@@ -1,0 +1,291 @@
+"""Free edges of discs and rings: curves between two mirror lines, or closed curves.
+
+A :class:`BoundaryCurve` is an ordered polyline, counterclockwise about the origin. On a
+wedge :math:`0 \\le \\theta \\le \\pi/m` it runs from the mirror line :math:`\\theta = 0` to the
+mirror line :math:`\\theta = \\pi/m` and meets both at right angles (mirror symmetry); on the
+whole disc it is closed (the first point is not repeated). A :class:`Boundary` holds the free
+edges of a domain by name: ``"edge"`` (the outer edge) and, for a ring, ``"hole"``.
+
+Both are values: every operation returns a new one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from monolayer.freeboundary.edge import _cross, _self_intersects, _spacing_density
+
+__all__ = ["BoundaryCurve", "Boundary", "reflect", "polar_modes"]
+
+
+def reflect(points: NDArray[np.float64], angle: float) -> NDArray[np.float64]:
+    """Mirror images of ``points`` about the line through the origin at ``angle``."""
+    c, s = np.cos(2.0 * angle), np.sin(2.0 * angle)
+    x, y = points[..., 0], points[..., 1]
+    return np.stack([c * x + s * y, s * x - c * y], axis=-1)
+
+
+def _onto_line(point: NDArray[np.float64], angle: float) -> NDArray[np.float64]:
+    d = np.array([np.cos(angle), np.sin(angle)])
+    return float(point @ d) * d
+
+
+@dataclass(frozen=True, eq=False)
+class BoundaryCurve:
+    """An ordered polyline, counterclockwise; between two mirror lines or closed.
+
+    Parameters
+    ----------
+    points : (N, 2) array
+        The points; on a wedge the first lies on the line at ``mirrors[0]`` and the last on
+        the line at ``mirrors[1]`` (they are projected onto them).
+    mirrors : (float, float) or None
+        Angles of the mirror lines at the two ends; ``None`` for a closed curve.
+    """
+
+    points: NDArray[np.float64]
+    mirrors: tuple[float, float] | None
+
+    def __post_init__(self) -> None:
+        pts = np.array(self.points, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 3:
+            raise ValueError("a boundary curve needs an (N, 2) array of N >= 3 points")
+        if not np.all(np.isfinite(pts)):
+            raise ValueError("boundary curve has non-finite coordinates")
+        if self.mirrors is not None:
+            pts[0] = _onto_line(pts[0], self.mirrors[0])
+            pts[-1] = _onto_line(pts[-1], self.mirrors[1])
+        elif np.allclose(pts[0], pts[-1]):
+            pts = pts[:-1]
+        pts.setflags(write=False)
+        object.__setattr__(self, "points", pts)
+
+    @classmethod
+    def polar(
+        cls,
+        radius,  # noqa: ANN001 - a function of theta
+        mirrors: tuple[float, float] | None,
+        n: int,
+    ) -> BoundaryCurve:
+        """The curve :math:`r = R(\\theta)` through ``n`` points equally spaced in angle."""
+        if mirrors is None:
+            theta = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+        else:
+            theta = np.linspace(mirrors[0], mirrors[1], n)
+        r = np.asarray(radius(theta), dtype=float)
+        return cls(np.column_stack([r * np.cos(theta), r * np.sin(theta)]), mirrors)
+
+    # --- geometry ------------------------------------------------------------------------
+    @property
+    def closed(self) -> bool:
+        return self.mirrors is None
+
+    @property
+    def radius(self) -> NDArray[np.float64]:
+        return np.hypot(self.points[:, 0], self.points[:, 1])
+
+    @property
+    def theta(self) -> NDArray[np.float64]:
+        """Polar angle of the points, unwrapped along the curve (from ``[0, 2 pi)``)."""
+        th = np.unwrap(np.arctan2(self.points[:, 1], self.points[:, 0]))
+        return th - 2.0 * np.pi * np.floor(th[0] / (2.0 * np.pi) + 1e-12)
+
+    def loop(self) -> NDArray[np.float64]:
+        """The points with the first repeated at the end when closed."""
+        p = self.points
+        return np.vstack([p, p[:1]]) if self.closed else p
+
+    def segments(self) -> NDArray[np.float64]:
+        """Segment lengths (including the closing one)."""
+        return np.linalg.norm(np.diff(self.loop(), axis=0), axis=1)
+
+    def length(self) -> float:
+        return float(self.segments().sum())
+
+    def is_star_shaped(self) -> bool:
+        """Whether the polar angle increases strictly along the curve (``r = R(theta)``)."""
+        th = np.unwrap(np.arctan2(self.loop()[:, 1], self.loop()[:, 0]))
+        return bool(np.all(np.diff(th) > 0))
+
+    def self_intersects(self) -> bool:
+        return _self_intersects(self.loop())
+
+    def swept_area(self) -> float:
+        """:math:`\\tfrac12\\oint (x\\,dy - y\\,dx)` along the curve (the sector it bounds with
+        the origin; the mirror lines through the origin add nothing)."""
+        p = self.loop()
+        return 0.5 * float(np.sum(_cross(p[:-1], p[1:])))
+
+    def extended(self, count: int) -> NDArray[np.float64]:
+        """The points with ``count`` more at each end: mirror images, or the periodic copy."""
+        p = self.points
+        count = min(count, len(p) - 1)
+        if self.closed:
+            return np.vstack([p[-count:], p, p[:count]])
+        a0, a1 = self.mirrors  # type: ignore[misc]
+        head = reflect(p[1 : count + 1][::-1], a0)
+        tail = reflect(p[-count - 1 : -1][::-1], a1)
+        return np.vstack([head, p, tail])
+
+    def resampled(
+        self,
+        spacing: float | None = None,
+        n: int | None = None,
+        max_turn: float | None = None,
+        refine: float = 4.0,
+    ) -> BoundaryCurve:
+        """The same curve through points equally spaced in arclength (or graded by turning).
+
+        A cubic spline of the mirror-extended (or periodic) polyline in its chord length, so
+        the curve keeps meeting the mirrors at right angles; PCHIP, then the polyline
+        itself, where the cubic would make the curve cross itself or leave the wedge. The
+        grading is that of :meth:`EdgeCurve.resampled
+        <monolayer.freeboundary.edge.EdgeCurve.resampled>`.
+        """
+        from scipy.interpolate import CubicSpline, PchipInterpolator
+
+        m = 3
+        ext = self.extended(m)
+        m = (len(ext) - len(self.points)) // 2
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(ext, axis=0), axis=1))])
+        keep = np.concatenate([[True], np.diff(s) > 0])
+        s, ext = s[keep], ext[keep]
+        s0 = s[m]
+        s1 = s0 + self.length() if self.closed else s[-m - 1]
+        if n is None:
+            if spacing is None:
+                raise ValueError("give spacing or n")
+            n = max(3, int(np.ceil((s1 - s0) / spacing)) + (0 if self.closed else 1))
+        was_simple = not self.self_intersects()
+
+        def linear(x: NDArray[np.float64]) -> NDArray[np.float64]:
+            return np.column_stack([np.interp(x, s, ext[:, 0]), np.interp(x, s, ext[:, 1])])
+
+        new = self.points
+        for kind in (CubicSpline, PchipInterpolator, None):
+            spline = linear if kind is None else kind(s, ext, axis=0)
+            n_fine = 4 * n if max_turn is None else int(4 * refine) * n
+            u = np.linspace(s0, s1, n_fine)
+            q = spline(u)
+            seg = np.linalg.norm(np.diff(q, axis=0), axis=1)
+            su = np.concatenate([[0.0], np.cumsum(seg)])
+            if max_turn is None or spacing is None:
+                count = su
+                n_pts = n + (1 if self.closed else 0)
+            else:
+                density = _spacing_density(q, su, spacing, max_turn, refine)
+                count = np.concatenate([[0.0], np.cumsum(0.5 * (density[1:] + density[:-1]) * seg)])
+                n_pts = max(3, int(np.ceil(count[-1])) + 1)
+            new = spline(np.interp(np.linspace(0.0, count[-1], n_pts), count, u))
+            if self.closed:
+                new = new[:-1]
+            candidate = BoundaryCurve(new, self.mirrors)
+            if (not was_simple or not candidate.self_intersects()) and candidate.in_wedge():
+                return candidate
+        return BoundaryCurve(new, self.mirrors)
+
+    def in_wedge(self) -> bool:
+        """Whether the inner points lie inside the wedge between the mirror lines."""
+        if self.closed:
+            return True
+        a0, a1 = self.mirrors  # type: ignore[misc]
+        p = self.points[1:-1]
+        tol = 1e-9 * max(1.0, float(np.max(self.radius)))
+        n0 = np.array([-np.sin(a0), np.cos(a0)])  # pointing into the wedge
+        n1 = np.array([np.sin(a1), -np.cos(a1)])
+        return bool(np.all(p @ n0 > -tol) and np.all(p @ n1 > -tol))
+
+    def __repr__(self) -> str:
+        r = self.radius
+        kind = "closed" if self.closed else f"mirrors {self.mirrors}"
+        return (
+            f"BoundaryCurve({len(self.points)} points, {kind}, r in [{r.min():.6g}, {r.max():.6g}])"
+        )
+
+
+def polar_modes(curve: BoundaryCurve, n: int) -> float:
+    """Amplitude of mode ``n`` of :math:`R(\\theta)`: :math:`|c_n|` with
+    :math:`R = \\bar R + \\sum_n (a_n\\cos n\\theta + b_n\\sin n\\theta)`.
+
+    Integrals in :math:`\\theta` along the polyline (trapezoid; NaN when the curve is not
+    star-shaped). On a wedge of angle :math:`\\pi/m` (mirror symmetric) only cosines of
+    multiples of ``m`` are present and :math:`a_n = \\tfrac{2}{\\Theta}\\int_0^\\Theta R\\cos
+    n\\theta\\,d\\theta`; the signed :math:`a_n` is returned there.
+    """
+    if not curve.is_star_shaped():
+        return float("nan")
+    p = curve.loop()
+    th = np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
+    r = np.hypot(p[:, 0], p[:, 1])
+    span = th[-1] - th[0]
+    a = 2.0 / span * float(np.trapezoid(r * np.cos(n * th), th))
+    if not curve.closed:
+        return a
+    b = 2.0 / span * float(np.trapezoid(r * np.sin(n * th), th))
+    return float(np.hypot(a, b))
+
+
+def mean_radius(curve: BoundaryCurve) -> float:
+    """Angular mean :math:`\\frac1\\Theta\\int R\\,d\\theta` (NaN if not star-shaped)."""
+    if not curve.is_star_shaped():
+        return float("nan")
+    p = curve.loop()
+    th = np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
+    r = np.hypot(p[:, 0], p[:, 1])
+    return float(np.trapezoid(r, th) / (th[-1] - th[0]))
+
+
+class Boundary(Mapping[str, BoundaryCurve]):
+    """The free edges of a domain by name (``"edge"``, and ``"hole"`` for a ring).
+
+    Packed as one array for checkpoints and edge records: the curves' points in name order,
+    separated by a row of NaN.
+    """
+
+    NAMES = ("edge", "hole")
+
+    def __init__(self, curves: Mapping[str, BoundaryCurve]) -> None:
+        unknown = set(curves) - set(self.NAMES)
+        if unknown or "edge" not in curves:
+            raise ValueError(f"a boundary has an 'edge' and maybe a 'hole', got {sorted(curves)}")
+        self._curves = {k: curves[k] for k in self.NAMES if k in curves}
+
+    def __getitem__(self, name: str) -> BoundaryCurve:
+        return self._curves[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._curves)
+
+    def __len__(self) -> int:
+        return len(self._curves)
+
+    @property
+    def points(self) -> NDArray[np.float64]:
+        """All points, packed (NaN rows between the curves)."""
+        rows = []
+        for i, c in enumerate(self._curves.values()):
+            if i:
+                rows.append(np.full((1, 2), np.nan))
+            rows.append(c.points)
+        return np.vstack(rows)
+
+    @classmethod
+    def unpack(cls, packed: NDArray[np.float64], mirrors: tuple[float, float] | None) -> Boundary:
+        """The inverse of :attr:`points`."""
+        arr = np.asarray(packed, dtype=float)
+        gaps = np.flatnonzero(np.isnan(arr[:, 0]))
+        pieces = np.split(arr, gaps)
+        pieces = [p[1:] if i else p for i, p in enumerate(pieces)]
+        return cls(
+            {name: BoundaryCurve(p, mirrors) for name, p in zip(cls.NAMES, pieces, strict=False)}
+        )
+
+    def resampled(self, **kwargs: float | None) -> Boundary:
+        return Boundary({k: c.resampled(**kwargs) for k, c in self.items()})  # type: ignore[arg-type]
+
+    def __repr__(self) -> str:
+        return f"Boundary({', '.join(f'{k}: {v!r}' for k, v in self.items())})"
