@@ -15,7 +15,7 @@ FIG0 = """[physical]
 ell = 100.0
 mu = 1.0e4
 h = 5.0
-T = 1.0
+T = 0.1
 Lc = 12.5
 zeta = -2.8
 xi = 1.5
@@ -43,8 +43,8 @@ def test_base_flow_table_and_physical(capsys, tmp_path):
     path = tmp_path / "fig0.toml"
     path.write_text(FIG0)
     out = run_json(capsys, ["base-flow", "--physical", str(path), "--json"])
-    assert out["alpha"] == pytest.approx(-0.14) and out["Lambda"] == pytest.approx(8.0)
-    assert out["edge_speed_um_per_h"] == pytest.approx(out["edge_speed"] * 12000.0)
+    assert out["alpha"] == pytest.approx(-1.4) and out["Lambda"] == pytest.approx(8.0)
+    assert out["edge_speed_um_per_h"] == pytest.approx(out["edge_speed"] * 1200.0)
 
 
 def test_critical_alpha_command(capsys):

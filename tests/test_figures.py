@@ -140,6 +140,32 @@ def test_cache_round_trip(tmp_path: Path) -> None:
     assert other.key() != spec.key()
 
 
+def test_random_modes_are_part_of_the_run() -> None:
+    """A run seeded with random modes passes them to the config and has its own key; a
+    single-mode run's dict has no random-mode keys (its cache key does not change)."""
+    from dataclasses import replace
+
+    single = RunSpec(8.0, 1.5, -1.4, k=0.4, amplitude=0.01, t_end=1.0)
+    noisy = replace(single, amplitude=0.0, random_modes=24, random_amplitude=1e-3, seed=1)
+    assert (
+        "random_modes" not in single.to_dict() and "random_modes" not in single.config()["initial"]
+    )
+    ini = noisy.config()["initial"]
+    assert (ini["random_modes"], ini["random_amplitude"], ini["seed"]) == (24, 1e-3, 1)
+    assert noisy.key() != single.key() != replace(noisy, seed=2).key()
+    assert "random modes 1..24" in noisy.label()
+    rec = RunRecord(
+        noisy,
+        "reached_end",
+        "",
+        t=np.array([0.0, 1.0]),
+        L1=np.ones(2),
+        L1_cos=np.ones(2),
+        L_mean=np.ones(2),
+    )
+    assert np.all(np.isnan(rec.amplitude_ratio()))  # no single mode to compare with
+
+
 def test_unavailable_runs_are_not_cached(tmp_path: Path) -> None:
     spec = RunSpec(0.0, 0.0, 0.0, k=1.0, amplitude=0.01, t_end=0.1)
     cache = RunCache(tmp_path, runner=lambda s: RunRecord(s, "unavailable", "no solver"))

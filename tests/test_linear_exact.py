@@ -22,7 +22,7 @@ def test_long_wave_limit_is_base_flow_stretching():
 
     for Lambda, beta, alpha, L0 in [
         (1.0, 0.1, 0.0, 1.0),
-        (8.0, 1.5, -0.14, 2.0),
+        (8.0, 1.5, -1.4, 2.0),
         (1.0, 1.0, -0.9, 1.0),
     ]:
         h = 1e-5 * L0

@@ -7,28 +7,38 @@ import pytest
 
 from monolayer import ParameterRangeWarning, Parameters, PhysicalParameters
 
-FIG0 = dict(ell=100.0, mu=1e4, h=5.0, T=1.0, Lc=12.5, zeta=-2.8, xi=1.5)
+# The paper's Fig. 0 caption, with T = 0.1 kPa (the caption prints T = 1 kPa, a misprint).
+FIG0 = dict(ell=100.0, mu=1e4, h=5.0, T=0.1, Lc=12.5, zeta=-2.8, xi=1.5)
 
 
-def test_fig0_caption_converts_to_alpha_minus_0_14_not_minus_1_4():
+def test_fig0_caption_converts_to_the_papers_groups():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterRangeWarning)
         p = PhysicalParameters(**FIG0).to_dimensionless()
-        assert p.Lambda == pytest.approx(8.0, rel=1e-14)
-        assert p.beta == pytest.approx(1.5, rel=1e-14)
-        assert p.alpha == pytest.approx(-0.14, rel=1e-14)  # erratum: caption prints -1.4
-        # The printed -1.4 would need T = 0.1 kPa:
-        q = PhysicalParameters(**{**FIG0, "T": 0.1}).to_dimensionless()
-        assert q.alpha == pytest.approx(-1.4, rel=1e-14)
+    assert p.Lambda == pytest.approx(8.0, rel=1e-14)
+    assert p.beta == pytest.approx(1.5, rel=1e-14)
+    assert p.alpha == pytest.approx(-1.4, rel=1e-14)  # as the caption and the text state
+
+
+def test_misprinted_traction_arithmetic():
+    """The caption's T = 1 kPa as printed: alpha = -0.14, time unit 0.5 min (arithmetic)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterRangeWarning)
+        q = PhysicalParameters(**{**FIG0, "T": 1.0})
+    assert q.to_dimensionless().alpha == pytest.approx(-0.14, rel=1e-14)
+    # mu h / (ell T) = 1e4 * 5 / (100 * 1) Pa min / kPa = 500 * 1e-3 min = 0.5 min
+    assert q.time_scale == pytest.approx(0.5 / 60.0, rel=1e-14)
 
 
 def test_scales_are_consistent():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterRangeWarning)
         p = PhysicalParameters(**FIG0)
-    # mu h / (ell T) = 1e4 * 5 / (100 * 1) Pa min / kPa = 500 * 1e-3 min = 0.5 min
-    assert p.time_scale == pytest.approx(0.5 / 60.0, rel=1e-14)
+    # mu h / (ell T) = 1e4 * 5 / (100 * 0.1) Pa min / kPa = 5000 * 1e-3 min = 5 min
+    assert p.time_scale == pytest.approx(5.0 / 60.0, rel=1e-14)
+    assert 18.0 / p.time_scale == pytest.approx(216.0, rel=1e-14)
     assert p.velocity_scale == pytest.approx(p.length_scale / p.time_scale, rel=1e-14)
+    assert p.velocity_scale == pytest.approx(1200.0, rel=1e-14)  # um/h
     assert p.length_scale == 100.0
 
 
@@ -89,7 +99,7 @@ def test_frozen():
 
 
 def test_toml_round_trip(tmp_path):
-    p = Parameters(Lambda=8.0, beta=1.5, alpha=-0.14, Ca=1e-3)
+    p = Parameters(Lambda=8.0, beta=1.5, alpha=-1.4, Ca=1e-3)
     path = tmp_path / "p.toml"
     p.to_toml(path)
     assert Parameters.from_toml(path) == p

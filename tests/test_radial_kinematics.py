@@ -46,7 +46,7 @@ def test_ring_trajectory_events():
 
 
 @pytest.mark.parametrize(
-    ("lam", "beta", "alpha", "Ca"), [(0, 0, -1.0, 0.1), (1, 1, -0.5, 0), (8, 1.5, -0.14, 0.01)]
+    ("lam", "beta", "alpha", "Ca"), [(0, 0, -1.0, 0.1), (1, 1, -0.5, 0), (8, 1.5, -1.4, 0.01)]
 )
 def test_critical_radius_is_a_root(lam, beta, alpha, Ca):
     res = radial.critical_radius(lam, beta, alpha, Ca)

@@ -1,10 +1,14 @@
 """Fig. 0 (b, c): a spreading monolayer in physical units at :math:`\\tilde t = 18` h.
 
 Physical parameters of the paper's Fig. 0 caption (:math:`\\xi = 1.5` Pa min µm⁻²,
-:math:`\\zeta = -2.8` kPa, :math:`h = 5` µm, :math:`T = 1` kPa, :math:`\\mu = 10^4` Pa min,
-:math:`\\ell = 100` µm, :math:`L_c = 12.5` µm), i.e. :math:`\\Lambda = 8`, :math:`\\beta = 1.5`
-and :math:`\\alpha = \\zeta h/(\\ell T) = -0.14` (the caption's :math:`-1.4` is an erratum,
-``docs/model.md`` §5). The wavenumber is not given in the paper: we use :math:`k = 0.1`.
+:math:`\\zeta = -2.8` kPa, :math:`h = 5` µm, :math:`\\mu = 10^4` Pa min,
+:math:`\\ell = 100` µm, :math:`L_c = 12.5` µm) with :math:`T = 0.1` kPa (the caption's
+:math:`T = 1` kPa is a misprint, ``docs/model.md`` §5), i.e. :math:`\\Lambda = 8`,
+:math:`\\beta = 1.5` and :math:`\\alpha = \\zeta h/(\\ell T) = -1.4`, as the paper states; the
+time unit is 5 min, so 18 h is :math:`t = 216`. The paper gives no wavenumber: as in
+``examples/fig0.toml`` the half-cell is :math:`\\pi/k` wide with :math:`k = 0.4` (785 µm,
+about four wavelengths of the most amplified mode :math:`k_{S,m} = 3.25`), seeded with the
+random cosine modes :math:`m = 1..24` of standard deviation :math:`10^{-3}` (seed 1).
 (b) :math:`|\\tilde u|` in µm/h, (c) :math:`|p|`; axes in µm. Panel (a), a sketch, is not
 reproduced.
 """
@@ -12,6 +16,7 @@ reproduced.
 from __future__ import annotations
 
 import warnings
+from dataclasses import replace
 
 import matplotlib.pyplot as plt
 from matplotlib.figure import Figure
@@ -21,24 +26,34 @@ from monolayer.figures.context import Context
 from monolayer.figures.panels import draw_snapshot, note, panel_label
 
 TITLE = "Spreading monolayer in physical units (Fig. 0 b, c)"
-K = 0.1
+K = 0.4
 T_HOURS = 18.0
+#: The seed of the edge (``examples/fig0.toml``): random cosine modes m = 1..24 (wavenumbers
+#: 0.4..9.6, the unstable band), standard deviation 1e-3, seed 1.
+RANDOM_MODES, RANDOM_AMPLITUDE, SEED = 24, 1e-3, 1
 
 
 def physical() -> ml.PhysicalParameters:
-    """The caption's parameters (outside Table 1's ranges: the range warning is silenced)."""
+    """The caption's parameters with T = 0.1 kPa (L_c and zeta are outside Table 1's
+    ranges: the range warning is silenced)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ml.ParameterRangeWarning)
-        return ml.PhysicalParameters(ell=100, mu=1e4, h=5, T=1, Lc=12.5, zeta=-2.8, xi=1.5)
+        return ml.PhysicalParameters(ell=100, mu=1e4, h=5, T=0.1, Lc=12.5, zeta=-2.8, xi=1.5)
 
 
 def compute(ctx: Context) -> dict:
     phys = physical()
     p = phys.to_dimensionless()
     t_end = T_HOURS / phys.time_scale
-    rec = ctx.run(
-        ctx.spec(p.Lambda, p.beta, p.alpha, K, t_end=t_end, t_end_quick=5.0, snapshots=True)
+    spec = ctx.spec(p.Lambda, p.beta, p.alpha, K, t_end=t_end, t_end_quick=5.0, snapshots=True)
+    spec = replace(
+        spec,
+        amplitude=0.0,
+        random_modes=RANDOM_MODES,
+        random_amplitude=RANDOM_AMPLITUDE,
+        seed=SEED,
     )
+    rec = ctx.run(spec)
     return {
         "params": p,
         "length": phys.length_scale,
@@ -50,7 +65,7 @@ def compute(ctx: Context) -> dict:
 
 
 def plot(d: dict) -> Figure:
-    fig, axes = plt.subplots(1, 2, figsize=(13, 4.6), layout="constrained")
+    fig, axes = plt.subplots(2, 1, figsize=(12, 4.8), layout="constrained")
     rec = d["run"]
     p = d["params"]
     for ax, name, letter in zip(axes, ("u", "p"), "bc", strict=True):
@@ -67,7 +82,7 @@ def plot(d: dict) -> Figure:
         shown = rec.t_last * d["time"] if rec.usable else float("nan")
         ax.set_title(
             rf"$\Lambda = {p.Lambda:g}$, $\beta = {p.beta:g}$, "
-            rf"$\alpha = {p.alpha:g}$, $k = {K:g}$ (ours), "
+            rf"$\alpha = {p.alpha:g}$, $k = {K:g}$ + random modes (ours), "
             rf"$\tilde t = {shown:.3g}$ h (paper: 18 h)",
             fontsize=8,
         )

@@ -2,12 +2,12 @@
 
 A :class:`RunSpec` names one simulation completely: the dimensionless groups, the
 wavenumber ``k`` of the half-cell :math:`0 \\le x \\le \\pi/k`, the initial amplitude
-:math:`L_{1,0}` of the edge :math:`y = 1 - L_{1,0}\\cos kx`, the final time, the output
-times and the numerics. :func:`run_simulation` runs it with
-:class:`monolayer.freeboundary.Simulation` and returns a :class:`RunRecord`: the diagnostics
-(:math:`L_1`, mean front), the edge curves at the output times and, at the snapshot times,
-:math:`|u|` and :math:`|p|` sampled at the vertices and edge midpoints of every (curved,
-deformed) element.
+:math:`L_{1,0}` of the edge :math:`y = 1 - L_{1,0}\\cos kx` (plus, optionally, random
+cosine modes :math:`m k`), the final time, the output times and the numerics.
+:func:`run_simulation` runs it with :class:`monolayer.freeboundary.Simulation` and returns a
+:class:`RunRecord`: the diagnostics (:math:`L_1`, mean front), the edge curves at the output
+times and, at the snapshot times, :math:`|u|` and :math:`|p|` sampled at the vertices and
+edge midpoints of every (curved, deformed) element.
 
 Nothing here plots, and nothing raises for a failed run: a run that cannot be done (the
 solver is missing, the initial mesh is invalid, the integration breaks down) comes back with
@@ -73,6 +73,12 @@ class RunSpec:
         Largest time step.
     wall_time_limit : float or None
         Seconds after which the run stops (status ``"stopped"``, last state kept).
+    random_modes : int
+        Add the cosine modes :math:`m = 1..` ``random_modes`` (wavenumbers :math:`mk`) with
+        normal random amplitudes of standard deviation ``random_amplitude`` drawn with
+        ``seed`` (the ``[initial]`` keys of a configuration); 0: the single mode only.
+    random_amplitude : float
+    seed : int
     """
 
     Lambda: float
@@ -90,6 +96,9 @@ class RunSpec:
     rtol: float = 1e-5
     dt_max: float | None = None
     wall_time_limit: float | None = None
+    random_modes: int = 0
+    random_amplitude: float = 0.0
+    seed: int = 0
 
     @property
     def params(self) -> Parameters:
@@ -108,7 +117,7 @@ class RunSpec:
                 "alpha": self.alpha,
                 "Ca": self.Ca,
             },
-            "initial": {"k": self.k, "amplitude": self.amplitude},
+            "initial": {"k": self.k, "amplitude": self.amplitude, **self._random()},
             "mesh": {"h_edge": self.h_edge, "h_bulk": self.h_bulk, "order": self.order},
             "time": {
                 "t_end": self.t_end,
@@ -119,9 +128,24 @@ class RunSpec:
             "output": {"n_outputs": self.n_out},
         }
 
+    def _random(self) -> dict[str, Any]:
+        """The random-mode keys of ``[initial]`` (none for a single-mode run)."""
+        if not self.random_modes:
+            return {}
+        return {
+            "random_modes": int(self.random_modes),
+            "random_amplitude": float(self.random_amplitude),
+            "seed": int(self.seed),
+        }
+
     def to_dict(self) -> dict[str, Any]:
+        """The inputs as a JSON-ready dict (the random-mode keys only when there are modes,
+        so single-mode runs keep their cache keys)."""
         d = asdict(self)
         d["snapshots"] = [float(s) for s in self.snapshots]
+        for name in ("random_modes", "random_amplitude", "seed"):
+            d.pop(name)
+        d.update(self._random())
         return d
 
     def key(self) -> str:
@@ -138,9 +162,14 @@ class RunSpec:
         return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
     def label(self) -> str:
+        noise = (
+            f", random modes 1..{self.random_modes} of {self.random_amplitude:g} (seed {self.seed})"
+            if self.random_modes
+            else ""
+        )
         return (
-            f"Lambda={self.Lambda:g}, beta={self.beta:g}, alpha={self.alpha:g}, k={self.k:g}, "
-            f"t_end={self.t_end:g}"
+            f"Lambda={self.Lambda:g}, beta={self.beta:g}, alpha={self.alpha:g}, k={self.k:g}"
+            f"{noise}, t_end={self.t_end:g}"
         )
 
 
@@ -193,8 +222,11 @@ class RunRecord:
         return float(self.t[-1]) if self.t.size else 0.0
 
     def amplitude_ratio(self) -> NDArray[np.float64]:
-        """:math:`L_1(t)/L_1(0)` from the cosine coefficient (mirror heights where NaN)."""
+        """:math:`L_1(t)/L_1(0)` from the cosine coefficient (mirror heights where NaN);
+        NaN for a run without a seeded single mode (``amplitude = 0``)."""
         a = np.where(np.isfinite(self.L1_cos), self.L1_cos, self.L1)
+        if self.spec.amplitude == 0:
+            return np.full_like(a, np.nan)
         return a / self.spec.amplitude
 
     def __repr__(self) -> str:
