@@ -2,7 +2,8 @@
 
 :func:`make_pictures` reads ``timeseries.nc`` and ``fields.pvd`` of a run directory (it
 never recomputes physics) and writes ``edges.png``, ``snapshot_final.png`` and, on request,
-``edges.mp4`` and ``fields.mp4`` (GIF without ffmpeg).
+``edges.mp4`` and ``fields.mp4`` (GIF without ffmpeg). Disc and ring runs (attribute
+``geometry_kind``) are drawn by :func:`monolayer.plotting.discs.disc_pictures`.
 """
 
 from __future__ import annotations
@@ -39,7 +40,9 @@ def make_pictures(
     Writes ``edges.png`` (all output times), ``snapshot_final.png`` (|u| and |p| at the last
     field snapshot) and, with ``movies``, ``edges.mp4`` and ``fields.mp4`` (GIF if ffmpeg is
     missing or ``force_gif``). ``k`` and ``length_scale`` default to the file attributes
-    (``k``; ``length_scale_um`` of a run from physical parameters).
+    (``k``; ``length_scale_um`` of a run from physical parameters). A disc or ring run
+    (``geometry_kind`` "disc" or "ring") goes to :func:`monolayer.plotting.discs.disc_pictures`
+    (which ignores ``k`` and ``periods``: it shows the whole shape).
 
     Returns
     -------
@@ -54,6 +57,18 @@ def make_pictures(
     out = Path(out_dir)
     with xr.open_dataset(out / timeseries_name, engine="h5netcdf") as ds:
         ds = ds.load()
+    if ds.attrs.get("geometry_kind") in ("disc", "ring"):
+        from monolayer.plotting.discs import disc_pictures
+
+        return disc_pictures(
+            out,
+            length_scale,
+            movies=movies,
+            force_gif=force_gif,
+            dpi=dpi,
+            timeseries_name=timeseries_name,
+            fields_name=fields_name,
+        )
     k = float(ds.attrs["k"]) if k is None else float(k)
     if length_scale is None and "length_scale_um" in ds.attrs:
         length_scale = float(ds.attrs["length_scale_um"])
