@@ -51,6 +51,9 @@ __all__ = [
     "SimulationError",
     "MeshSpec",
     "EdgeCurve",
+    "Strip",
+    "Disc",
+    "Ring",
     "radial",
 ]
 
@@ -59,6 +62,7 @@ _LAZY = {
     name: "monolayer.freeboundary"
     for name in ("Simulation", "SimulationResult", "SimulationError", "MeshSpec", "EdgeCurve")
 }
+_LAZY.update({name: "monolayer.freeboundary.geometry" for name in ("Strip", "Disc", "Ring")})
 
 
 def __getattr__(name: str):

@@ -368,7 +368,7 @@ def _run_locked(
         try:
             make_pictures(
                 out,
-                sim.k,
+                None if sim.shaped else sim.k,
                 length,
                 movies=bool(opts.movie if movies is None else movies),
                 force_gif=force_gif,

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from monolayer.freeboundary.config import RunConfig, load_config
 from monolayer.freeboundary.edge import EdgeCurve
+from monolayer.freeboundary.geometry import Disc, GeometryError, Ring, Strip
 from monolayer.freeboundary.mesh import MeshSpec
 from monolayer.freeboundary.result import RunStatus, SimulationError, SimulationResult
 from monolayer.freeboundary.runstate import RunState
@@ -33,6 +34,10 @@ __all__ = [
     "Writer",
     "AtOutputTimes",
     "EdgeCurve",
+    "Strip",
+    "Disc",
+    "Ring",
+    "GeometryError",
     "MeshSpec",
     "STEPPERS",
     "IterationInterval",

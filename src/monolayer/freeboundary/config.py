@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 
 from monolayer.freeboundary.discretisation import TANGENTIAL_MOTIONS
 from monolayer.freeboundary.equations import LINEAR_SOLVERS
+from monolayer.freeboundary.geometry import Geometry, GeometryError, Strip, geometry_from_table
 from monolayer.freeboundary.mesh import MeshSpec, default_mesh
 from monolayer.freeboundary.schema import (
     Table,
@@ -51,6 +52,7 @@ from monolayer.parameters import Parameters, PhysicalParameters
 
 __all__ = [
     "RunConfig",
+    "GeometryTable",
     "InitialTable",
     "MeshTable",
     "TimeTable",
@@ -65,11 +67,37 @@ __all__ = [
 ]
 
 
+#: The shapes of ``[geometry] kind``.
+GEOMETRY_KINDS = ("strip", "disc", "ring")
+
 #: Most output times of a run (each one is a record of the time series and a field snapshot).
 MAX_OUTPUTS = 100_000
 
 
 # --- the tables ---------------------------------------------------------------------------
+@dataclass(frozen=True)
+class GeometryTable(Table):
+    """``[geometry]``: the shape of the monolayer (:mod:`~monolayer.freeboundary.geometry`)."""
+
+    name: ClassVar[str] = "geometry"
+    comment: ClassVar[str] = (
+        "the strip 0 <= x <= pi/k of the paper (default), a disc or a ring;\n"
+        "# a disc or ring keeps the m-fold mirror symmetry (the wedge 0 <= theta <= pi/m)"
+    )
+
+    kind: str = option("strip", '"strip", "disc" or "ring"', one_of(GEOMETRY_KINDS))
+    R0: float = option(0.0, "disc: initial radius (> 0)", nonnegative)
+    R_in: float = option(0.0, "ring: initial radius of the hole (> 0)", nonnegative)
+    R_out: float = option(0.0, "ring: initial outer radius (> R_in)", nonnegative)
+    m: int = option(
+        0, "disc, ring: mirror symmetry m; amplitude seeds cos(m theta); 0 = whole", nonnegative
+    )
+
+    def geometry(self, k: float) -> Geometry:
+        """The :class:`Strip`, :class:`Disc` or :class:`Ring` of this table."""
+        return geometry_from_table(self.to_dict(), k=k)
+
+
 @dataclass(frozen=True)
 class InitialTable(Table):
     """``[initial]``: the initial edge ``y = 1 - amplitude cos(k x) + sum_m a_m cos(m k x)``."""
@@ -80,11 +108,7 @@ class InitialTable(Table):
     )
 
     k: float = option(0.5, "wavenumber (> 0); the half-cell is 0 <= x <= pi/k", positive)
-    amplitude: float = option(
-        0.01,
-        "L1(0)",
-        lambda a: None if abs(a) < 0.5 else "must be |L1(0)| < 0.5",
-    )
+    amplitude: float = option(0.01, "L1(0), |L1(0)| < 0.5 (disc, ring: a of R0 + a cos(m theta))")
     modes: dict = option({}, 'extra cosine modes, e.g. {"2" = 1e-3, "3" = -5e-4}')
     random_modes: int = option(0, "number of random cosine modes m = 1..N added", nonnegative)
     random_amplitude: float = option(1e-3, "their standard deviation", nonnegative)
@@ -243,6 +267,7 @@ class OutputTable(Table):
 
 #: The option tables in file order.
 TABLES: tuple[type[Table], ...] = (
+    GeometryTable,
     InitialTable,
     MeshTable,
     TimeTable,
@@ -313,7 +338,7 @@ class RunConfig:
         Dimensionless groups (from ``[parameters]``, or converted from ``[physical]``).
     physical : PhysicalParameters or None
         The physical values when the file gave ``[physical]``.
-    initial, mesh, time, solver, contact, output : tables
+    geometry, initial, mesh, time, solver, contact, output : tables
         The option tables (every key filled in with its default).
     edge_points : (N, 2) array or None
         The curve of ``[initial] edge_file``.
@@ -325,6 +350,7 @@ class RunConfig:
 
     params: Parameters = DEFAULT_PARAMETERS
     physical: PhysicalParameters | None = None
+    geometry: GeometryTable = field(default_factory=GeometryTable)
     initial: InitialTable = field(default_factory=InitialTable)
     mesh: MeshTable = field(default_factory=MeshTable)
     time: TimeTable = field(default_factory=TimeTable)
@@ -368,9 +394,13 @@ class RunConfig:
         def opt(value: float) -> float | None:
             return float(value) if value > 0 else None
 
+        shape = self.geometry.geometry(float(ini.k))
+        where: dict[str, Any] = {"k": float(ini.k)}
+        if not isinstance(shape, Strip):
+            where = {"geometry": shape}
         kw: dict[str, Any] = {
             "params": self.params,
-            "k": float(ini.k),
+            **where,
             "amplitude": float(ini.amplitude),
             "modes": {int(m): float(a) for m, a in ini.modes.items()},
             "random_modes": int(ini.random_modes),
@@ -501,6 +531,23 @@ def parse_config(
     )
     from monolayer.freeboundary.inputs import check_resolution, initial_edge
 
+    geo: GeometryTable = tables["geometry"]  # type: ignore[assignment]
+    if geo.kind == "strip":
+        for key in ("R0", "R_in", "R_out", "m"):
+            if getattr(geo, key):
+                raise loc.error("geometry", key, 'is for a disc or ring (kind = "strip")')
+    try:
+        shape = geo.geometry(float(ini.k))
+    except GeometryError as exc:
+        raise loc.error("geometry", None, str(exc)) from None
+    if not isinstance(shape, Strip):
+        if shape.m is None and "amplitude" not in (data.get("initial") or {}):
+            # the whole shape has no mode cos(m theta): the default amplitude seeds nothing
+            cfg = replace(cfg, initial=replace(ini, amplitude=0.0))
+        _check_shaped(cfg, shape, loc)
+        return cfg
+    if abs(ini.amplitude) >= 0.5:
+        raise loc.error("initial", "amplitude", f"must be |L1(0)| < 0.5, got {ini.amplitude!r}")
     try:
         spec = cfg.mesh_spec  # validates the resolved sizes (h_bulk >= h_edge)
         curve = initial_edge(
@@ -516,6 +563,32 @@ def parse_config(
     except ValueError as exc:
         raise loc.error("mesh", None, str(exc)) from None
     return cfg
+
+
+def _check_shaped(cfg: RunConfig, shape: Geometry, loc: Where) -> None:
+    """A disc's or ring's initial edge and mesh sizes (before any meshing)."""
+    from monolayer.freeboundary.shaped import check_shaped_input
+
+    ini = cfg.initial
+    if ini.edge_file:
+        raise loc.error(
+            "initial", "edge_file", "gives the strip's edge; discs and rings take modes"
+        )
+    if cfg.mesh.tangential != "lagrangian":
+        raise loc.error("mesh", "tangential", "discs and rings move their edge nodes with u")
+    try:
+        perturbation = shape.perturbation(  # type: ignore[union-attr]
+            float(ini.amplitude),
+            {int(m): float(a) for m, a in ini.modes.items()},
+            int(ini.random_modes),
+            float(ini.random_amplitude),
+            int(ini.seed),
+        )
+        check_shaped_input(shape, cfg.params, perturbation, cfg.mesh_spec, cfg.mesh.max_elements)  # type: ignore[arg-type]
+    except GeometryError as exc:
+        raise loc.error("geometry", None, str(exc)) from None
+    except ValueError as exc:
+        raise loc.error("mesh", None, str(exc)) from None
 
 
 def _nonempty(data: Mapping[str, Any], where: str) -> None:

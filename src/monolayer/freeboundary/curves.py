@@ -207,36 +207,54 @@ class BoundaryCurve:
         )
 
 
-def polar_modes(curve: BoundaryCurve, n: int) -> float:
-    """Amplitude of mode ``n`` of :math:`R(\\theta)`: :math:`|c_n|` with
-    :math:`R = \\bar R + \\sum_n (a_n\\cos n\\theta + b_n\\sin n\\theta)`.
-
-    Integrals in :math:`\\theta` along the polyline (trapezoid; NaN when the curve is not
-    star-shaped). On a wedge of angle :math:`\\pi/m` (mirror symmetric) only cosines of
-    multiples of ``m`` are present and :math:`a_n = \\tfrac{2}{\\Theta}\\int_0^\\Theta R\\cos
-    n\\theta\\,d\\theta`; the signed :math:`a_n` is returned there.
-    """
-    if not curve.is_star_shaped():
-        return float("nan")
+def _polar(curve: BoundaryCurve) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     p = curve.loop()
-    th = np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
-    r = np.hypot(p[:, 0], p[:, 1])
-    span = th[-1] - th[0]
-    a = 2.0 / span * float(np.trapezoid(r * np.cos(n * th), th))
-    if not curve.closed:
-        return a
-    b = 2.0 / span * float(np.trapezoid(r * np.sin(n * th), th))
-    return float(np.hypot(a, b))
+    return np.unwrap(np.arctan2(p[:, 1], p[:, 0])), np.hypot(p[:, 0], p[:, 1])
+
+
+def _integral(th: NDArray[np.float64], g: NDArray[np.float64]) -> float:
+    """:math:`\\int g\\,d\\theta` over the samples: Simpson on the (vertex, midpoint, vertex)
+    triples of a P2 edge (exact for quadratics, off-centre midpoints allowed), else the
+    trapezoidal rule."""
+    from monolayer.freeboundary.diagnostics import _quadratic_weights
+
+    if len(th) % 2 == 0:
+        return float(np.trapezoid(g, th))
+    t0, t1, t2 = th[:-2:2], th[1:-1:2], th[2::2]
+    H = t2 - t0
+    w0, w1, w2 = _quadratic_weights((t1 - t0) / H)
+    return float(np.sum(H * (w0 * g[:-2:2] + w1 * g[1:-1:2] + w2 * g[2::2])))
 
 
 def mean_radius(curve: BoundaryCurve) -> float:
     """Angular mean :math:`\\frac1\\Theta\\int R\\,d\\theta` (NaN if not star-shaped)."""
     if not curve.is_star_shaped():
         return float("nan")
-    p = curve.loop()
-    th = np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
-    r = np.hypot(p[:, 0], p[:, 1])
-    return float(np.trapezoid(r, th) / (th[-1] - th[0]))
+    th, r = _polar(curve)
+    return _integral(th, r) / float(th[-1] - th[0])
+
+
+def polar_modes(curve: BoundaryCurve, n: int) -> float:
+    """Amplitude of mode ``n`` of :math:`R(\\theta) = \\bar R + \\sum_n (a_n\\cos n\\theta +
+    b_n\\sin n\\theta)`: the signed :math:`a_n` on a wedge, :math:`|c_n| = \\sqrt{a_n^2 +
+    b_n^2}` on the whole disc.
+
+    :math:`a_n = \\tfrac{2}{\\Theta}\\int_0^\\Theta (R - \\bar R)\\cos n\\theta\\,d\\theta` along
+    the sampled edge (Simpson on its P2 triples; the mean is taken out first so that the
+    quadrature error scales with the perturbation, not with the radius). On a wedge of angle
+    :math:`\\Theta = \\pi/m` (mirror symmetric) only the cosines of multiples of ``m`` are
+    present. NaN when the curve is not star-shaped.
+    """
+    if not curve.is_star_shaped():
+        return float("nan")
+    th, r = _polar(curve)
+    span = float(th[-1] - th[0])
+    dr = r - _integral(th, r) / span
+    a = 2.0 / span * _integral(th, dr * np.cos(n * th))
+    if not curve.closed:
+        return a
+    b = 2.0 / span * _integral(th, dr * np.sin(n * th))
+    return float(np.hypot(a, b))
 
 
 class Boundary(Mapping[str, BoundaryCurve]):

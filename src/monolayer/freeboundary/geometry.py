@@ -113,8 +113,9 @@ class _Round:
         m = self.m
         if m is None and amplitude != 0:
             raise GeometryError(
-                "amplitude seeds the mode cos(m theta) of an m-fold symmetric shape; the whole "
-                "disc (m = None) takes modes = {n: a_n} or random_modes instead"
+                f"amplitude = {amplitude!r} seeds the mode cos(m theta) of an m-fold symmetric "
+                "shape; the whole shape (m = None, [geometry] m = 0) has no such mode: set "
+                "amplitude = 0 and give modes = {n: a_n} or random_modes"
             )
         extra = dict(modes or {})
         for j in extra:

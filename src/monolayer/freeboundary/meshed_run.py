@@ -25,9 +25,15 @@ from monolayer.freeboundary.discretisation import Discretisation, InvalidMeshErr
 from monolayer.freeboundary.edge import EdgeCurve
 from monolayer.freeboundary.geometry import Strip
 from monolayer.freeboundary.remeshing import edge_problem, rebuild, remesh_reason
-from monolayer.freeboundary.result import RunStatus, SimulationError, diagnostics_dataset
+from monolayer.freeboundary.result import (
+    DIAGNOSTICS,
+    RunStatus,
+    SimulationError,
+    diagnostics_dataset,
+)
 from monolayer.freeboundary.runstate import RunState
 from monolayer.freeboundary.shaped import (
+    SHAPED_DIAGNOSTICS,
     ShapedDiscretisation,
     boundary_problem,
     shaped_diagnostics,
@@ -88,6 +94,11 @@ class MeshedRun:
     def shaped(self) -> bool:
         """Whether the run is a disc or a ring (not the strip)."""
         return not isinstance(self.geometry, Strip)
+
+    @property
+    def diagnostic_descriptions(self) -> dict[str, str]:
+        """The diagnostics this run records (with ``dt``) and their descriptions."""
+        return dict(SHAPED_DIAGNOSTICS if self.shaped else DIAGNOSTICS)
 
     def diagnostics(self) -> dict[str, float]:
         """Diagnostics (:data:`DIAGNOSTICS`, or :data:`SHAPED_DIAGNOSTICS` for discs and

@@ -176,7 +176,8 @@ class RunState:
             problems.append("negative counters")
         if run.edge_ref.ndim != 2 or run.edge_ref.shape[1:] != (2,) or len(run.edge_ref) < 3:
             problems.append(f"edge_ref of shape {run.edge_ref.shape}")
-        elif not np.all(np.isfinite(run.edge_ref)):
+        elif not np.all(np.isfinite(run.edge_ref[~np.all(np.isnan(run.edge_ref), axis=1)])):
+            # (rows of NaN separate the free edges of a ring, curves.Boundary)
             problems.append("non-finite edge_ref")
         if run.y.shape != run.f.shape or not (
             np.all(np.isfinite(run.y)) and np.all(np.isfinite(run.f))

@@ -122,6 +122,7 @@ class Simulation(MeshedRun):
         :math:`L_{1,0}` of the initial edge :math:`y = 1 - L_{1,0}\\cos kx` (0: flat front);
         for a :class:`~monolayer.freeboundary.geometry.Disc` or ``Ring`` with symmetry ``m``,
         :math:`a` of the outer edge :math:`R_0 + a\\cos m\\theta` (0: axisymmetric).
+        Default 0.01 (the configuration's), 0 for a disc or ring without symmetry.
     geometry : Strip, Disc or Ring, optional
         The shape of the monolayer (:mod:`~monolayer.freeboundary.geometry`); default
         ``Strip(k)``.
@@ -174,7 +175,7 @@ class Simulation(MeshedRun):
         self,
         params: Parameters,
         k: float | None = None,
-        amplitude: float = InitialTable.amplitude,
+        amplitude: float | None = None,
         *,
         geometry: Geometry | None = None,
         modes: Mapping[int, float] | None = None,
@@ -202,6 +203,9 @@ class Simulation(MeshedRun):
     ) -> None:
         geometry = _resolve_geometry(k, geometry)
         strip = isinstance(geometry, Strip)
+        if amplitude is None:  # a whole disc or ring has no mode cos(m theta) to seed
+            whole = not strip and geometry.m is None  # type: ignore[union-attr]
+            amplitude = 0.0 if whole else InitialTable.amplitude
         check_arguments(
             params=params,
             k=geometry.k if strip else 1.0,

@@ -78,6 +78,11 @@ def run_status_attrs(status: int, message: str) -> dict[str, Any]:
 RUNNING = {**run_status_attrs(RunStatus.STOPPED, "running"), "status_name": "running"}
 
 
+def _descriptions(sim: Any) -> dict[str, str]:
+    """The diagnostics a run records, with their descriptions (the strip's, a disc's)."""
+    return dict(getattr(sim, "diagnostic_descriptions", DIAGNOSTICS))
+
+
 def _last_row(sim: Any) -> dict[str, float]:
     """The solver's diagnostics of the last accepted step (its own row, not recomputed)."""
     return {k: float(v) for k, v in sim.last_record().items() if k != "t"}
@@ -106,7 +111,7 @@ class TimeseriesOutput:
     def initialize(self, sim: Any) -> None:
         if self.recorder is None:
             self.recorder = TimeseriesRecorder(
-                self.path, {**sim.attrs(), **self.extra}, DIAGNOSTICS
+                self.path, {**sim.attrs(), **self.extra}, _descriptions(sim)
             )
         self.recorder.attrs.update(RUNNING)
 
@@ -365,7 +370,7 @@ def _recorder_from_checkpoint(
     from monolayer.freeboundary.runstate import RunState
 
     run = RunState.from_checkpoint(state)
-    rec = TimeseriesRecorder(path, {**sim.attrs(), **dict(attrs or {})}, DIAGNOSTICS)
+    rec = TimeseriesRecorder(path, {**sim.attrs(), **dict(attrs or {})}, _descriptions(sim))
     rec.attrs.update(RUNNING, message=f"running, resumed at t = {run.t:.6g}")
     for row in run.out_rows:
         t = float(row["t"])
