@@ -192,3 +192,60 @@ def test_bad_geometry_in_toml_exits_2_before_any_output(tmp_path, table: str, me
     assert proc.returncode == 2
     assert message in proc.stderr and "bad.toml" in proc.stderr
     assert not out.exists()
+
+
+def test_whole_loop_closes_the_wedge_by_its_mirror_images() -> None:
+    from monolayer.freeboundary.curves import BoundaryCurve
+    from monolayer.freeboundary.shaped_contact import whole_loop
+
+    for m in (1, 2, 3, 5):
+        wedge = BoundaryCurve.polar(lambda t, m=m: 2 + 0.1 * np.cos(m * t), (0, np.pi / m), 41)
+        loop = whole_loop(wedge, m)
+        theta = np.arctan2(loop[:, 1], loop[:, 0])
+        assert np.allclose(np.hypot(loop[:, 0], loop[:, 1]), 2 + 0.1 * np.cos(m * theta))
+        assert len(loop) == 2 * m * 40  # every point once, the wedge ends shared
+        step = np.diff(np.unwrap(theta))
+        assert np.all(step > 0) and np.isclose(step.sum() + step[0], 2 * np.pi)
+
+
+@pytest.mark.parametrize(
+    ("radius", "kind"),
+    [
+        (lambda t: 2 + 0 * t, "none"),
+        (lambda t: 2 + 0.3 * np.cos(8 * t), "none"),  # round fingers are not contacts
+        (lambda t: 2 - np.exp(-((t / 0.02) ** 2)), "sulcus closing"),  # at a mirror line
+        (lambda t: 2 - np.exp(-(((t - 0.4) / 0.015) ** 2)), "sulcus closing"),
+    ],
+)
+def test_shaped_contact_of_an_outer_edge(radius, kind: str) -> None:  # noqa: ANN001
+    from monolayer.freeboundary.curves import Boundary, BoundaryCurve
+    from monolayer.freeboundary.shaped_contact import detect_shaped_contact
+
+    edge = BoundaryCurve.polar(radius, (0, np.pi / 4), 2001)
+    assert detect_shaped_contact(Boundary({"edge": edge}), 4, h=0.05).kind == kind
+
+
+def test_shaped_contact_of_a_thin_ring() -> None:
+    from monolayer.freeboundary.curves import Boundary, BoundaryCurve
+    from monolayer.freeboundary.shaped_contact import detect_shaped_contact
+
+    def ring(width: float) -> Boundary:
+        return Boundary(
+            {
+                "edge": BoundaryCurve.polar(lambda t: 1 + width + 0 * t, None, 200),
+                "hole": BoundaryCurve.polar(lambda t: 1 + 0 * t, None, 200),
+            }
+        )
+
+    assert detect_shaped_contact(ring(0.08), None, h=0.05).kind == "hole touching edge"
+    assert detect_shaped_contact(ring(0.2), None, h=0.05).kind == "none"
+
+
+def test_disc_configuration_attaches_the_shaped_contact_check() -> None:
+    from pathlib import Path
+
+    from monolayer.freeboundary.shaped_contact import ShapedContactStop
+
+    example = Path(__file__).resolve().parents[1] / "examples" / "disc_fingering.toml"
+    sim = Simulation.from_config(example)
+    assert isinstance(sim.stop_conditions["contact"], ShapedContactStop)

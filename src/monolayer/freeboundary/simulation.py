@@ -329,15 +329,16 @@ class Simulation(MeshedRun):
         kwargs.update(overrides)
         sim = cls(**kwargs)
         sim.config = cfg
-        if contact is not False and not sim.shaped:  # (the contact check is the strip's)
-            from monolayer.freeboundary.contact import attach_contact_stop
+        if contact is not False:
+            from monolayer.freeboundary.contact import ContactStop
+            from monolayer.freeboundary.shaped_contact import ShapedContactStop
 
-            attach_contact_stop(
-                sim,
+            stop = (ShapedContactStop if sim.shaped else ContactStop)(
                 rel_distance=float(cfg.contact.rel_distance),
                 continue_on_contact=not cfg.contact.stop,
                 options={"max_turn": float(cfg.contact.max_turn)},
             )
+            sim.add_stop_condition("contact", stop)
         if output_dir is not None:
             from monolayer.io.outputs import attach_config_outputs
 
