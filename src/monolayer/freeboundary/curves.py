@@ -19,7 +19,22 @@ from numpy.typing import NDArray
 
 from monolayer.freeboundary.edge import _cross, _self_intersects, _spacing_density
 
-__all__ = ["BoundaryCurve", "Boundary", "reflect", "polar_modes"]
+__all__ = ["BoundaryCurve", "Boundary", "Mirror", "mirror_line", "reflect", "polar_modes"]
+
+
+#: A mirror line at an end of a curve: an angle (the line through the origin at that angle,
+#: the inside counterclockwise of it at the start of a curve and clockwise at its end), or
+#: ``(nx, ny, c)``: the line :math:`p\cdot n = c` with the inside :math:`p\cdot n > c`.
+Mirror = float | tuple[float, float, float]
+
+
+def mirror_line(mirror: Mirror, end: int) -> tuple[NDArray[np.float64], float]:
+    """Inward unit normal :math:`n` and offset :math:`c` of a mirror line (``end`` 0 or 1)."""
+    if isinstance(mirror, tuple):
+        return np.array(mirror[:2], dtype=float), float(mirror[2])
+    a = float(mirror)
+    n = np.array([-np.sin(a), np.cos(a)]) if end == 0 else np.array([np.sin(a), -np.cos(a)])
+    return n, 0.0
 
 
 def reflect(points: NDArray[np.float64], angle: float) -> NDArray[np.float64]:
@@ -29,9 +44,12 @@ def reflect(points: NDArray[np.float64], angle: float) -> NDArray[np.float64]:
     return np.stack([c * x + s * y, s * x - c * y], axis=-1)
 
 
-def _onto_line(point: NDArray[np.float64], angle: float) -> NDArray[np.float64]:
-    d = np.array([np.cos(angle), np.sin(angle)])
-    return float(point @ d) * d
+def _reflect_line(points: NDArray[np.float64], n: NDArray[np.float64], c: float) -> NDArray:
+    return points - 2.0 * (points @ n - c)[..., None] * n
+
+
+def _onto_line(point: NDArray[np.float64], n: NDArray[np.float64], c: float) -> NDArray:
+    return point - (float(point @ n) - c) * n
 
 
 @dataclass(frozen=True, eq=False)
@@ -43,12 +61,13 @@ class BoundaryCurve:
     points : (N, 2) array
         The points; on a wedge the first lies on the line at ``mirrors[0]`` and the last on
         the line at ``mirrors[1]`` (they are projected onto them).
-    mirrors : (float, float) or None
-        Angles of the mirror lines at the two ends; ``None`` for a closed curve.
+    mirrors : (Mirror, Mirror) or None
+        The mirror lines at the two ends (:data:`Mirror`: angles of lines through the
+        origin, or explicit lines); ``None`` for a closed curve.
     """
 
     points: NDArray[np.float64]
-    mirrors: tuple[float, float] | None
+    mirrors: tuple[Mirror, Mirror] | None
 
     def __post_init__(self) -> None:
         pts = np.array(self.points, dtype=float)
@@ -57,8 +76,8 @@ class BoundaryCurve:
         if not np.all(np.isfinite(pts)):
             raise ValueError("boundary curve has non-finite coordinates")
         if self.mirrors is not None:
-            pts[0] = _onto_line(pts[0], self.mirrors[0])
-            pts[-1] = _onto_line(pts[-1], self.mirrors[1])
+            pts[0] = _onto_line(pts[0], *mirror_line(self.mirrors[0], 0))
+            pts[-1] = _onto_line(pts[-1], *mirror_line(self.mirrors[1], 1))
         elif np.allclose(pts[0], pts[-1]):
             pts = pts[:-1]
         pts.setflags(write=False)
@@ -126,9 +145,9 @@ class BoundaryCurve:
         count = min(count, len(p) - 1)
         if self.closed:
             return np.vstack([p[-count:], p, p[:count]])
-        a0, a1 = self.mirrors  # type: ignore[misc]
-        head = reflect(p[1 : count + 1][::-1], a0)
-        tail = reflect(p[-count - 1 : -1][::-1], a1)
+        m0, m1 = self.mirrors  # type: ignore[misc]
+        head = _reflect_line(p[1 : count + 1][::-1], *mirror_line(m0, 0))
+        tail = _reflect_line(p[-count - 1 : -1][::-1], *mirror_line(m1, 1))
         return np.vstack([head, p, tail])
 
     def resampled(
@@ -192,12 +211,10 @@ class BoundaryCurve:
         """Whether the inner points lie inside the wedge between the mirror lines."""
         if self.closed:
             return True
-        a0, a1 = self.mirrors  # type: ignore[misc]
         p = self.points[1:-1]
         tol = 1e-9 * max(1.0, float(np.max(self.radius)))
-        n0 = np.array([-np.sin(a0), np.cos(a0)])  # pointing into the wedge
-        n1 = np.array([np.sin(a1), -np.cos(a1)])
-        return bool(np.all(p @ n0 > -tol) and np.all(p @ n1 > -tol))
+        (n0, c0), (n1, c1) = (mirror_line(m, e) for e, m in enumerate(self.mirrors))  # type: ignore[arg-type]
+        return bool(np.all(p @ n0 - c0 > -tol) and np.all(p @ n1 - c1 > -tol))
 
     def __repr__(self) -> str:
         r = self.radius
@@ -292,7 +309,7 @@ class Boundary(Mapping[str, BoundaryCurve]):
         return np.vstack(rows)
 
     @classmethod
-    def unpack(cls, packed: NDArray[np.float64], mirrors: tuple[float, float] | None) -> Boundary:
+    def unpack(cls, packed: NDArray[np.float64], mirrors: tuple[Mirror, Mirror] | None) -> Boundary:
         """The inverse of :attr:`points`."""
         arr = np.asarray(packed, dtype=float)
         gaps = np.flatnonzero(np.isnan(arr[:, 0]))

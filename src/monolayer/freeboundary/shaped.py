@@ -23,7 +23,13 @@ from collections.abc import Mapping
 import numpy as np
 from numpy.typing import NDArray
 
-from monolayer.freeboundary.curves import Boundary, BoundaryCurve, mean_radius, polar_modes
+from monolayer.freeboundary.curves import (
+    Boundary,
+    BoundaryCurve,
+    mean_radius,
+    mirror_line,
+    polar_modes,
+)
 from monolayer.freeboundary.discretisation import Discretisation
 from monolayer.freeboundary.equations import FieldSolver
 from monolayer.freeboundary.geometry import Disc, GeometryError, Ring
@@ -164,10 +170,12 @@ def _spline(curve: BoundaryCurve, reverse: bool = False):  # noqa: ANN202 - an O
     pts = curve.points[::-1] if reverse else curve.points
     if curve.closed:
         return SplineInterpolation(_occ_points(pts), periodic=True)
-    a0, a1 = curve.mirrors  # type: ignore[misc]
+    (n0, _), (n1, _) = (mirror_line(m, end) for end, m in enumerate(curve.mirrors))  # type: ignore[arg-type]
+    # the curve leaves its first mirror line along the line's inward normal and meets the
+    # last one along its outward normal (at right angles); reversed, the other way round
     sign = -1.0 if reverse else 1.0
-    t0 = gp_Vec(-sign * math.sin(a0), sign * math.cos(a0), 0.0)  # e_theta at the start
-    t1 = gp_Vec(-sign * math.sin(a1), sign * math.cos(a1), 0.0)
+    t0 = gp_Vec(sign * float(n0[0]), sign * float(n0[1]), 0.0)
+    t1 = gp_Vec(-sign * float(n1[0]), -sign * float(n1[1]), 0.0)
     first, last = (t1, t0) if reverse else (t0, t1)
     return SplineInterpolation(_occ_points(pts), tangents={0: first, len(pts) - 1: last})
 
