@@ -24,7 +24,7 @@ PAPER = {
     **{
         f"fig7_L{lam}_b{b.replace('.', 'p')}": (float(lam), float(b), alpha, 0.1, None)
         for lam, alpha in ((8, -1.0), (1, -0.9))
-        for b in ("0", "0.5", "1.5")
+        for b in ("0", "0.1", "1")
     },
 }
 

@@ -21,8 +21,8 @@ Usage::
     nice -n 10 python validation/paper_runs.py fig4e fig4e_L1e-2 l10
     python validation/paper_runs.py --list
 
-Expected cost on the 2-core test machine: fig5*, fig7* 1-3 min each, fig4e ~5 min, fig4f and
-fig0 beyond any budget here (they are reported as partial).
+Expected cost on the 2-core test machine: fig5*, fig7* 1-3 min each, fig4e and fig4f
+~1 min each, fig0 under a minute (it stops at t = 60 of 216: docs/paper_runs.md).
 """
 
 from __future__ import annotations
@@ -69,11 +69,11 @@ RUNS = {
         PaperRun("fig5g", "fig5g.toml", 180, 1),
         PaperRun("fig5e", "fig5e.toml", 180, 2),
         PaperRun("fig5f", "fig5f.toml", 180, 3),
-        PaperRun("fig7_L1_b1p5", "fig7_L1_b1p5.toml", 180, 4),
-        PaperRun("fig7_L1_b0p5", "fig7_L1_b0p5.toml", 180, 5),
+        PaperRun("fig7_L1_b1", "fig7_L1_b1.toml", 180, 4),
+        PaperRun("fig7_L1_b0p1", "fig7_L1_b0p1.toml", 180, 5),
         PaperRun("fig7_L1_b0", "fig7_L1_b0.toml", 180, 6),
-        PaperRun("fig7_L8_b1p5", "fig7_L8_b1p5.toml", 180, 7),
-        PaperRun("fig7_L8_b0p5", "fig7_L8_b0p5.toml", 180, 8),
+        PaperRun("fig7_L8_b1", "fig7_L8_b1.toml", 180, 7),
+        PaperRun("fig7_L8_b0p1", "fig7_L8_b0p1.toml", 180, 8),
         PaperRun("fig7_L8_b0", "fig7_L8_b0.toml", 180, 9),
         PaperRun("fig4e", "fig4e.toml", 300, 10),
         PaperRun(
@@ -140,22 +140,28 @@ RUNS = {
             {"amplitude": 1e-2},
             "fig4f from L10 = 1e-2: the trough at x = 0 pinches off at t = 75",
         ),
-        PaperRun("fig0", "fig0.toml", 1500, 13, note="contacts recorded, not stopping", go_on=True),
         PaperRun(
-            "fig0_k4",
+            "fig0",
             "fig0.toml",
-            720,
-            14,
-            {"k": 4.0},
-            "fig0 at k = 4, near the fastest-growing wavenumber (wavelength 157 um)",
+            2400,
+            13,
+            note="random modes m = 1..24 of 1e-3 (seed 1) on a 785 um half-cell, k = 0.4",
         ),
         PaperRun(
-            "fig0_k4_Ca1e-2",
+            "fig0_k3",
             "fig0.toml",
-            300,
+            600,
             14,
-            {"k": 4.0, "Ca": 1e-2},
-            "fig0 at k = 4 with a small surface tension Ca = 0.01 (does it round the cusps?)",
+            {"k": 3.25, "amplitude": 1e-2, "random_modes": 0},
+            "fig0 with the single mode k_S,m = 3.25 (wavelength 193 um) from L10 = 1e-2",
+        ),
+        PaperRun(
+            "fig0_k3_Ca1e-2",
+            "fig0.toml",
+            600,
+            14,
+            {"k": 3.25, "amplitude": 1e-2, "random_modes": 0, "Ca": 1e-2},
+            "fig0_k3 with a small surface tension Ca = 0.01 (does it round the cusps?)",
         ),
     ]
 }
@@ -440,7 +446,8 @@ def shrink_png(path: Path, max_width: int = 1000) -> None:
 
 
 def linear_reference(r: dict[str, Any]) -> dict[str, float]:
-    """Linear-theory L1 and flat-front L0 at the run's final time (cross-method check)."""
+    """Linear-theory L1 (``None`` for a run seeded by random modes only) and flat-front L0
+    at the run's final time (cross-method check)."""
     p, t_f = r["params"], float(r.get("t_final", 0.0))
     if not t_f > 0:
         return {}
@@ -451,8 +458,9 @@ def linear_reference(r: dict[str, Any]) -> dict[str, float]:
             [r["k"]], t, p["Lambda"], p["beta"], p["alpha"], Ca=p.get("Ca", 0.0)
         )
         front = monolayer.front_position(t, p["Lambda"], p["beta"], p["alpha"])
+    seeded = float(r["amplitude"]) != 0.0  # random modes alone: no single-mode reference
     return {
-        "L1_linear": float(amp.amplitude[-1, 0]) * float(r["amplitude"]),
+        "L1_linear": float(amp.amplitude[-1, 0]) * float(r["amplitude"]) if seeded else None,
         "L0_flat": float(np.asarray(front.L0)[-1]),
     }
 
