@@ -13,10 +13,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``figures`` subcommand."""
     f = subparsers.add_parser(
         "figures",
-        help="regenerate every figure of the paper (fig0..fig8, PNG and PDF)",
+        help="regenerate every figure of the paper (fig0..fig8, PNG and PDF) and the discs figure",
         description="Regenerate Figs. 0 (b, c) and 1-8 of the paper from the library: "
         "linear theory from the base-flow and stability code, nonlinear panels "
-        "from the free-boundary solver (runs cached by their inputs).",
+        "from the free-boundary solver (runs cached by their inputs); then the gallery's "
+        "discs figure (critical radius, disc runs against the radial theory).",
     )
     f.add_argument(
         "--out", default="figures", metavar="DIR", help="output folder (default figures/)"
@@ -30,7 +31,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--only",
         action="append",
         metavar="figN",
-        help="only these figures (repeatable or a comma list, e.g. fig1,fig4)",
+        help="only these figures (repeatable or a comma list, e.g. fig1,fig4 or discs)",
     )
     f.add_argument(
         "--cache",

@@ -1,11 +1,12 @@
 """Every figure of the paper, regenerated from the library (``monolayer figures``).
 
-One module per paper figure (``fig0`` ... ``fig8``). Each has ``compute(ctx)``, which calls
-the library (base flow, linear stability, and free-boundary runs through the cache of
-:mod:`monolayer.figures.cache`) and returns plain results, and ``plot(results)``, which only
-draws them. :func:`make_figures` runs the selected modules and writes ``figN.png`` and
-``figN.pdf``; :mod:`monolayer.figures.statements` computes the paper's quantitative
-statements next to ours for the gallery.
+One module per paper figure (``fig0`` ... ``fig8``), then the gallery's own figures
+(``discs``: the critical radius and free-boundary runs of discs). Each has ``compute(ctx)``,
+which calls the library (base flow, linear stability, and free-boundary runs through the
+cache of :mod:`monolayer.figures.cache`) and returns plain results, and ``plot(results)``,
+which only draws them. :func:`make_figures` runs the selected modules and writes
+``NAME.png`` and ``NAME.pdf``; :mod:`monolayer.figures.statements` computes the paper's
+quantitative statements next to ours for the gallery.
 """
 
 from __future__ import annotations
@@ -23,10 +24,20 @@ from monolayer.figures.context import Context
 from monolayer.figures.runner import RunRecord
 from monolayer.plotting.style import RC
 
-__all__ = ["FIGURES", "FigureReport", "make_figures", "parse_only"]
+__all__ = ["FIGURES", "PAPER_FIGURES", "FigureReport", "figure_label", "make_figures", "parse_only"]
 
-#: Paper figures in order; each name is a module of this package.
-FIGURES = tuple(f"fig{i}" for i in range(9))
+#: The paper's figures in order; each name is a module of this package.
+PAPER_FIGURES = tuple(f"fig{i}" for i in range(9))
+#: Every figure ``monolayer figures`` makes, in order: the paper's, then the gallery's own.
+FIGURES = (*PAPER_FIGURES, "discs")
+
+
+def figure_label(name: str) -> str:
+    """Heading of a figure: ``"Fig. 4"`` for ``fig4``, else the module's ``LABEL``."""
+    if name in PAPER_FIGURES:
+        return f"Fig. {name[3:]}"
+    module = importlib.import_module(f"monolayer.figures.{name}")
+    return str(getattr(module, "LABEL", name))
 
 
 @dataclass
@@ -53,12 +64,12 @@ class FigureReport:
 
 
 def parse_only(values: Iterable[str] | None) -> list[str]:
-    """``["fig4", "fig1,fig2"]`` -> ``["fig1", "fig2", "fig4"]`` (paper order).
+    """``["fig4", "fig1,fig2"]`` -> ``["fig1", "fig2", "fig4"]`` (the order of :data:`FIGURES`).
 
     Raises
     ------
     ValueError
-        For a name that is not one of ``fig0`` ... ``fig8``.
+        For a name that is not one of :data:`FIGURES` (``fig0`` ... ``fig8``, ``discs``).
     """
     if not values:
         return list(FIGURES)
@@ -89,7 +100,7 @@ def make_figures(
     log: Callable[[str], object] = print,
     max_run_seconds: float | None = None,
 ) -> list[FigureReport]:
-    """Regenerate the selected figures into ``out`` as ``figN.png`` and ``figN.pdf``.
+    """Regenerate the selected figures into ``out`` as ``NAME.png`` and ``NAME.pdf``.
 
     Parameters
     ----------
@@ -98,7 +109,7 @@ def make_figures(
     quick : bool
         Reduced resolution and short nonlinear runs (a few minutes for the whole set).
     only : iterable of str, optional
-        Figure names (``"fig4"``, ``"4"`` or comma lists); default all.
+        Figure names (``"fig4"``, ``"4"``, ``"discs"`` or comma lists); default all.
     cache : path
         Folder of cached nonlinear runs.
     nonlinear : bool
@@ -134,7 +145,7 @@ def make_figures(
         with plt.rc_context(RC):  # type: ignore[arg-type]
             fig = module.plot(data)
             fig.suptitle(
-                f"Fig. {name[3:]}: {module.TITLE}" + ("  [quick mode]" if quick else ""),
+                f"{figure_label(name)}: {module.TITLE}" + ("  [quick mode]" if quick else ""),
                 fontsize=10,
             )
             files = []

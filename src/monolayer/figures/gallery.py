@@ -56,6 +56,7 @@ def gallery_markdown(
         The command line that made the page (printed on it).
     """
     from monolayer._version import __version__
+    from monolayer.figures import figure_label
 
     rel = Path(os.path.relpath(Path(image_dir), Path(page).parent))
     out = [
@@ -73,7 +74,7 @@ def gallery_markdown(
     for rep in reports:
         module = importlib.import_module(f"monolayer.figures.{rep.name}")
         out += [
-            f"## Fig. {rep.name[3:]}: {module.TITLE}",
+            f"## {figure_label(rep.name)}: {module.TITLE}",
             "",
             f"![{rep.name}]({(rel / f'{rep.name}.png').as_posix()})",
             "",
