@@ -347,13 +347,13 @@ def test_remesh_gives_up_after_every_spacing_failed(monkeypatch):
     assert sim._disc is old  # the last good state is kept
 
 
-def _contact_config(tmp_path, stop: bool, t_end: float):
+def _contact_config(tmp_path, mode: str, t_end: float):
     """A run whose trough pinches at the mirror x = 0 at t ~ 4.2 (L10 = 0.3, k = 1)."""
     cfg = DEFAULT_CONFIG.replace("t_end = 10.0 ", f"t_end = {t_end} ")
     cfg = cfg.replace("k = 0.5 ", "k = 1.0 ").replace("amplitude = 0.01 ", "amplitude = 0.3 ")
     cfg = cfg.replace('h_edge = "auto"', "h_edge = 0.1").replace('h_bulk = "auto"', "h_bulk = 0.2")
     cfg = cfg.replace("rtol = 1e-5 ", "rtol = 1e-4 ")
-    cfg = cfg.replace("stop = true ", f"stop = {str(stop).lower()} ")
+    cfg = cfg.replace('mode = "merge" ', f'mode = "{mode}" ')
     for a, b in (
         ("pictures = true", "pictures = false"),
         ("movie = true", "movie = false"),
@@ -361,13 +361,13 @@ def _contact_config(tmp_path, stop: bool, t_end: float):
         ("progress = true", "progress = false"),
     ):
         cfg = cfg.replace(a, b)
-    path = tmp_path / f"contact_{stop}.toml"
+    path = tmp_path / f"contact_{mode}.toml"
     path.write_text(cfg)
     return path
 
 
-def test_simulate_stops_at_edge_contact_by_default(tmp_path, capsys):
-    path = _contact_config(tmp_path, stop=True, t_end=6.0)
+def test_simulate_stops_at_edge_contact_when_asked(tmp_path, capsys):
+    path = _contact_config(tmp_path, "stop", t_end=6.0)
     assert cli_main(["simulate", str(path), "-o", str(tmp_path / "a")]) == 3  # stopped early
     err = capsys.readouterr().err
     assert "edge self-contact at t = 4." in err and "mirror x=0" in err
@@ -377,7 +377,7 @@ def test_simulate_stops_at_edge_contact_by_default(tmp_path, capsys):
 
 
 def test_simulate_records_contact_and_goes_on_when_asked(tmp_path, capsys):
-    path = _contact_config(tmp_path, stop=False, t_end=4.25)
+    path = _contact_config(tmp_path, "record", t_end=4.25)
     assert cli_main(["simulate", str(path), "-o", str(tmp_path / "b")]) == 0
     err = capsys.readouterr().err
     assert "contact recorded: edge self-contact at t = 4." in err
@@ -393,3 +393,20 @@ def test_bad_contact_table_is_rejected():
     data["contact"]["rel_distance"] = 0
     with pytest.raises(ValueError, match="rel_distance"):
         parse_config(data)
+
+
+def test_simulate_goes_on_through_the_pinch_by_default(tmp_path, capsys):
+    """[contact] mode = "merge": the trough meeting its mirror image at x = 0 at t ~ 4.2
+    is a change of topology (events in the time series and on the progress line); the run
+    reaches t_end."""
+    import json
+
+    path = _contact_config(tmp_path, "merge", t_end=6.0)
+    assert cli_main(["simulate", str(path), "-o", str(tmp_path / "m")]) == 0
+    err = capsys.readouterr().err
+    ts = xr.load_dataset(tmp_path / "m" / "timeseries.nc")
+    events = json.loads(ts.attrs["topology_events"])
+    assert ts.attrs["status"] == 0 and float(ts.t[-1]) == 6.0
+    assert events and all("mirror x = 0" in e["kind"] for e in events)
+    assert 4.0 < events[0]["t"] < 4.5 and events[0]["kind"] in err
+    assert np.all(ts.n_holes.values >= 0) and "hole_area" in ts

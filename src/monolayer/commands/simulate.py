@@ -351,7 +351,13 @@ def _run_locked(
         sim.add_callback("step_delay", lambda s: time.sleep(step_delay))
     print(f"monolayer simulate: {sim} -> {out}" + (" (resumed)" if state else ""), file=log)
 
+    seen = [len(sim.state.events)]
+
     def show(t: float, t_end: float) -> None:
+        for event in sim.state.events[seen[0] :]:  # changes of topology ([contact] merge)
+            where = f"(x, y) = ({event['x']:.4g}, {event['y']:.4g})"
+            print(f"monolayer simulate: {event['kind']} at t = {event['t']:.6g}, {where}", file=log)
+        seen[0] = len(sim.state.events)
         if callable(progress):
             progress(t, t_end)
         elif progress:
@@ -392,8 +398,9 @@ def _run_locked(
         f"{time.perf_counter() - t0:.1f} s; output in {out}",
         file=log,
     )
-    # the contacts of a run that was told to go on ([contact] stop = false)
-    for t_c, res_c in contact.events if contact is not None and contact.continue_on_contact else ():
+    # the contacts of a run that was told to go on ([contact] mode = "record")
+    recording = contact is not None and getattr(contact, "continue_on_contact", False)
+    for t_c, res_c in contact.events if recording else ():
         print(f"monolayer simulate: contact recorded: {res_c.describe(t_c)}", file=log)
     if not str(result.message).startswith("interrupted"):  # Ctrl-C/SIGTERM: exit promptly
         draw()

@@ -67,6 +67,9 @@ __all__ = [
 ]
 
 
+#: What a run does at an edge contact (``[contact] mode``).
+CONTACT_MODES = ("merge", "stop", "record")
+
 #: The shapes of ``[geometry] kind``.
 GEOMETRY_KINDS = ("strip", "disc", "ring")
 
@@ -209,12 +212,20 @@ class ContactTable(Table):
 
     name: ClassVar[str] = "contact"
     comment: ClassVar[str] = (
-        "edge self-contact: a sulcus closing, fingers touching,\n"
-        "# an unresolved corner (monolayer.freeboundary.contact); no topology change"
+        "edge self-contact: a sulcus closing, fingers touching, a trough meeting its\n"
+        "# mirror image (monolayer.freeboundary.contact, .topology)"
     )
 
+    mode: str = option(
+        "merge",
+        '"merge": go on through the topology change (holes), "stop", or "record"',
+        one_of(CONTACT_MODES),
+    )
+    merge_distance: float = option(
+        1.0, "merge: parts of the edge closer than this many local edge spacings", positive
+    )
     stop: bool = option(
-        True, "stop with a diagnosis at the first contact (false: record it, go on)"
+        True, 'false: record contacts and go on (the same as mode = "record")', shown=False
     )
     rel_distance: float = option(
         2.0, "contact: non-neighbouring parts of the edge closer than this many h_edge", positive

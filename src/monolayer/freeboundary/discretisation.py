@@ -16,15 +16,19 @@ interpolation into the trace of the displacement space.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
+from monolayer.freeboundary.curves import BoundaryCurve
 from monolayer.freeboundary.edge import EdgeCurve
 from monolayer.freeboundary.equations import FieldSolver
+from monolayer.freeboundary.layout import STRIP_LAYOUT, BoundaryLayout
 from monolayer.freeboundary.mesh import MeshSpec, build_mesh
 from monolayer.freeboundary.motion import ALEMotion
 from monolayer.freeboundary.stepping import StageFailure
+from monolayer.freeboundary.topology import StripBoundary, hole_mirrors
 from monolayer.parameters import Parameters
 
 __all__ = ["Discretisation", "InvalidMeshError", "TANGENTIAL_MOTIONS"]
@@ -64,16 +68,22 @@ class Discretisation:
         spec: MeshSpec,
         tangential: str = "lagrangian",
         linear_solver: str = "auto",
+        holes: Sequence[BoundaryCurve] = (),
     ) -> None:
         t0 = time.perf_counter()
-        self.edge0 = edge
+        self.holes0 = tuple(holes)
+        self.edge0 = StripBoundary(edge, self.holes0) if holes else edge
         self.params = params
         self.spec = spec
         self.width = edge.width
-        self.mesh = build_mesh(edge, spec)
+        self.hole_names = tuple(f"hole{i + 1}" for i in range(len(self.holes0)))
+        self.layout = BoundaryLayout(free=("edge", *self.hole_names)) if holes else STRIP_LAYOUT
+        self.mesh = build_mesh(edge, spec, self.holes0) if holes else build_mesh(edge, spec)
         t1 = time.perf_counter()
-        self.motion = ALEMotion(self.mesh, spec.order)
-        self.fields = FieldSolver(self.mesh, params, spec.order, inverse=linear_solver)
+        self.motion = ALEMotion(self.mesh, spec.order, self.layout)
+        self.fields = FieldSolver(
+            self.mesh, params, spec.order, inverse=linear_solver, layout=self.layout
+        )
         self.tangential = tangential
         n = self.fields.normal
         u = self.fields.u
@@ -154,8 +164,23 @@ class Discretisation:
         """Ordered edge points (vertices and midpoints) of the current domain."""
         return self.motion.edge_points()
 
-    def edge_curve(self) -> EdgeCurve:
-        return EdgeCurve(self.edge_points(), self.width)
+    def edge_curve(self) -> EdgeCurve | StripBoundary:  # type: ignore[override]
+        """The current edge, with the holes' edges when there are holes."""
+        edge = EdgeCurve(self.edge_points(), self.width)
+        if not self.hole_names:
+            return edge
+        holes = []
+        for name in self.hole_names:
+            pts = self.motion.edge_points(name)
+            holes.append(BoundaryCurve(pts, hole_mirrors(pts, self.width)))
+        return StripBoundary(edge, tuple(holes))
+
+    def turn_points(self) -> list[NDArray[np.float64]]:
+        """Points of every free edge (a closed one with its first point repeated)."""
+        curve = self.edge_curve()
+        if isinstance(curve, EdgeCurve):
+            return [curve.points]
+        return [curve.edge.points, *(h.loop() for h in curve.holes)]
 
     def normal_speed(self) -> NDArray[np.float64]:
         """:math:`u\\cdot n` at the ordered edge points (fields must be solved)."""
@@ -171,6 +196,11 @@ class Discretisation:
 
     def edge_spacing(self) -> tuple[float, float]:
         """Smallest and largest edge segment (vertex-to-vertex) length."""
-        v = self.edge_points()[::2]
-        seg = np.linalg.norm(np.diff(v, axis=0), axis=1)
-        return float(seg.min()), float(seg.max())
+        seg = []
+        for name in self.layout.free:
+            v = self.motion.edge_points(name)[::2]
+            if name != "edge" and len(self.motion.edge_points(name)) % 2 == 0:
+                v = np.vstack([v, v[:1]])  # a closed hole
+            seg.append(np.linalg.norm(np.diff(v, axis=0), axis=1))
+        s = np.concatenate(seg)
+        return float(s.min()), float(s.max())

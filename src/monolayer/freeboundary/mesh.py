@@ -12,13 +12,14 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
+from monolayer.freeboundary.curves import BoundaryCurve, mirror_line
 from monolayer.freeboundary.edge import EdgeCurve
 
 __all__ = ["MeshSpec", "build_mesh", "triangle_quality", "default_edge_h", "default_mesh"]
@@ -116,11 +117,13 @@ class MeshSpec:
         return min(cap, self.h_bulk * grow) if grow > 1 else self.h_bulk
 
 
-def build_mesh(edge: EdgeCurve, spec: MeshSpec):  # noqa: ANN201 (ngsolve.Mesh)
-    """Mesh the region below ``edge``; returns a curved :class:`ngsolve.Mesh`.
+def build_mesh(edge: EdgeCurve, spec: MeshSpec, holes: Sequence[BoundaryCurve] = ()):  # noqa: ANN201
+    """Mesh the region below ``edge`` (minus ``holes``); returns a curved :class:`ngsolve.Mesh`.
 
     The edge spline interpolates ``edge.points`` (resampled to about ``h_edge/2`` spacing
     when coarser), with horizontal end tangents so the edge meets the mirrors at right angles.
+    Each hole (a closed curve, or one cut by a mirror: both ends on ``x = 0`` or on
+    ``x = pi/k``, closed along the mirror) is cut out; its edge is the boundary ``holeN``.
     """
     import ngsolve as ngs
     from netgen.occ import Face, OCCGeometry, Segment, SplineInterpolation, Wire, gp_Pnt, gp_Vec
@@ -137,18 +140,29 @@ def build_mesh(edge: EdgeCurve, spec: MeshSpec):  # noqa: ANN201 (ngsolve.Mesh)
     )
     left = Segment(top[-1], gp_Pnt(0, 0, 0))
     face = Face(Wire([bottom, right, spline, left]))
+    curves: dict[str, NDArray[np.float64]] = {"edge": pts}
+    for number, hole in enumerate(holes, start=1):
+        if np.max(hole.segments()) > spec.h_edge:
+            hole = hole.resampled(spacing=0.5 * spec.h_edge)
+        curves[f"hole{number}"] = hole.points
+        if hole.closed:
+            cutout = Face(Wire([occ_spline(hole)]))
+        else:
+            a, b = occ_points(hole.points[[0, -1]])
+            cutout = Face(Wire([occ_spline(hole), Segment(b, a)]))
+        face = face - cutout
     tol = 1e-9 * max(1.0, W)
     # Names given before building the face are lost (NOTES.md): name its edges by position.
     for e in face.edges:
         c = e.center
         if abs(c.y) < tol and abs(e.start.y) < tol and abs(e.end.y) < tol:
             e.name = "bottom"
-        elif abs(e.start.x) < tol and abs(e.end.x) < tol:
+        elif abs(e.start.x) < tol and abs(e.end.x) < tol and abs(c.x) < tol:
             e.name = "left"
-        elif abs(e.start.x - W) < tol and abs(e.end.x - W) < tol:
+        elif abs(e.start.x - W) < tol and abs(e.end.x - W) < tol and abs(c.x - W) < tol:
             e.name = "right"
         else:
-            e.name = "edge"
+            e.name = _nearest(curves, e) if holes else "edge"
             e.maxh = spec.h_edge
     geo = OCCGeometry(face, dim=2)
     mean_height = float(np.trapezoid(edge.y, edge.x)) / W if edge.is_graph() else edge.y.mean()
@@ -162,6 +176,10 @@ def build_mesh(edge: EdgeCurve, spec: MeshSpec):  # noqa: ANN201 (ngsolve.Mesh)
     x = np.concatenate([pts[:, 0], [W, 0.0]])
     y = np.concatenate([pts[:, 1], [0.0, 0.0]])
     expected = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+    for name, hole_points in curves.items():
+        if name != "edge":
+            hx, hy = hole_points[:, 0], hole_points[:, 1]
+            expected -= 0.5 * abs(float(np.dot(hx, np.roll(hy, -1)) - np.dot(hy, np.roll(hx, -1))))
     if not (mesh.ne and abs(area - expected) <= 1e-3 * expected):
         told = " ".join(line.strip() for line in said() if line.strip())
         raise RuntimeError(
@@ -170,10 +188,60 @@ def build_mesh(edge: EdgeCurve, spec: MeshSpec):  # noqa: ANN201 (ngsolve.Mesh)
             + (f"; netgen: {told[:200]}" if told else "")
         )
     names = set(mesh.GetBoundaries())
-    if names != {"bottom", "left", "right", "edge"}:
+    if names != {"bottom", "left", "right", *curves}:
         raise RuntimeError(f"meshing lost boundary names: {sorted(names)}")
+    if holes:
+        _check_hole_normals(mesh, curves)
     mesh.Curve(int(spec.order))
     return mesh
+
+
+def _nearest(curves: dict[str, NDArray[np.float64]], e) -> str:  # noqa: ANN001 - an OCC edge
+    """The curve an OCC edge was made from: the one nearest its end points."""
+    ends = [np.array([p.x, p.y]) for p in (e.start, e.end)]
+    return min(
+        curves,
+        key=lambda k: sum(float(np.min(np.linalg.norm(curves[k] - p, axis=1))) for p in ends),
+    )
+
+
+def _check_hole_normals(mesh, curves: dict[str, NDArray[np.float64]]) -> None:  # noqa: ANN001
+    """NGSolve's boundary normal follows the segments' orientation: on a hole's edge it
+    must point into the hole (p = n is the tissue's outward normal)."""
+    import ngsolve as ngs
+
+    n = ngs.specialcf.normal(2)
+    for name, pts in curves.items():
+        if name == "edge":
+            continue
+        cx, cy = (float(v) for v in pts.mean(axis=0))
+        flux = ngs.Integrate((n[0] * (ngs.x - cx) + n[1] * (ngs.y - cy)) * ngs.ds(name), mesh)
+        if not flux < 0:
+            raise RuntimeError(f"the mesh's normal on {name!r} points into the tissue")
+
+
+def occ_points(points: NDArray[np.float64]):  # noqa: ANN201
+    """OCC points of an (N, 2) array."""
+    from netgen.occ import gp_Pnt
+
+    return [gp_Pnt(float(x), float(y), 0.0) for x, y in points]
+
+
+def occ_spline(curve: BoundaryCurve, reverse: bool = False):  # noqa: ANN202 - an OCC edge
+    """OCC spline through the curve's points, meeting its mirror lines at right angles."""
+    from netgen.occ import SplineInterpolation, gp_Vec
+
+    pts = curve.points[::-1] if reverse else curve.points
+    if curve.closed:
+        return SplineInterpolation(occ_points(pts), periodic=True)
+    (n0, _), (n1, _) = (mirror_line(m, end) for end, m in enumerate(curve.mirrors))  # type: ignore[arg-type]
+    # the curve leaves its first mirror line along the line's inward normal and meets the
+    # last one along its outward normal (at right angles); reversed, the other way round
+    sign = -1.0 if reverse else 1.0
+    t0 = gp_Vec(sign * float(n0[0]), sign * float(n0[1]), 0.0)
+    t1 = gp_Vec(-sign * float(n1[0]), -sign * float(n1[1]), 0.0)
+    first, last = (t1, t0) if reverse else (t0, t1)
+    return SplineInterpolation(occ_points(pts), tangents={0: first, len(pts) - 1: last})
 
 
 @contextmanager

@@ -9,6 +9,7 @@ mesh degrades (:meth:`_remesh_if_needed`, :meth:`_remesh`), rebuilding it from a
 
 from __future__ import annotations
 
+import json
 import time
 import warnings
 from collections.abc import Mapping
@@ -39,6 +40,7 @@ from monolayer.freeboundary.shaped import (
     shaped_diagnostics,
     shaped_error_scale,
 )
+from monolayer.freeboundary.topology import StripBoundary, strip_boundary_problem
 
 if TYPE_CHECKING:
     from monolayer.freeboundary.mesh import MeshSpec
@@ -109,10 +111,12 @@ class MeshedRun:
         pts = d.edge_points()
         un = d.normal_speed()
         area = d.area()
+        curve = d.edge_curve()
+        holes = curve.hole_areas() if isinstance(curve, StripBoundary) else np.zeros(0)
         return {
             "L1": diag.amplitude_L1(pts),
             "L1_cos": diag.cosine_amplitude(pts, self.k),
-            "L_mean": area / self.width,
+            "L_mean": (area + float(holes.sum())) / self.width,
             "area": area,
             "speed_min": float(np.min(un)),
             "speed_max": float(np.max(un)),
@@ -120,6 +124,8 @@ class MeshedRun:
             "min_quality": d.min_quality(),
             "n_nodes": float(d.n_nodes),
             "remeshes": float(self.state.remeshes),
+            "n_holes": float(len(holes)),
+            "hole_area": float(holes.sum()),
         }
 
     def timeseries_so_far(self) -> xr.Dataset:
@@ -169,6 +175,7 @@ class MeshedRun:
             "linear_solver": self.linear_solver,
             "remesh_quality": self.remesh_quality,
             "bulk_growth": self.mesh_spec.bulk_growth,
+            "topology_events": json.dumps(self.state.events),
             **self.metadata,
         }
 
@@ -211,16 +218,24 @@ class MeshedRun:
         """The edge (strip) or free edges (disc, ring) stored as ``points``."""
         if self.shaped:
             return Boundary.unpack(points, self.geometry.mirror_angles)
+        if np.any(np.isnan(points[:, 0])):
+            return StripBoundary.unpack(points, self.width)
         return EdgeCurve(points, self.width)
 
     def _edge_problem(self, curve: EdgeCurve | Boundary) -> str | None:
         """Why the solver cannot go on with this edge, or ``None``."""
-        return boundary_problem(curve) if self.shaped else edge_problem(curve)  # type: ignore[arg-type]
+        if self.shaped:
+            return boundary_problem(curve)  # type: ignore[arg-type]
+        if isinstance(curve, StripBoundary):
+            return strip_boundary_problem(curve, self.mesh_spec.h_edge)
+        return edge_problem(curve)
 
     def _error_scale(self, points: NDArray[np.float64]) -> float:
         return shaped_error_scale(points) if self.shaped else error_scale(points)
 
-    def _discretise(self, edge: EdgeCurve | Boundary) -> tuple[Discretisation, NDArray[np.float64]]:
+    def _discretise(
+        self, edge: EdgeCurve | Boundary | StripBoundary
+    ) -> tuple[Discretisation, NDArray[np.float64]]:
         """Mesh the domain bounded by ``edge`` and solve at zero displacement: (disc, F(0))."""
         if self.shaped:
             disc: Discretisation = ShapedDiscretisation(
@@ -230,6 +245,15 @@ class MeshedRun:
                 self.mesh_spec,
                 self.tangential,
                 self.linear_solver,
+            )
+        elif isinstance(edge, StripBoundary):
+            disc = Discretisation(
+                edge.edge,
+                self.params,
+                self.mesh_spec,
+                self.tangential,
+                self.linear_solver,
+                holes=edge.holes,
             )
         else:
             disc = Discretisation(
@@ -266,7 +290,7 @@ class MeshedRun:
         if outs is None or outs.matches(st.t):
             st.out_rows.append(row)
             if outs is not None:
-                st.edges[float(st.t)] = self._disc.edge_points()
+                st.edges[float(st.t)] = self._disc.edge_curve().points
 
     def _remesh_if_needed(self) -> tuple[int, str] | None:
         """Remesh when the mesh needs it; a failure stops the run (``(status, message)``)."""
@@ -275,7 +299,7 @@ class MeshedRun:
             d.min_quality(),
             self._q_fresh,
             d.edge_spacing(),
-            d.turn_points() if self.shaped else d.edge_points(),  # type: ignore[attr-defined]
+            d.turn_points(),
             self.mesh_spec.h_edge,
             self.remesh_quality,
         )
@@ -290,12 +314,13 @@ class MeshedRun:
         self._keep()
         return None
 
-    def _remesh(self) -> None:
-        """A new mesh from the current edge; the displacement restarts at zero."""
+    def _remesh(self, curve: EdgeCurve | Boundary | StripBoundary | None = None) -> None:
+        """A new mesh from the current edge (or from ``curve``: a change of topology); the
+        displacement restarts at zero."""
         old, y_old = self._disc, self.state.y
         try:
             built = rebuild(
-                old.edge_curve(),
+                old.edge_curve() if curve is None else curve,
                 self.mesh_spec.h_edge,
                 self._discretise,
                 lambda b: b[0].edge_curve(),
@@ -310,6 +335,20 @@ class MeshedRun:
         st.remeshes += 1
         st.evaluations += 1
         st.scale = self._error_scale(self._disc.edge0.points)
+
+    def change_topology(self, new: StripBoundary, event: dict[str, Any]) -> str | None:
+        """Go on in the domain ``new`` (a merge of the edge): mesh it, record ``event``.
+
+        Returns ``None``, or why the new domain could not be meshed (the run then stops
+        with the last good state kept).
+        """
+        try:
+            self._remesh(new)
+        except Exception as exc:  # noqa: BLE001 - netgen raises its own NgException
+            return f"{event['kind']} at t = {self.t:.6g}: meshing the new domain failed: {exc}"
+        self.state.events = [*self.state.events, dict(event)]
+        self._keep()
+        return None
 
     def _accumulate_timings(self, d: Discretisation) -> None:
         timings = self.state.timings

@@ -25,14 +25,16 @@ DIAGNOSTICS = {
     "dt": "accepted step size",
     "L1": "(h(pi/k) - h(0))/2",
     "L1_cos": "-(2k/pi) int h cos(kx) dx (NaN when the edge is not a graph)",
-    "L_mean": "mean front position, area k/pi",
-    "area": "area of the half-cell domain",
+    "L_mean": "mean front position, (area + hole_area) k/pi",
+    "area": "area of the tissue in the half-cell",
     "speed_min": "smallest edge normal speed u.n",
     "speed_max": "largest edge normal speed u.n",
     "fingers": "crests of the edge per wavelength 2 pi/k",
     "min_quality": "smallest element shape quality (1 equilateral, <= 0 inverted)",
     "n_nodes": "mesh vertices",
     "remeshes": "remeshes so far",
+    "n_holes": "cell-free holes in the half-cell (topology changes)",
+    "hole_area": "their total area (L_mean counts it: the front is the outer edge)",
 }
 
 

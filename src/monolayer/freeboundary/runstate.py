@@ -9,6 +9,7 @@ not stored: it is rebuilt from ``edge_ref`` on resume, which continues bit-ident
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
@@ -100,6 +101,7 @@ class RunState:
     mesh_time: float = 0.0
     stepper: str = ""
     stepper_state: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    events: list[dict[str, Any]] = field(default_factory=list)
 
     def snapshot(self) -> RunState:
         """A copy of the scalars with the arrays and histories shared (they are replaced,
@@ -129,6 +131,7 @@ class RunState:
             "mesh_time": float(self.mesh_time),
             "stepper": self.stepper,
             "stepper_state": {k: np.array(v, dtype=float) for k, v in self.stepper_state.items()},
+            "events": json.dumps(self.events),
         }
 
     @classmethod
@@ -162,6 +165,7 @@ class RunState:
                     k: np.array(v, dtype=float)
                     for k, v in dict(state.get("stepper_state", {})).items()
                 },
+                events=list(json.loads(str(state.get("events", "[]")))),
             )
         except (TypeError, ValueError, KeyError) as exc:
             raise ValueError(f"checkpoint is malformed: {exc}") from None

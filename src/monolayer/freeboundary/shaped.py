@@ -27,7 +27,6 @@ from monolayer.freeboundary.curves import (
     Boundary,
     BoundaryCurve,
     mean_radius,
-    mirror_line,
     polar_modes,
 )
 from monolayer.freeboundary.discretisation import Discretisation
@@ -35,7 +34,7 @@ from monolayer.freeboundary.equations import FieldSolver
 from monolayer.freeboundary.geometry import Disc, GeometryError, Ring
 from monolayer.freeboundary.inputs import estimated_elements
 from monolayer.freeboundary.layout import BoundaryLayout
-from monolayer.freeboundary.mesh import MeshSpec, _native_stdout_captured
+from monolayer.freeboundary.mesh import MeshSpec, _native_stdout_captured, occ_points, occ_spline
 from monolayer.freeboundary.motion import ALEMotion
 from monolayer.parameters import Parameters
 
@@ -157,29 +156,6 @@ def initial_boundary(geometry: Round, perturbation, spec: MeshSpec) -> Boundary:
     return Boundary(curves)
 
 
-def _occ_points(points: NDArray[np.float64]):  # noqa: ANN202
-    from netgen.occ import gp_Pnt
-
-    return [gp_Pnt(float(x), float(y), 0.0) for x, y in points]
-
-
-def _spline(curve: BoundaryCurve, reverse: bool = False):  # noqa: ANN202 - an OCC edge
-    """OCC spline through the curve's points, meeting its mirror lines at right angles."""
-    from netgen.occ import SplineInterpolation, gp_Vec
-
-    pts = curve.points[::-1] if reverse else curve.points
-    if curve.closed:
-        return SplineInterpolation(_occ_points(pts), periodic=True)
-    (n0, _), (n1, _) = (mirror_line(m, end) for end, m in enumerate(curve.mirrors))  # type: ignore[arg-type]
-    # the curve leaves its first mirror line along the line's inward normal and meets the
-    # last one along its outward normal (at right angles); reversed, the other way round
-    sign = -1.0 if reverse else 1.0
-    t0 = gp_Vec(sign * float(n0[0]), sign * float(n0[1]), 0.0)
-    t1 = gp_Vec(-sign * float(n1[0]), -sign * float(n1[1]), 0.0)
-    first, last = (t1, t0) if reverse else (t0, t1)
-    return SplineInterpolation(_occ_points(pts), tangents={0: first, len(pts) - 1: last})
-
-
 def build_shaped_mesh(boundary: Boundary, geometry: Round, spec: MeshSpec):  # noqa: ANN201
     """Mesh the disc wedge (or the ring's) bounded by ``boundary``; a curved NGSolve mesh.
 
@@ -198,20 +174,25 @@ def build_shaped_mesh(boundary: Boundary, geometry: Round, spec: MeshSpec):  # n
     outer = curves["edge"]
     hole = curves.get("hole")
     if outer.closed:
-        face = Face(Wire([_spline(outer)]))
+        face = Face(Wire([occ_spline(outer)]))
         if hole is not None:
-            face = face - Face(Wire([_spline(hole, reverse=True)]))
+            face = face - Face(Wire([occ_spline(hole, reverse=True)]))
     else:
-        o0, o1 = _occ_points(outer.points[[0, -1]])
+        o0, o1 = occ_points(outer.points[[0, -1]])
         if hole is None:
             origin = gp_Pnt(0.0, 0.0, 0.0)
             if geometry.m == 1:
-                pieces = [_spline(outer), Segment(o1, o0)]
+                pieces = [occ_spline(outer), Segment(o1, o0)]
             else:
-                pieces = [Segment(origin, o0), _spline(outer), Segment(o1, origin)]
+                pieces = [Segment(origin, o0), occ_spline(outer), Segment(o1, origin)]
         else:
-            h0, h1 = _occ_points(hole.points[[0, -1]])
-            pieces = [Segment(h0, o0), _spline(outer), Segment(o1, h1), _spline(hole, reverse=True)]
+            h0, h1 = occ_points(hole.points[[0, -1]])
+            pieces = [
+                Segment(h0, o0),
+                occ_spline(outer),
+                Segment(o1, h1),
+                occ_spline(hole, reverse=True),
+            ]
         face = Face(Wire(pieces))
     _name_edges(face, curves, geometry, spec)
     geo = OCCGeometry(face, dim=2)

@@ -95,6 +95,26 @@ def _resolve_geometry(k: float | None, geometry: Geometry | None) -> Geometry:
     return geometry
 
 
+def _contact_condition(cfg: RunConfig, shaped: bool) -> Callable[[Simulation], bool | str]:
+    """The ``[contact]`` table's stop condition: merge (strip), stop or record."""
+    from monolayer.freeboundary.contact import ContactStop
+    from monolayer.freeboundary.shaped_contact import ShapedContactStop
+    from monolayer.freeboundary.topology import MergeOnContact
+
+    table = cfg.contact
+    mode = table.mode if table.stop else "record"
+    if mode == "merge" and not shaped:
+        return MergeOnContact(
+            merge_distance=float(table.merge_distance), max_turn=float(table.max_turn)
+        )
+    # (discs and rings stop at a contact: their topology changes are not implemented)
+    return (ShapedContactStop if shaped else ContactStop)(
+        rel_distance=float(table.rel_distance),
+        continue_on_contact=mode == "record",
+        options={"max_turn": float(table.max_turn)},
+    )
+
+
 def _hook(obj: Any, *names: str) -> Callable[..., Any] | None:
     """The first of ``obj``'s methods ``names`` (writers may lack ``initialize``)."""
     for name in names:
@@ -330,15 +350,7 @@ class Simulation(MeshedRun):
         sim = cls(**kwargs)
         sim.config = cfg
         if contact is not False:
-            from monolayer.freeboundary.contact import ContactStop
-            from monolayer.freeboundary.shaped_contact import ShapedContactStop
-
-            stop = (ShapedContactStop if sim.shaped else ContactStop)(
-                rel_distance=float(cfg.contact.rel_distance),
-                continue_on_contact=not cfg.contact.stop,
-                options={"max_turn": float(cfg.contact.max_turn)},
-            )
-            sim.add_stop_condition("contact", stop)
+            sim.add_stop_condition("contact", _contact_condition(cfg, sim.shaped))
         if output_dir is not None:
             from monolayer.io.outputs import attach_config_outputs
 
@@ -575,7 +587,7 @@ class Simulation(MeshedRun):
             st.evaluations += 1
             self._record(0.0)
             if self._outs is None:
-                st.edges[0.0] = self._disc.edge_points()
+                st.edges[0.0] = self._disc.edge_curve().points
             st.scale = self._error_scale(self.initial_edge.points)
             st.dt = self._initial_dt(st.scale)
         else:
@@ -594,7 +606,7 @@ class Simulation(MeshedRun):
     def _finish(self, status: int, message: str) -> SimulationResult:
         st, disc = self.state, self._disc
         if self._outs is None and st.t not in st.edges:
-            st.edges[float(st.t)] = disc.edge_points()
+            st.edges[float(st.t)] = disc.edge_curve().points
         self._accumulate_timings(disc)
         assert self._good is not None
         stats = {

@@ -21,6 +21,7 @@ the time-series and field writers, and the stepper lands on them.
 
 from __future__ import annotations
 
+import json
 import math
 import traceback
 from collections.abc import Sequence
@@ -83,6 +84,12 @@ def _descriptions(sim: Any) -> dict[str, str]:
     return dict(getattr(sim, "diagnostic_descriptions", DIAGNOSTICS))
 
 
+def _boundary_points(disc: Any) -> Any:
+    """Points of every free edge (the strip's edge, then its holes', NaN-separated)."""
+    curve = getattr(disc, "edge_curve", None)
+    return curve().points if callable(curve) else disc.edge_points()
+
+
 def _last_row(sim: Any) -> dict[str, float]:
     """The solver's diagnostics of the last accepted step (its own row, not recomputed)."""
     return {k: float(v) for k, v in sim.last_record().items() if k != "t"}
@@ -123,7 +130,7 @@ class TimeseriesOutput:
         assert rec is not None, "initialize() first"
         if rec.times and not sim.t > rec.times[-1]:
             return
-        rec.append(float(sim.t), _last_row(sim), sim.disc.edge_points())
+        rec.append(float(sim.t), _last_row(sim), _boundary_points(sim.disc))
 
     def finalize(self, sim: Any, result: Any) -> None:
         if self.recorder is None:
@@ -137,6 +144,7 @@ class TimeseriesOutput:
             rejected=int(stats.get("rejected", -1)),
             remeshes=int(stats.get("remeshes", -1)),
             wall_time=float(stats.get("wall_time", math.nan)),
+            topology_events=json.dumps(getattr(getattr(sim, "state", None), "events", [])),
         )
         ds = rec.dataset()
         last = np.asarray(result.edge.points, dtype=float)

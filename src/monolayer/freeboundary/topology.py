@@ -1,0 +1,377 @@
+"""Changes of topology of the strip's monolayer: troughs that pinch off, sulci that close.
+
+Where two non-neighbouring parts of the edge come within the merge distance
+:math:`\\delta`, the cell sheet merges there: the edge is cut at the two points and
+reconnected through their midpoint, and the loop cut out becomes the edge of a cell-free
+*hole* (a new interior free boundary, with :math:`p = n` and the traction condition on it,
+:math:`n` pointing into the hole). A trough that pinches against its mirror image at
+:math:`x = 0` (or :math:`x = \\pi/k`) leaves a *hole cut by that mirror*: an open curve with
+both ends on the mirror line, meeting it at right angles. The fields are quasi-static, so
+only the geometry carries over; the new domain is meshed anew.
+
+:class:`StripBoundary` is the state of such a domain: the outer edge (an
+:class:`~monolayer.freeboundary.edge.EdgeCurve` from :math:`x = 0` to :math:`\\pi/k`) and the
+holes (:class:`~monolayer.freeboundary.curves.BoundaryCurve`, closed or cut by a mirror,
+clockwise). A hole whose area falls below a threshold closes (the sheet heals over it) and
+is removed. Both are recorded as topology events.
+
+Not handled (the run stops with a diagnosis): a neck that pinches off an island (the loop
+cut out encloses tissue), a hole that touches the outer edge, another hole or itself, and
+the tissue retracting onto the midline :math:`y = 0`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from monolayer.freeboundary.curves import BoundaryCurve
+from monolayer.freeboundary.edge import EdgeCurve, _cross, _self_intersects
+
+__all__ = [
+    "StripBoundary",
+    "TopologyEvent",
+    "hole_mirrors",
+    "merge_at_contact",
+    "strip_boundary_problem",
+    "signed_area",
+]
+
+
+def signed_area(points: NDArray[np.float64]) -> float:
+    """Shoelace area of the polygon through ``points`` (closed implicitly); > 0 if ccw."""
+    p = np.asarray(points, dtype=float)
+    return 0.5 * float(np.sum(_cross(p, np.roll(p, -1, axis=0))))
+
+
+def hole_mirrors(points: NDArray[np.float64], width: float) -> tuple[Any, Any] | None:
+    """The mirror lines of a hole's edge: ``x = 0`` or ``x = width`` if both ends lie on it
+    (a hole cut by that mirror), ``None`` for a closed hole."""
+    tol = 1e-7 * max(1.0, width)
+    x0, x1 = float(points[0, 0]), float(points[-1, 0])
+    if abs(x0) < tol and abs(x1) < tol:
+        line = (1.0, 0.0, 0.0)  # x > 0 is inside
+        return (line, line)
+    if abs(x0 - width) < tol and abs(x1 - width) < tol:
+        line = (-1.0, 0.0, -float(width))  # x < width is inside
+        return (line, line)
+    return None
+
+
+def _clockwise(curve: BoundaryCurve) -> BoundaryCurve:
+    """The hole's edge traversed clockwise (its polygon closed along the mirror if cut)."""
+    if signed_area(curve.points) > 0:
+        return BoundaryCurve(curve.points[::-1], curve.mirrors)
+    return curve
+
+
+@dataclass(frozen=True, eq=False)
+class StripBoundary:
+    """The free edges of a strip domain with holes: ``edge`` and ``holes``."""
+
+    edge: EdgeCurve
+    holes: tuple[BoundaryCurve, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "holes", tuple(_clockwise(h) for h in self.holes))
+
+    @property
+    def width(self) -> float:
+        return self.edge.width
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Boundary names of the holes in the mesh."""
+        return tuple(f"hole{i + 1}" for i in range(len(self.holes)))
+
+    def items(self) -> Iterator[tuple[str, EdgeCurve | BoundaryCurve]]:
+        yield "edge", self.edge
+        yield from zip(self.names, self.holes, strict=True)
+
+    @property
+    def points(self) -> NDArray[np.float64]:
+        """The edge's points, then each hole's, separated by rows of NaN."""
+        rows = [self.edge.points]
+        for h in self.holes:
+            rows += [np.full((1, 2), np.nan), h.points]
+        return np.vstack(rows)
+
+    @classmethod
+    def unpack(cls, packed: NDArray[np.float64], width: float) -> StripBoundary:
+        arr = np.asarray(packed, dtype=float)
+        gaps = np.flatnonzero(np.isnan(arr[:, 0]))
+        pieces = [p[1:] if i else p for i, p in enumerate(np.split(arr, gaps))]
+        holes = tuple(BoundaryCurve(p, hole_mirrors(p, width)) for p in pieces[1:])
+        return cls(EdgeCurve(pieces[0], width), holes)
+
+    def hole_areas(self) -> NDArray[np.float64]:
+        return np.array([abs(signed_area(h.points)) for h in self.holes])
+
+    def resampled(self, **kwargs: Any) -> StripBoundary:
+        return StripBoundary(
+            self.edge.resampled(**kwargs), tuple(h.resampled(**kwargs) for h in self.holes)
+        )
+
+    def without(self, index: int) -> StripBoundary:
+        return StripBoundary(self.edge, self.holes[:index] + self.holes[index + 1 :])
+
+    def is_graph(self) -> bool:  # (for the strip's mesh-size heuristics)
+        return self.edge.is_graph()
+
+    def __repr__(self) -> str:
+        return f"StripBoundary({self.edge!r}, {len(self.holes)} hole(s))"
+
+
+@dataclass
+class TopologyEvent:
+    """A change of topology: ``kind`` at time ``t`` and position ``(x, y)``."""
+
+    t: float
+    kind: str
+    x: float
+    y: float
+    detail: dict[str, float] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"t": self.t, "kind": self.kind, "x": self.x, "y": self.y, **self.detail}
+
+    def describe(self) -> str:
+        return f"{self.kind} at t = {self.t:.6g}, (x, y) = ({self.x:.4g}, {self.y:.4g})"
+
+
+def _index_at(points: NDArray[np.float64], s: float) -> int:
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    return int(np.argmin(np.abs(arc - s)))
+
+
+def _in_tissue(boundary: StripBoundary, q: NDArray[np.float64]) -> bool:
+    """Whether ``q`` lies in the tissue (below the edge, inside the cell, outside holes)."""
+    from matplotlib.path import Path
+
+    W = boundary.width
+    e = boundary.edge.points
+    domain = np.vstack([e, [[W, 0.0], [0.0, 0.0]]])
+    if not Path(domain).contains_point(q):
+        return False
+    return not any(Path(h.points).contains_point(q) for h in boundary.holes)
+
+
+def _closest_pair(points: NDArray[np.float64], i: int, j: int, reach: int = 8) -> tuple[int, int]:
+    """Refine a contact pair to the closest pair of points nearby."""
+    lo_i, hi_i = max(0, i - reach), min(len(points), i + reach + 1)
+    lo_j, hi_j = max(0, j - reach), min(len(points), j + reach + 1)
+    a = points[lo_i:hi_i]
+    b = points[lo_j:hi_j]
+    d = np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2)
+    k, m = np.unravel_index(int(np.argmin(d)), d.shape)
+    ii, jj = lo_i + int(k), lo_j + int(m)
+    return (ii, jj) if ii < jj else (jj, ii)
+
+
+def merge_at_contact(
+    boundary: StripBoundary, contact: Any, t: float, area_floor: float = 0.0
+) -> tuple[StripBoundary, TopologyEvent] | str:
+    """The domain after merging at a contact of the outer edge, or why it cannot be done.
+
+    The walls in contact are zipped: from the closest pair the cut moves along both walls
+    while they stay within the contact distance, so a slot whose walls touch along a stretch
+    closes along all of it. The loop cut out is the edge of a new hole, unless its area is
+    below ``area_floor``: then the slot is sealed and no hole is left.
+
+    Parameters
+    ----------
+    boundary : StripBoundary
+        The current free edges.
+    contact : ContactResult
+        From :func:`~monolayer.freeboundary.contact.detect_contact` on the outer edge:
+        ``"sulcus closing"``, ``"fingers touching"`` (two parts of the edge, the gap outside
+        the tissue) enclose a hole; ``"mirror x=0"``, ``"mirror x=pi/k"`` (the edge meets its
+        mirror image) leave a hole cut by the mirror. A loop that encloses tissue (an island,
+        ``"neck pinching"``) is not handled.
+    t : float
+        Time of the event.
+    area_floor : float
+        Smallest hole kept.
+    """
+    edge = boundary.edge
+    P = edge.points
+    W = edge.width
+    kind = contact.kind
+    reach = float(contact.threshold) if np.isfinite(contact.threshold) else 0.0
+    if kind in ("sulcus closing", "fingers touching", "neck pinching"):
+        i, j = _closest_pair(P, _index_at(P, contact.s1), _index_at(P, contact.s2))
+        while i > 0 and j < len(P) - 1 and np.linalg.norm(P[i - 1] - P[j + 1]) < reach:
+            i, j = i - 1, j + 1
+        mid = 0.5 * (P[i] + P[j])
+        loop = np.vstack([P[i + 1 : j], mid[None, :]])
+        outer = np.vstack([P[:i], mid[None, :], P[j + 1 :]])
+        detail = {"distance": float(np.linalg.norm(P[i] - P[j])), "area": 0.0}
+        if len(loop) < 3 or abs(signed_area(loop)) < area_floor:
+            detail["area"] = abs(signed_area(loop)) if len(loop) >= 3 else 0.0
+            event = TopologyEvent(t, "sulcus sealed", float(mid[0]), float(mid[1]), detail)
+            return StripBoundary(EdgeCurve(outer, W), boundary.holes), event
+        probe = _interior_point(loop)
+        if probe is None or _in_tissue(boundary, probe):
+            return f"{kind}: the part cut off is tissue (an island), which is not handled"
+        detail["area"] = abs(signed_area(loop))
+        new = StripBoundary(EdgeCurve(outer, W), (*boundary.holes, BoundaryCurve(loop, None)))
+        return new, TopologyEvent(t, "hole enclosed", float(mid[0]), float(mid[1]), detail)
+    if kind in ("mirror x=0", "mirror x=pi/k"):
+        at_end = kind == "mirror x=pi/k"
+        Q = P[::-1] if at_end else P
+        xm = W if at_end else 0.0
+        s1 = float(contact.s1)
+        i = _index_at(Q, edge.length() - s1 if at_end else s1)
+        lo, hi = max(1, i - 8), min(len(Q) - 1, i + 9)
+        i = lo + int(np.argmin(np.abs(Q[lo:hi, 0] - xm)))  # nearest the mirror around it
+        while i + 1 < len(Q) - 1 and abs(Q[i + 1, 0] - xm) < 0.5 * reach:
+            i += 1  # zip the wall onto its mirror image
+        cut = Q[i].copy()
+        cut[0] = xm
+        piece = np.vstack([Q[:i], cut[None, :]])
+        rest = np.vstack([cut[None, :], Q[i + 1 :]])
+        outer = EdgeCurve(rest[::-1] if at_end else rest, W)
+        side = "pi/k" if at_end else "0"
+        area = abs(signed_area(piece))
+        detail = {"distance": float(abs(Q[i, 0] - xm)), "area": area}
+        if len(piece) < 3 or area < area_floor:
+            event = TopologyEvent(
+                t, f"trough sealed at the mirror x = {side}", xm, float(cut[1]), detail
+            )
+            return StripBoundary(outer, boundary.holes), event
+        probe = _interior_point(piece)
+        if probe is None or _in_tissue(boundary, probe):
+            return f"{kind}: the part cut off is tissue (an island at the mirror), not handled"
+        hole = BoundaryCurve(piece, hole_mirrors(piece, W))
+        event = TopologyEvent(t, f"hole cut by the mirror x = {side}", xm, float(cut[1]), detail)
+        return StripBoundary(outer, (*boundary.holes, hole)), event
+    return f"{kind}: no topology change is defined for this contact"
+
+
+def _interior_point(loop: NDArray[np.float64]) -> NDArray[np.float64] | None:
+    """A point inside the polygon ``loop`` (closed implicitly), or ``None`` if degenerate."""
+    from matplotlib.path import Path
+
+    path = Path(loop)
+    c = loop.mean(axis=0)
+    if path.contains_point(c):
+        return c
+    # a point just inside the polygon next to the middle of its longest chord
+    lo, hi = loop.min(axis=0), loop.max(axis=0)
+    for fy in np.linspace(0.1, 0.9, 17):
+        y = lo[1] + fy * (hi[1] - lo[1])
+        xs = np.linspace(lo[0], hi[0], 201)
+        inside = [x for x in xs if path.contains_point((x, y))]
+        if inside:
+            return np.array([float(np.median(inside)), y])
+    return None
+
+
+def strip_boundary_problem(boundary: StripBoundary, h_edge: float) -> str | None:
+    """Why the solver cannot go on with these edges (holes included), or ``None``."""
+    from monolayer.freeboundary.remeshing import edge_problem
+
+    problem = edge_problem(boundary.edge)
+    if problem is not None:
+        return problem
+    e = boundary.edge.points
+    for name, h in list(boundary.items())[1:]:
+        loop = h.loop() if h.closed else np.vstack([h.points, h.points[:1]])
+        if _self_intersects(loop):
+            return f"{name} intersects itself"
+        if (
+            not h.in_wedge()
+            or np.any(h.points[:, 0] < -1e-9)
+            or np.any(h.points[:, 0] > boundary.width + 1e-9)
+        ):
+            return f"{name} crossed a mirror line"
+        if np.min(h.points[:, 1]) <= 0:
+            return f"{name} reached the midline y = 0"
+        from scipy.spatial import cKDTree
+
+        d, _ = cKDTree(e).query(h.points)
+        if np.min(d) < 0.5 * h_edge:
+            return f"{name} touches the outer edge (a hole opening to the outside is not handled)"
+    for a in range(len(boundary.holes)):
+        for b in range(a + 1, len(boundary.holes)):
+            from scipy.spatial import cKDTree
+
+            d, _ = cKDTree(boundary.holes[a].points).query(boundary.holes[b].points)
+            if np.min(d) < 0.5 * h_edge:
+                return f"hole{a + 1} touches hole{b + 1} (merging holes is not handled)"
+    return None
+
+
+def hole_area_floor(h_edge: float) -> float:
+    """A hole smaller than this closes (removed): four edge elements square."""
+    return (2.0 * h_edge) ** 2
+
+
+#: Contacts of the outer edge that a merge resolves.
+MERGEABLE = ("sulcus closing", "fingers touching", "neck pinching", "mirror x=0", "mirror x=pi/k")
+
+
+@dataclass
+class MergeOnContact:
+    """Stop condition of a strip run that changes the topology instead of stopping.
+
+    After every accepted step: a hole smaller than ``hole_area_min`` (default
+    :func:`hole_area_floor`) closes and is removed; else a contact of the outer edge
+    (:func:`~monolayer.freeboundary.contact.detect_contact` with the contact distance
+    :math:`\\delta` = ``merge_distance`` local edge spacings) is resolved by
+    :func:`merge_at_contact` and the run goes on in the new domain. A contact that cannot be
+    resolved stops the run with its diagnosis (the last good state kept).
+
+    Attributes
+    ----------
+    events : list of TopologyEvent
+        The changes made (also in ``sim.state.events``).
+    """
+
+    merge_distance: float = 1.0
+    max_turn: float | None = 45.0
+    hole_area_min: float | None = None
+    events: list[TopologyEvent] = field(default_factory=list)
+    last: Any = None
+
+    def __call__(self, sim: Any) -> bool | str:
+        from monolayer.freeboundary.contact import detect_contact
+
+        h = float(sim.mesh_spec.h_edge)
+        curve = sim.disc.edge_curve()
+        boundary = curve if isinstance(curve, StripBoundary) else StripBoundary(curve)
+        floor = hole_area_floor(h) if self.hole_area_min is None else self.hole_area_min
+        areas = boundary.hole_areas()
+        if areas.size and float(areas.min()) < floor:
+            i = int(np.argmin(areas))
+            c = boundary.holes[i].points.mean(axis=0)
+            event = TopologyEvent(
+                float(sim.t), "hole closed", float(c[0]), float(c[1]), {"area": float(areas[i])}
+            )
+            return self._apply(sim, boundary.without(i), event)
+        res = detect_contact(
+            boundary.edge.points,
+            boundary.width,
+            rel_distance=self.merge_distance,
+            max_turn=self.max_turn,
+        )
+        self.last = res
+        if not res.contact:
+            return False
+        if res.kind not in MERGEABLE:
+            return res.describe(float(sim.t)) + "; last good state kept"
+        out = merge_at_contact(boundary, res, float(sim.t), area_floor=floor)
+        if isinstance(out, str):
+            return f"{res.describe(float(sim.t))}: {out}; last good state kept"
+        return self._apply(sim, *out)
+
+    def _apply(self, sim: Any, new: StripBoundary, event: TopologyEvent) -> bool | str:
+        failed = sim.change_topology(new, event.to_dict())
+        if failed is not None:
+            return failed + "; last good state kept"
+        self.events.append(event)
+        return False
