@@ -5,9 +5,10 @@ its mirror image at x = 0 at t ~ 4.2; from then on the two crests' fronts collid
 mirror and the trough is sealed, step after step ([contact] mode = "merge"). What follows
 must not depend on the merge distance delta (in local edge spacings) nor on h_edge: the
 mean front L_mean, the tissue area, L1 and the height of the seam (the edge's end on x = 0)
-at t = 6 are compared over delta = 1, 0.5, 0.25 and h_edge = 0.1, 0.05, 0.025.
+at t = 6 are compared over delta = 4, 2, 1 and h_edge = 0.1, 0.05, 0.025.
 
-Run: python validation/topology_convergence.py  (writes validation/results/topology_convergence.json)
+Run: python validation/topology_convergence.py
+(writes validation/results/topology_convergence.json)
 """
 
 from __future__ import annotations
@@ -23,7 +24,10 @@ from monolayer.freeboundary import MeshSpec, Simulation
 from monolayer.freeboundary.topology import MergeOnContact
 
 T_END = 6.0
-CASES = [(0.1, 1.0), (0.1, 0.5), (0.1, 0.25), (0.05, 1.0), (0.05, 0.5), (0.025, 1.0)]
+#: (h_edge, delta in local edge spacings). Below delta ~ 1 the walls come closer than the
+#: resampling spacing of a remesh before they merge, and the remesh fails (measured:
+#: delta = 0.5 at h_edge = 0.1 stopped at t = 4.86).
+CASES = [(0.1, 4.0), (0.1, 2.0), (0.1, 1.0), (0.05, 2.0), (0.05, 1.0), (0.025, 1.0)]
 
 
 def run(h_edge: float, delta: float) -> dict[str, float]:

@@ -71,8 +71,8 @@ class Discretisation:
         holes: Sequence[BoundaryCurve] = (),
     ) -> None:
         t0 = time.perf_counter()
-        self.holes0 = tuple(holes)
-        self.edge0 = StripBoundary(edge, self.holes0) if holes else edge
+        self.edge0 = StripBoundary(edge, tuple(holes)) if holes else edge
+        self.holes0 = self.edge0.holes if holes else ()  # (clockwise)
         self.params = params
         self.spec = spec
         self.width = edge.width

@@ -177,10 +177,10 @@ def merge_at_contact(
 ) -> tuple[StripBoundary, TopologyEvent] | str:
     """The domain after merging at a contact of the outer edge, or why it cannot be done.
 
-    The walls in contact are zipped: from the closest pair the cut moves along both walls
-    while they stay within the contact distance, so a slot whose walls touch along a stretch
-    closes along all of it. The loop cut out is the edge of a new hole, unless its area is
-    below ``area_floor``: then the slot is sealed and no hole is left.
+    The walls in contact are zipped: the stretch along which they stay within the contact
+    distance of each other (or of the mirror) becomes tissue; the outer edge is reconnected
+    at the stretch's mouth and the loop beyond its far end is the edge of a new hole, unless
+    its area is below ``area_floor``: then the slot is sealed and no hole is left.
 
     Parameters
     ----------
@@ -204,10 +204,15 @@ def merge_at_contact(
     reach = float(contact.threshold) if np.isfinite(contact.threshold) else 0.0
     if kind in ("sulcus closing", "fingers touching", "neck pinching"):
         i, j = _closest_pair(P, _index_at(P, contact.s1), _index_at(P, contact.s2))
+        # zip the stretch of the walls in contact: it becomes tissue; the outer edge is
+        # reconnected at its mouth (i, j), the loop closed at its far end (a, b)
+        a, b = i, j
+        while b - a > 4 and np.linalg.norm(P[a + 1] - P[b - 1]) < reach:
+            a, b = a + 1, b - 1
         while i > 0 and j < len(P) - 1 and np.linalg.norm(P[i - 1] - P[j + 1]) < reach:
             i, j = i - 1, j + 1
         mid = 0.5 * (P[i] + P[j])
-        loop = np.vstack([P[i + 1 : j], mid[None, :]])
+        loop = np.vstack([P[a + 1 : b], 0.5 * (P[a] + P[b])[None, :]])
         outer = np.vstack([P[:i], mid[None, :], P[j + 1 :]])
         detail = {"distance": float(np.linalg.norm(P[i] - P[j])), "area": 0.0}
         if len(loop) < 3 or abs(signed_area(loop)) < area_floor:
@@ -228,11 +233,16 @@ def merge_at_contact(
         i = _index_at(Q, edge.length() - s1 if at_end else s1)
         lo, hi = max(1, i - 8), min(len(Q) - 1, i + 9)
         i = lo + int(np.argmin(np.abs(Q[lo:hi, 0] - xm)))  # nearest the mirror around it
+        # zip the stretch of the wall in contact with its image (it becomes tissue): the
+        # hole ends at its start a, the outer edge starts at its end i
+        a = i
+        while a - 1 > 0 and abs(Q[a - 1, 0] - xm) < 0.5 * reach:
+            a -= 1
         while i + 1 < len(Q) - 1 and abs(Q[i + 1, 0] - xm) < 0.5 * reach:
-            i += 1  # zip the wall onto its mirror image
-        cut = Q[i].copy()
-        cut[0] = xm
-        piece = np.vstack([Q[:i], cut[None, :]])
+            i += 1
+        cut, end = Q[i].copy(), Q[a].copy()
+        cut[0] = end[0] = xm
+        piece = np.vstack([Q[:a], end[None, :]])
         rest = np.vstack([cut[None, :], Q[i + 1 :]])
         outer = EdgeCurve(rest[::-1] if at_end else rest, W)
         side = "pi/k" if at_end else "0"

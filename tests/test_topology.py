@@ -1,0 +1,142 @@
+"""Changes of topology of the strip (monolayer.freeboundary.topology) and holes in the mesh."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from monolayer.freeboundary.contact import detect_contact
+from monolayer.freeboundary.curves import BoundaryCurve
+from monolayer.freeboundary.discretisation import Discretisation
+from monolayer.freeboundary.edge import EdgeCurve
+from monolayer.freeboundary.mesh import MeshSpec
+from monolayer.freeboundary.topology import (
+    StripBoundary,
+    hole_mirrors,
+    merge_at_contact,
+    signed_area,
+)
+from monolayer.parameters import Parameters
+from monolayer.radial import ring_speeds
+
+W = 2.0 * np.pi  # k = 0.5
+
+
+def _line(a: np.ndarray, b: np.ndarray, step: float = 0.01) -> np.ndarray:
+    n = max(2, int(np.ceil(np.linalg.norm(b - a) / step)) + 1)
+    return np.linspace(a, b, n)[:-1]
+
+
+def keyhole(neck: float = 0.04, radius: float = 0.8, x0: float = 3.0) -> np.ndarray:
+    """A flat edge y = 3 with a cavity (a disc of ``radius`` centred at (x0, 3 - 0.3 -
+    radius)) reached through a neck of width ``neck``: its walls are in contact."""
+    c = np.array([x0, 3.0 - 0.3 - radius])
+    half = 0.5 * neck
+    a0 = np.arcsin(half / radius)
+    top = c[1] + radius * np.cos(a0)
+    # left to right with the tissue below: down the neck's left wall, counterclockwise
+    # around the cavity, up the right wall
+    angles = np.linspace(np.pi / 2 + a0, 2 * np.pi + np.pi / 2 - a0, 400)
+    arc = np.column_stack([c[0] + radius * np.cos(angles), c[1] + radius * np.sin(angles)])
+    pts = [
+        _line(np.array([0.0, 3.0]), np.array([x0 - half, 3.0])),
+        _line(np.array([x0 - half, 3.0]), np.array([x0 - half, top])),
+        arc[:-1],
+        _line(np.array([x0 + half, top]), np.array([x0 + half, 3.0])),
+        _line(np.array([x0 + half, 3.0]), np.array([W, 3.0])),
+        np.array([[W, 3.0]]),
+    ]
+    return np.vstack(pts)
+
+
+def test_closing_neck_encloses_a_hole_of_the_cavity_area() -> None:
+    edge = EdgeCurve(keyhole(), W)
+    contact = detect_contact(edge.points, W, rel_distance=1.0, h=0.05)
+    assert contact.kind in ("sulcus closing", "fingers touching")  # the gap is outside
+    new, event = merge_at_contact(StripBoundary(edge), contact, t=1.0, area_floor=0.01)
+    assert event.kind == "hole enclosed" and len(new.holes) == 1
+    hole = new.holes[0]
+    assert hole.closed and signed_area(hole.points) < 0  # clockwise
+    # the cavity; the zipped neck (0.3 long, 0.04 wide) is tissue
+    assert abs(signed_area(hole.points)) == pytest.approx(np.pi * 0.8**2, rel=2e-3)
+    # the outer edge is flat again, and the walls were zipped up to the top of the neck
+    assert np.allclose(new.edge.points[:, 1], 3.0, atol=0.02)
+    assert event.y == pytest.approx(3.0, abs=0.02)
+
+
+def test_tiny_pocket_is_sealed_without_a_hole() -> None:
+    edge = EdgeCurve(keyhole(radius=0.03), W)
+    contact = detect_contact(edge.points, W, rel_distance=1.0, h=0.05)
+    new, event = merge_at_contact(StripBoundary(edge), contact, t=1.0, area_floor=0.01)
+    assert event.kind == "sulcus sealed" and not new.holes
+
+
+def test_trough_meeting_its_mirror_image_leaves_a_hole_cut_by_the_mirror() -> None:
+    """The keyhole's right half at x = 0: the cavity is cut by the mirror."""
+    pts = keyhole(x0=0.0)
+    pts = pts[pts[:, 0] >= 0.02 - 1e-12]  # the right wall is 0.02 from the mirror
+    pts = np.vstack([[0.0, pts[0, 1]], pts])
+    # start on the mirror at the cavity's bottom: the edge from x = 0 around the cavity
+    bottom = np.array([[0.0, 3.0 - 0.3 - 2 * 0.8]])
+    right = pts[pts[:, 1] < 3.0 - 1e-9]
+    right = right[np.argsort(np.arctan2(right[:, 1] - 1.9, right[:, 0]))]
+    edge_pts = np.vstack(
+        [
+            bottom,
+            right[right[:, 0] > 0],
+            _line(np.array([0.02, 3.0]), np.array([W, 3.0])),
+            [[W, 3.0]],
+        ]
+    )
+    edge = EdgeCurve(edge_pts, W)
+    contact = detect_contact(edge.points, W, rel_distance=1.0, h=0.05)
+    assert contact.kind == "mirror x=0"
+    new, event = merge_at_contact(StripBoundary(edge), contact, t=2.0, area_floor=0.01)
+    assert event.kind == "hole cut by the mirror x = 0"
+    hole = new.holes[0]
+    assert hole.mirrors == hole_mirrors(hole.points, W) and hole.mirrors is not None
+    assert abs(signed_area(hole.points)) == pytest.approx(0.5 * np.pi * 0.8**2, rel=2e-2)
+    assert new.edge.points[0, 0] == 0.0 and new.edge.points[0, 1] == pytest.approx(3.0, abs=0.02)
+
+
+def test_a_neck_that_pinches_off_tissue_is_refused() -> None:
+    """The keyhole upside down: a bulb of tissue hanging from a thin neck (an island)."""
+    pts = keyhole()
+    flipped = pts.copy()
+    flipped[:, 1] = 6.0 - pts[:, 1]  # the cavity becomes a bulb above the line y = 3
+    edge = EdgeCurve(flipped, W)
+    contact = detect_contact(edge.points, W, rel_distance=1.0, h=0.05)
+    out = merge_at_contact(StripBoundary(edge), contact, t=1.0, area_floor=0.01)
+    assert isinstance(out, str) and "island" in out
+
+
+def test_boundary_with_holes_packs_and_unpacks() -> None:
+    edge = EdgeCurve.cosine(0.5, 0.1, mean=3.0)
+    th = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    closed = BoundaryCurve(np.column_stack([3 + 0.5 * np.cos(th), 1.5 + 0.4 * np.sin(th)]), None)
+    ph = np.linspace(-np.pi / 2, np.pi / 2, 30)
+    cut_pts = np.column_stack([0.6 * np.cos(ph), 2.0 + 0.5 * np.sin(ph)])
+    cut = BoundaryCurve(cut_pts, hole_mirrors(cut_pts, W))
+    b = StripBoundary(edge, (closed, cut))
+    again = StripBoundary.unpack(b.points, W)
+    assert np.array_equal(again.edge.points, b.edge.points)
+    assert [h.closed for h in again.holes] == [True, False]
+    assert np.allclose(again.hole_areas(), [np.pi * 0.5 * 0.4, 0.5 * np.pi * 0.6 * 0.5], rtol=1e-2)
+
+
+def test_hole_far_from_the_edge_moves_as_the_ring_theory_says() -> None:
+    """An independent check of the hole's edge conditions: a circular hole deep in the tissue
+    (distance to the edge and mirrors >> the screening length sqrt(2/beta) and 1/Lambda)
+    sees quiescent tissue; its edge speed is that of a ring with R_out -> infinity."""
+    params = Parameters(Lambda=2.0, beta=4.0, alpha=-0.5, Ca=0.02)
+    width = np.pi / 0.25
+    edge = EdgeCurve.cosine(0.25, 0.0, mean=16.0)
+    th = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    hole = BoundaryCurve(np.column_stack([width / 2 + np.cos(th), 8 + np.sin(th)]), None)
+    d = Discretisation(edge, params, MeshSpec(h_edge=0.05, h_bulk=0.3), holes=(hole,))
+    d.rhs(np.zeros(d.size))
+    un = d.motion.edge_values(d._un, "hole1")  # u.n, n into the hole: dR/dt = -u.n
+    dR_in, _ = ring_speeds(1.0, 200.0, params.Lambda, params.beta, params.alpha, params.Ca)
+    assert dR_in < 0  # the hole closes
+    assert -un.mean() == pytest.approx(float(dR_in), rel=5e-4)  # measured 5e-5
+    assert np.ptp(un) < 5e-3 * abs(dR_in)  # round: the far field is quiescent
