@@ -140,3 +140,18 @@ def test_hole_far_from_the_edge_moves_as_the_ring_theory_says() -> None:
     assert dR_in < 0  # the hole closes
     assert -un.mean() == pytest.approx(float(dR_in), rel=5e-4)  # measured 5e-5
     assert np.ptp(un) < 5e-3 * abs(dR_in)  # round: the far field is quiescent
+
+
+def test_smoothing_fallback_damps_a_node_scale_zigzag_only() -> None:
+    from monolayer.freeboundary.remeshing import largest_turn, smoothed
+
+    x = np.linspace(0.0, W, 401)
+    zigzag = 2e-3 * (-1.0) ** np.arange(x.size)  # node-scale, as on the Fig. 0 crests
+    smooth_part = 1.0 + 0.1 * np.cos(0.5 * x)
+    edge = EdgeCurve(np.column_stack([x, smooth_part + zigzag]), W)
+    out = smoothed(edge, 1)
+    assert np.array_equal(out.points[[0, -1]], edge.points[[0, -1]])
+    # one pass removes the alternating part and leaves the smooth one to O(h^2)
+    inner = slice(1, -1)
+    assert np.max(np.abs(out.points[inner, 1] - smooth_part[inner])) < 1e-5
+    assert largest_turn(out.points[2:-2])[0] < 0.1 * largest_turn(edge.points)[0]

@@ -232,7 +232,7 @@ class ContactTable(Table):
     )
     max_turn: float = option(
         45.0,
-        "a kink: the edge turns by more than this (degrees) at one point",
+        'a kink: the edge turns by more than this (degrees) at one point (not in "merge")',
         between(0, 180, closed_high=True),
     )
 

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from monolayer.freeboundary.edge import EdgeCurve
 
-__all__ = ["edge_problem", "largest_turn", "remesh_reason", "rebuild"]
+__all__ = ["edge_problem", "largest_turn", "remesh_reason", "rebuild", "smoothed"]
 
 #: Remeshing grades the edge points by curvature: at most this turning (radians) between
 #: neighbouring points, down to 1/REFINE of the spacing (EdgeCurve.resampled).
@@ -31,6 +31,13 @@ TURN_TRIGGER = 0.35
 
 #: Edge-point spacings (in h_edge) tried in turn when the mesher fails.
 SPACINGS = (0.5, 0.45, 0.55, 0.4)
+
+#: Passes of the (1/4, 1/2, 1/4) filter tried last, when netgen fails at every spacing: a
+#: node-scale zigzag of the edge (a kink of 10-25 degrees alternating from point to point)
+#: makes OCC's interpolating spline overshoot into a face netgen cannot mesh. Measured on
+#: the Fig. 0 run at t = 60: one pass moves the points by at most 0.045 h_edge, lowers the
+#: largest turn from 14 to 11 degrees and the mesh is made.
+SMOOTHING = (1, 2)
 
 D = TypeVar("D")
 C = TypeVar("C")
@@ -113,8 +120,14 @@ def rebuild(
     is raised when every spacing fails. ``current`` is an :class:`EdgeCurve` or a
     :class:`~monolayer.freeboundary.curves.Boundary`.
     """
-    for attempt, factor in enumerate(SPACINGS):
+    attempts = [(factor, 0) for factor in SPACINGS] + [(SPACINGS[0], n) for n in SMOOTHING]
+    failure: Exception = RuntimeError("no remeshing attempt")
+    for attempt, (factor, passes) in enumerate(attempts):
         curve = current.resampled(spacing=factor * h_edge, max_turn=MAX_TURN, refine=REFINE)
+        if passes:
+            curve = smoothed(curve, passes)
+            if curve is None:
+                break
         try:
             wrong = problem(curve)
             if wrong is not None:
@@ -124,7 +137,26 @@ def rebuild(
             if wrong is not None:
                 raise RuntimeError(f"the new mesh's edge is invalid: {wrong}")
             return new
-        except Exception:
-            if attempt == len(SPACINGS) - 1:
+        except Exception as exc:
+            failure = exc
+            if attempt == len(attempts) - 1:
                 raise
-    raise AssertionError("unreachable")
+    raise failure
+
+
+def smoothed(curve: C, passes: int) -> C | None:
+    """``curve`` after ``passes`` of the filter :math:`(x_{i-1} + 2x_i + x_{i+1})/4` on its
+    inner points (the ends stay on the mirrors), or ``None`` if not a strip edge."""
+    from monolayer.freeboundary.topology import StripBoundary
+
+    def smooth(points: NDArray[np.float64]) -> NDArray[np.float64]:
+        q = np.array(points, dtype=float)
+        for _ in range(passes):
+            q[1:-1] = 0.25 * q[:-2] + 0.5 * q[1:-1] + 0.25 * q[2:]
+        return q
+
+    if isinstance(curve, EdgeCurve):
+        return EdgeCurve(smooth(curve.points), curve.width)  # type: ignore[return-value]
+    if isinstance(curve, StripBoundary):
+        return StripBoundary(EdgeCurve(smooth(curve.edge.points), curve.width), curve.holes)  # type: ignore[return-value]
+    return None
