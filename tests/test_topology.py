@@ -155,3 +155,23 @@ def test_smoothing_fallback_damps_a_node_scale_zigzag_only() -> None:
     inner = slice(1, -1)
     assert np.max(np.abs(out.points[inner, 1] - smooth_part[inner])) < 1e-5
     assert largest_turn(out.points[2:-2])[0] < 0.1 * largest_turn(edge.points)[0]
+
+
+def test_polygon_mesh_fallback_meshes_the_same_domain() -> None:
+    """netgen.geom2d on the polygon (used when OCC meshing fails at every grading)."""
+    import ngsolve as ngs
+
+    from monolayer.freeboundary.mesh import _polygon_mesh, signed_area_of
+
+    edge = EdgeCurve.cosine(0.5, 0.2, mean=2.0).resampled(spacing=0.025)
+    th = np.linspace(0, 2 * np.pi, 80, endpoint=False)
+    hole = np.column_stack([3 + 0.4 * np.cos(th), 1.0 + 0.3 * np.sin(th)])
+    spec = MeshSpec(h_edge=0.05, h_bulk=0.2)
+    mesh = _polygon_mesh(edge.points, W, [hole], spec, 2.0)
+    polygon = np.vstack([edge.points, [[W, 0.0], [0.0, 0.0]]])
+    expected = abs(signed_area_of(polygon)) - abs(signed_area_of(hole))
+    assert ngs.Integrate(ngs.CoefficientFunction(1.0), mesh) == pytest.approx(expected, rel=1e-9)
+    assert set(mesh.GetBoundaries()) == {"bottom", "right", "left", "edge", "hole1"}
+    n = ngs.specialcf.normal(2)  # outward: into the hole on its edge
+    flux = ngs.Integrate((n[0] * (ngs.x - 3) + n[1] * (ngs.y - 1)) * ngs.ds("hole1"), mesh)
+    assert flux < 0

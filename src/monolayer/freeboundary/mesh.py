@@ -22,6 +22,9 @@ from numpy.typing import NDArray
 from monolayer.freeboundary.curves import BoundaryCurve, mirror_line
 from monolayer.freeboundary.edge import EdgeCurve
 
+#: Netgen gradings tried when meshing at the requested one fails.
+GRADINGS = (0.2, 0.45)
+
 __all__ = ["MeshSpec", "build_mesh", "triangle_quality", "default_edge_h", "default_mesh"]
 
 
@@ -166,13 +169,6 @@ def build_mesh(edge: EdgeCurve, spec: MeshSpec, holes: Sequence[BoundaryCurve] =
             e.maxh = spec.h_edge
     geo = OCCGeometry(face, dim=2)
     mean_height = float(np.trapezoid(edge.y, edge.x)) / W if edge.is_graph() else edge.y.mean()
-    with _native_stdout_captured() as said:
-        ngmesh = geo.GenerateMesh(maxh=spec.bulk_size(mean_height), grading=spec.grading)
-    mesh = ngs.Mesh(ngmesh)
-    # netgen reports "Problem in Surface mesh generation / NOT ALL FACES HAVE BEEN MESHED" on
-    # stdout only and returns a partial mesh; the field solve on it then gives NaN velocities
-    # (seen as "remeshing failed ...: non-finite edge velocity"). Say what happened instead.
-    area = float(ngs.Integrate(ngs.CoefficientFunction(1.0), mesh)) if mesh.ne else 0.0
     x = np.concatenate([pts[:, 0], [W, 0.0]])
     y = np.concatenate([pts[:, 1], [0.0, 0.0]])
     expected = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
@@ -180,6 +176,26 @@ def build_mesh(edge: EdgeCurve, spec: MeshSpec, holes: Sequence[BoundaryCurve] =
         if name != "edge":
             hx, hy = hole_points[:, 0], hole_points[:, 1]
             expected -= 0.5 * abs(float(np.dot(hx, np.roll(hy, -1)) - np.dot(hy, np.roll(hx, -1))))
+    # netgen reports "Problem in Surface mesh generation / NOT ALL FACES HAVE BEEN MESHED" on
+    # stdout only and returns a partial mesh; the field solve on it then gives NaN velocities
+    # (seen as "remeshing failed ...: non-finite edge velocity"). Say what happened instead.
+    # Its advancing front can fail on one grading and not on another (the Fig. 0 run at
+    # t = 86 failed at 0.3 and meshed at 0.2): the others of GRADINGS are tried in turn.
+    for grading in (spec.grading, *(g for g in GRADINGS if g != spec.grading)):
+        with _native_stdout_captured() as said:
+            ngmesh = geo.GenerateMesh(maxh=spec.bulk_size(mean_height), grading=grading)
+        mesh = ngs.Mesh(ngmesh)
+        area = float(ngs.Integrate(ngs.CoefficientFunction(1.0), mesh)) if mesh.ne else 0.0
+        if mesh.ne and abs(area - expected) <= 1e-3 * expected:
+            break
+    if not (mesh.ne and abs(area - expected) <= 1e-3 * expected) and not any(
+        not h.closed for h in holes
+    ):
+        # the last resort: netgen's own 2D mesher on the polygon through the points (the
+        # Fig. 0 run at t = 86: OCC meshing covered twice the area at every grading, the
+        # polygon meshed in 0.4 s); straight boundary segments h_edge/2 long or shorter
+        mesh = _polygon_mesh(pts, W, [curves[k] for k in curves if k != "edge"], spec, mean_height)
+        area = float(ngs.Integrate(ngs.CoefficientFunction(1.0), mesh)) if mesh.ne else 0.0
     if not (mesh.ne and abs(area - expected) <= 1e-3 * expected):
         told = " ".join(line.strip() for line in said() if line.strip())
         raise RuntimeError(
@@ -194,6 +210,51 @@ def build_mesh(edge: EdgeCurve, spec: MeshSpec, holes: Sequence[BoundaryCurve] =
         _check_hole_normals(mesh, curves)
     mesh.Curve(int(spec.order))
     return mesh
+
+
+def _polygon_mesh(
+    points: NDArray[np.float64],
+    width: float,
+    holes: Sequence[NDArray[np.float64]],
+    spec: MeshSpec,
+    mean_height: float,
+):  # noqa: ANN202 - an ngsolve.Mesh
+    """The half-cell below the polyline ``points`` (minus closed ``holes``) by
+    :mod:`netgen.geom2d`: straight boundary segments, the same names as :func:`build_mesh`."""
+    import ngsolve as ngs
+    from netgen.geom2d import SplineGeometry
+
+    geo = SplineGeometry()
+
+    def polygon(corners: NDArray[np.float64], names: Sequence[str]) -> None:
+        """Boundary segments with the tissue on their left (netgen's domain 1)."""
+        ids = [geo.AppendPoint(float(px), float(py)) for px, py in corners]
+        for i, name in enumerate(names):
+            maxh = spec.h_edge if name != "mirror" else 1e9
+            geo.Append(
+                ["line", ids[i], ids[(i + 1) % len(ids)]],
+                bc=name if name != "mirror" else "left",
+                leftdomain=1,
+                rightdomain=0,
+                maxh=maxh,
+            )
+
+    # counterclockwise: bottom, right, the edge from x = W to 0, left
+    corners = np.vstack([[[0.0, 0.0], [width, 0.0]], points[::-1]])
+    names = ["bottom", "right", *(["edge"] * (len(points) - 1)), "mirror"]
+    polygon(corners, names)
+    for number, hole in enumerate(holes, start=1):
+        loop = hole if signed_area_of(hole) < 0 else hole[::-1]  # clockwise: tissue on the left
+        polygon(loop, [f"hole{number}"] * len(loop))
+    with _native_stdout_captured():
+        ngmesh = geo.GenerateMesh(maxh=spec.bulk_size(mean_height), grading=spec.grading)
+    return ngs.Mesh(ngmesh)
+
+
+def signed_area_of(points: NDArray[np.float64]) -> float:
+    """Shoelace area of the polygon through ``points``; > 0 counterclockwise."""
+    x, y = points[:, 0], points[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
 
 def _nearest(curves: dict[str, NDArray[np.float64]], e) -> str:  # noqa: ANN001 - an OCC edge
