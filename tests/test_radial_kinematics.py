@@ -133,3 +133,21 @@ def test_package_exports_radial_lazily():
         "assert abs(float(monolayer.radial.edge_speed(2.0, 0, 0, 0)) - 0.5) < 1e-14"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_second_root_is_a_stable_size_reached_from_both_sides() -> None:
+    """Lambda = 0, beta = 0.7, alpha = -2: the disc edge speed changes sign twice; discs
+    between the roots grow to R_2, larger ones shrink to it."""
+    import numpy as np
+
+    from monolayer.radial import critical_radius, edge_speed, radius
+
+    c = critical_radius(0.0, 0.7, -2.0)
+    assert len(c.roots) == 2 and "stable size" in c.message
+    R2 = c.roots[1]
+    assert (
+        edge_speed(0.5 * (c.roots[0] + R2), 0.0, 0.7, -2.0) > 0 > edge_speed(2 * R2, 0.0, 0.7, -2.0)
+    )
+    t = np.array([0.0, 1000.0])
+    for R0 in (0.5 * (c.roots[0] + R2), 2.0 * R2):
+        assert radius(t, R0, 0.0, 0.7, -2.0).R[-1] == pytest.approx(R2, rel=1e-3)

@@ -375,6 +375,16 @@ def critical_radius(
         if unstable
         else "discs larger than R_c retract, smaller ones spread"
     )
+    if len(roots) > 1:  # the edge speed changes sign again: a band of radii, a stable size
+        R2 = roots[1]
+        side = (
+            f"discs between R_c and R_2 = {R2:.10g} spread (to R_2, a stable size), smaller "
+            "ones retract, larger ones shrink back to R_2"
+            if unstable
+            else f"discs between R_c and R_2 = {R2:.10g} retract; see .roots"
+        )
+        if len(roots) > 2:
+            side += f"; {len(roots)} sign changes in all (.roots)"
     return CriticalRadius(Rc, tuple(roots), "found", f"R_c = {Rc:.10g}: {side}", unstable)
 
 
