@@ -26,9 +26,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
-from monolayer.freeboundary.contact import ContactResult, ContactStop
+from monolayer.freeboundary.contact import ContactResult, ContactStop, segment_intersections
 from monolayer.freeboundary.curves import Boundary, BoundaryCurve, reflect
-from monolayer.freeboundary.edge import _self_intersects
 
 __all__ = ["whole_loop", "detect_shaped_contact", "ShapedContactStop"]
 
@@ -99,23 +98,27 @@ def detect_shaped_contact(
     loops = [whole_loop(c, m) for c in boundary.values()]
     d_c = rel_distance * h
     for loop in loops:
-        if _self_intersects(np.vstack([loop, loop[:1]])):
-            return ContactResult("self-intersection", 0.0, n_intersections=1)
+        crossings = segment_intersections(np.vstack([loop, loop[:1]]))
+        closing = (crossings[:, 0] == 0) & (crossings[:, 1] == len(loop) - 1)  # (they touch)
+        if np.any(~closing):
+            return ContactResult("self-intersection", 0.0, n_intersections=int(np.sum(~closing)))
     best: tuple[float, str, NDArray[np.float64], float, float] | None = None
     for loop in loops:
         s, length = _arc(loop)
         spacing = float(np.median(np.diff(s))) if len(s) > 1 else h
-        tree = cKDTree(loop)
-        for i, j in tree.query_pairs(d_c, output_type="ndarray"):
-            d = float(np.linalg.norm(loop[i] - loop[j]))
-            apart = abs(s[j] - s[i])
-            apart = min(apart, length - apart)
-            if apart > max(arc_ratio * d, min_separation * spacing) and (
-                best is None or d < best[0]
-            ):
-                mid = 0.5 * (loop[i] + loop[j])
-                kind = "neck pinching" if _inside(loops, mid) else "sulcus closing"
-                best = (d, kind, mid, float(s[i]), float(s[j]))
+        pairs = cKDTree(loop).query_pairs(d_c, output_type="ndarray")
+        if len(pairs):
+            i, j = pairs[:, 0], pairs[:, 1]
+            d = np.linalg.norm(loop[i] - loop[j], axis=1)
+            apart = np.abs(s[j] - s[i])
+            apart = np.minimum(apart, length - apart)
+            ok = apart > np.maximum(arc_ratio * d, min_separation * spacing)
+            if np.any(ok):
+                k = int(np.flatnonzero(ok)[np.argmin(d[ok])])
+                if best is None or d[k] < best[0]:
+                    mid = 0.5 * (loop[i[k]] + loop[j[k]])
+                    kind = "neck pinching" if _inside(loops, mid) else "sulcus closing"
+                    best = (float(d[k]), kind, mid, float(s[i[k]]), float(s[j[k]]))
     if len(loops) > 1:
         d, where = cKDTree(loops[1]).query(loops[0], distance_upper_bound=d_c)
         if np.any(np.isfinite(d)):
