@@ -88,7 +88,8 @@ def main() -> None:
     ax.set_xlabel(r"hole radius $R_{in}$")
     ax.set_ylabel(r"$dR_{in}/dt$  (< 0: the hole closes)")
     ax.set_title(
-        "A hole in a large monolayer, Λ = 2, β = 4\n(lines: radial theory; circles: finite elements)",
+        "A hole in a large monolayer, Λ = 2, β = 4\n"
+        "(lines: radial theory; circles: finite elements)",
         fontsize=10,
     )
     ax.legend(fontsize=8)
