@@ -47,3 +47,26 @@ def test_p2_rule_midpoints_and_subtriangles():
     lin = split_quadratic(quads)
     assert lin.shape == (8, 3) and set(lin.ravel()) == set(range(12))
     assert split_quadratic(lin) is not None and split_quadratic(lin).shape == (8, 3)
+
+
+def test_holes_are_mirrored_apart_from_the_edge() -> None:
+    """Edge points, then a hole's (after a row of NaN): the edge's images form one line,
+    every image of the hole is a closed loop of its own."""
+    import numpy as np
+
+    from monolayer.plotting.mirror import mirrored_polyline
+
+    width = np.pi
+    x = np.linspace(0.0, width, 11)
+    edge = np.column_stack([x, 2.0 + 0 * x])
+    th = np.linspace(0.0, 2 * np.pi, 8, endpoint=False)
+    hole = np.column_stack([1.0 + 0.2 * np.cos(th), 1.0 + 0.2 * np.sin(th)])
+    out = mirrored_polyline(np.vstack([edge, [[np.nan, np.nan]], hole]), width, range(-1, 2))
+    pieces = np.split(out, np.flatnonzero(np.isnan(out[:, 0])))
+    assert len(pieces) == 4  # the edge's three images in one line, three hole loops
+    assert np.allclose(pieces[0][:, 1], 2.0) and len(pieces[0]) == 33
+    for loop in pieces[1:]:
+        loop = loop[1:]  # (the NaN row)
+        assert len(loop) == 9 and np.allclose(loop[0], loop[-1])
+        centre = loop[:-1].mean(axis=0)
+        assert np.allclose(np.linalg.norm(loop - centre, axis=1), 0.2)

@@ -44,7 +44,8 @@ def mirrored_polyline(
     Parameters
     ----------
     points : (P, 2) array
-        Curve from the mirror :math:`x = 0` to the mirror :math:`x = W` (e.g. the edge).
+        Curve from the mirror :math:`x = 0` to the mirror :math:`x = W` (e.g. the edge),
+        optionally followed by the holes' edges after rows of NaN (each drawn apart).
     width : float
         Half-cell width :math:`W`.
     copies : iterable of int
@@ -56,6 +57,23 @@ def mirrored_polyline(
         The images, odd copies reversed, so consecutive images join on the mirror lines.
     """
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    copies = list(copies)
+    gaps = np.flatnonzero(np.isnan(pts[:, 0]))
+    if gaps.size:
+        # the edge, then the holes' edges after rows of NaN (a run through topology
+        # changes): the edge's images joined, each hole's images apart
+        pieces = [p[1:] if i else p for i, p in enumerate(np.split(pts, gaps))]
+        out = [mirrored_polyline(pieces[0], width, copies)]
+        tol = 1e-9 * max(1.0, width)
+        for hole in pieces[1:]:
+            on_mirror = [
+                abs(hole[0, 0] - x) < tol and abs(hole[-1, 0] - x) < tol for x in (0.0, width)
+            ]
+            if not any(on_mirror):  # a closed hole: draw its closing segment too
+                hole = np.vstack([hole, hole[:1]])
+            for j in copies:
+                out += [np.full((1, 2), np.nan), mirrored_polyline(hole, width, [j])]
+        return np.concatenate(out)
     parts = []
     for j in copies:
         part = np.column_stack([mirror_image(pts[:, 0], width, j), pts[:, 1]])
