@@ -99,15 +99,38 @@ def test_trough_meeting_its_mirror_image_leaves_a_hole_cut_by_the_mirror() -> No
     assert new.edge.points[0, 0] == 0.0 and new.edge.points[0, 1] == pytest.approx(3.0, abs=0.02)
 
 
-def test_a_neck_that_pinches_off_tissue_is_refused() -> None:
-    """The keyhole upside down: a bulb of tissue hanging from a thin neck (an island)."""
+def test_a_neck_that_pinches_leaves_an_island() -> None:
+    """The keyhole upside down: a bulb of tissue hanging from a thin neck pinches off."""
     pts = keyhole()
     flipped = pts.copy()
     flipped[:, 1] = 6.0 - pts[:, 1]  # the cavity becomes a bulb above the line y = 3
     edge = EdgeCurve(flipped, W)
     contact = detect_contact(edge.points, W, rel_distance=1.0, h=0.05)
-    out = merge_at_contact(StripBoundary(edge), contact, t=1.0, area_floor=0.01)
-    assert isinstance(out, str) and "island" in out
+    assert contact.kind == "neck pinching"
+    new, event = merge_at_contact(StripBoundary(edge), contact, t=1.0, area_floor=0.01)
+    assert event.kind == "island pinched off" and not new.holes and len(new.islands) == 1
+    assert signed_area(new.islands[0].points) == pytest.approx(np.pi * 0.8**2, rel=2e-3)
+    again = StripBoundary.unpack(new.points, W)  # islands are told from holes by orientation
+    assert len(again.islands) == 1 and not again.holes
+
+
+def test_island_far_from_the_edge_moves_as_a_disc() -> None:
+    """An island (a disc of tissue, its own free edge) far above the front: its edge speed is
+    radial.edge_speed of a disc of that radius."""
+    from monolayer.radial import edge_speed
+
+    params = Parameters(Lambda=2.0, beta=1.0, alpha=-0.5, Ca=0.01)
+    edge = EdgeCurve.cosine(0.25, 0.0, mean=2.0)
+    th = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    island = BoundaryCurve(
+        np.column_stack([2 * np.pi + 1.5 * np.cos(th), 6 + 1.5 * np.sin(th)]), None
+    )
+    d = Discretisation(edge, params, MeshSpec(h_edge=0.05, h_bulk=0.2), islands=(island,))
+    d.rhs(np.zeros(d.size))
+    un = d.motion.edge_values(d._un, "island1")  # u.n with the island's outward normal
+    expected = float(edge_speed(1.5, params.Lambda, params.beta, params.alpha, params.Ca))
+    assert np.mean(un) == pytest.approx(expected, rel=1e-4)
+    assert np.ptp(un) < 1e-3 * abs(expected)
 
 
 def test_boundary_with_holes_packs_and_unpacks() -> None:
@@ -165,7 +188,7 @@ def test_polygon_mesh_fallback_meshes_the_same_domain() -> None:
 
     edge = EdgeCurve.cosine(0.5, 0.2, mean=2.0).resampled(spacing=0.025)
     th = np.linspace(0, 2 * np.pi, 80, endpoint=False)
-    hole = np.column_stack([3 + 0.4 * np.cos(th), 1.0 + 0.3 * np.sin(th)])
+    hole = np.column_stack([3 + 0.4 * np.cos(th), 1.0 + 0.3 * np.sin(th)])[::-1]  # clockwise
     spec = MeshSpec(h_edge=0.05, h_bulk=0.2)
     mesh = _polygon_mesh(edge.points, W, [hole], spec, 2.0)
     polygon = np.vstack([edge.points, [[W, 0.0], [0.0, 0.0]]])

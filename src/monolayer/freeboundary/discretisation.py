@@ -69,16 +69,23 @@ class Discretisation:
         tangential: str = "lagrangian",
         linear_solver: str = "auto",
         holes: Sequence[BoundaryCurve] = (),
+        islands: Sequence[BoundaryCurve] = (),
     ) -> None:
         t0 = time.perf_counter()
-        self.edge0 = StripBoundary(edge, tuple(holes)) if holes else edge
-        self.holes0 = self.edge0.holes if holes else ()  # (clockwise)
+        shaped = bool(holes) or bool(islands)
+        self.edge0 = StripBoundary(edge, tuple(holes), tuple(islands)) if shaped else edge
+        self.holes0 = self.edge0.holes if shaped else ()  # (clockwise)
+        self.islands0 = self.edge0.islands if shaped else ()  # (counterclockwise)
         self.params = params
         self.spec = spec
         self.width = edge.width
         self.hole_names = tuple(f"hole{i + 1}" for i in range(len(self.holes0)))
-        self.layout = BoundaryLayout(free=("edge", *self.hole_names)) if holes else STRIP_LAYOUT
-        self.mesh = build_mesh(edge, spec, self.holes0) if holes else build_mesh(edge, spec)
+        self.island_names = tuple(f"island{i + 1}" for i in range(len(self.islands0)))
+        free = ("edge", *self.hole_names, *self.island_names)
+        self.layout = BoundaryLayout(free=free) if shaped else STRIP_LAYOUT
+        self.mesh = (
+            build_mesh(edge, spec, self.holes0, self.islands0) if shaped else build_mesh(edge, spec)
+        )
         t1 = time.perf_counter()
         self.motion = ALEMotion(self.mesh, spec.order, self.layout)
         self.fields = FieldSolver(
@@ -165,22 +172,24 @@ class Discretisation:
         return self.motion.edge_points()
 
     def edge_curve(self) -> EdgeCurve | StripBoundary:  # type: ignore[override]
-        """The current edge, with the holes' edges when there are holes."""
+        """The current edge, with the holes' and islands' edges when there are any."""
         edge = EdgeCurve(self.edge_points(), self.width)
-        if not self.hole_names:
+        if not (self.hole_names or self.island_names):
             return edge
         holes = []
         for name in self.hole_names:
             pts = self.motion.edge_points(name)
             holes.append(BoundaryCurve(pts, hole_mirrors(pts, self.width)))
-        return StripBoundary(edge, tuple(holes))
+        islands = tuple(BoundaryCurve(self.motion.edge_points(n), None) for n in self.island_names)
+        return StripBoundary(edge, tuple(holes), islands)
 
     def turn_points(self) -> list[NDArray[np.float64]]:
         """Points of every free edge (a closed one with its first point repeated)."""
         curve = self.edge_curve()
         if isinstance(curve, EdgeCurve):
             return [curve.points]
-        return [curve.edge.points, *(h.loop() for h in curve.holes)]
+        loops = [h.loop() if h.closed else h.points for h in (*curve.holes, *curve.islands)]
+        return [curve.edge.points, *loops]
 
     def normal_speed(self) -> NDArray[np.float64]:
         """:math:`u\\cdot n` at the ordered edge points (fields must be solved)."""

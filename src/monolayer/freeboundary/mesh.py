@@ -120,13 +120,20 @@ class MeshSpec:
         return min(cap, self.h_bulk * grow) if grow > 1 else self.h_bulk
 
 
-def build_mesh(edge: EdgeCurve, spec: MeshSpec, holes: Sequence[BoundaryCurve] = ()):  # noqa: ANN201
-    """Mesh the region below ``edge`` (minus ``holes``); returns a curved :class:`ngsolve.Mesh`.
+def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
+    edge: EdgeCurve,
+    spec: MeshSpec,
+    holes: Sequence[BoundaryCurve] = (),
+    islands: Sequence[BoundaryCurve] = (),
+):
+    """Mesh the region below ``edge`` (minus ``holes``, plus ``islands``); a curved mesh.
 
     The edge spline interpolates ``edge.points`` (resampled to about ``h_edge/2`` spacing
     when coarser), with horizontal end tangents so the edge meets the mirrors at right angles.
     Each hole (a closed curve, or one cut by a mirror: both ends on ``x = 0`` or on
     ``x = pi/k``, closed along the mirror) is cut out; its edge is the boundary ``holeN``.
+    Each island (a closed curve: a piece of tissue that pinched off) is a face of its own,
+    its edge the boundary ``islandN``.
     """
     import ngsolve as ngs
     from netgen.occ import Face, OCCGeometry, Segment, SplineInterpolation, Wire, gp_Pnt, gp_Vec
@@ -155,6 +162,16 @@ def build_mesh(edge: EdgeCurve, spec: MeshSpec, holes: Sequence[BoundaryCurve] =
             cutout = Face(Wire([occ_spline(hole), Segment(b, a)]))
         face = face - cutout
     tol = 1e-9 * max(1.0, W)
+    pieces = [face]
+    for number, island in enumerate(islands, start=1):
+        if np.max(island.segments()) > spec.h_edge:
+            island = island.resampled(spacing=0.5 * spec.h_edge)
+        curves[f"island{number}"] = island.points
+        piece = Face(Wire([occ_spline(island)]))
+        for e in piece.edges:
+            e.name = f"island{number}"
+            e.maxh = spec.h_edge
+        pieces.append(piece)
     # Names given before building the face are lost (NOTES.md): name its edges by position.
     for e in face.edges:
         c = e.center
@@ -167,15 +184,20 @@ def build_mesh(edge: EdgeCurve, spec: MeshSpec, holes: Sequence[BoundaryCurve] =
         else:
             e.name = _nearest(curves, e) if holes else "edge"
             e.maxh = spec.h_edge
-    geo = OCCGeometry(face, dim=2)
+    if islands:
+        from netgen.occ import Glue
+
+        geo = OCCGeometry(Glue(pieces), dim=2)
+    else:
+        geo = OCCGeometry(face, dim=2)
     mean_height = float(np.trapezoid(edge.y, edge.x)) / W if edge.is_graph() else edge.y.mean()
     x = np.concatenate([pts[:, 0], [W, 0.0]])
     y = np.concatenate([pts[:, 1], [0.0, 0.0]])
     expected = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
     for name, hole_points in curves.items():
         if name != "edge":
-            hx, hy = hole_points[:, 0], hole_points[:, 1]
-            expected -= 0.5 * abs(float(np.dot(hx, np.roll(hy, -1)) - np.dot(hy, np.roll(hx, -1))))
+            sign = 1.0 if name.startswith("island") else -1.0
+            expected += sign * abs(signed_area_of(hole_points))
     # netgen reports "Problem in Surface mesh generation / NOT ALL FACES HAVE BEEN MESHED" on
     # stdout only and returns a partial mesh; the field solve on it then gives NaN velocities
     # (seen as "remeshing failed ...: non-finite edge velocity"). Say what happened instead.
@@ -194,7 +216,8 @@ def build_mesh(edge: EdgeCurve, spec: MeshSpec, holes: Sequence[BoundaryCurve] =
         # the last resort: netgen's own 2D mesher on the polygon through the points (the
         # Fig. 0 run at t = 86: OCC meshing covered twice the area at every grading, the
         # polygon meshed in 0.4 s); straight boundary segments h_edge/2 long or shorter
-        mesh = _polygon_mesh(pts, W, [curves[k] for k in curves if k != "edge"], spec, mean_height)
+        loops = [curves[k] for k in curves if k != "edge"]
+        mesh = _polygon_mesh(pts, W, loops, spec, mean_height)
         area = float(ngs.Integrate(ngs.CoefficientFunction(1.0), mesh)) if mesh.ne else 0.0
     if not (mesh.ne and abs(area - expected) <= 1e-3 * expected):
         told = " ".join(line.strip() for line in said() if line.strip())
@@ -206,7 +229,7 @@ def build_mesh(edge: EdgeCurve, spec: MeshSpec, holes: Sequence[BoundaryCurve] =
     names = set(mesh.GetBoundaries())
     if names != {"bottom", "left", "right", *curves}:
         raise RuntimeError(f"meshing lost boundary names: {sorted(names)}")
-    if holes:
+    if holes or islands:
         _check_hole_normals(mesh, curves)
     mesh.Curve(int(spec.order))
     return mesh
@@ -219,7 +242,8 @@ def _polygon_mesh(
     spec: MeshSpec,
     mean_height: float,
 ):  # noqa: ANN202 - an ngsolve.Mesh
-    """The half-cell below the polyline ``points`` (minus closed ``holes``) by
+    """The half-cell below the polyline ``points`` (minus the closed ``holes``, clockwise;
+    plus the islands among them, counterclockwise) by
     :mod:`netgen.geom2d`: straight boundary segments, the same names as :func:`build_mesh`."""
     import ngsolve as ngs
     from netgen.geom2d import SplineGeometry
@@ -243,9 +267,12 @@ def _polygon_mesh(
     corners = np.vstack([[[0.0, 0.0], [width, 0.0]], points[::-1]])
     names = ["bottom", "right", *(["edge"] * (len(points) - 1)), "mirror"]
     polygon(corners, names)
-    for number, hole in enumerate(holes, start=1):
-        loop = hole if signed_area_of(hole) < 0 else hole[::-1]  # clockwise: tissue on the left
-        polygon(loop, [f"hole{number}"] * len(loop))
+    holes_only = [h for h in holes if signed_area_of(h) < 0]
+    islands = [h for h in holes if signed_area_of(h) > 0]  # (counterclockwise: islands)
+    for number, hole in enumerate(holes_only, start=1):
+        polygon(hole, [f"hole{number}"] * len(hole))  # clockwise: the tissue on the left
+    for number, island in enumerate(islands, start=1):
+        polygon(island, [f"island{number}"] * len(island))
     with _native_stdout_captured():
         ngmesh = geo.GenerateMesh(maxh=spec.bulk_size(mean_height), grading=spec.grading)
     return ngs.Mesh(ngmesh)
@@ -277,7 +304,7 @@ def _check_hole_normals(mesh, curves: dict[str, NDArray[np.float64]]) -> None:  
             continue
         cx, cy = (float(v) for v in pts.mean(axis=0))
         flux = ngs.Integrate((n[0] * (ngs.x - cx) + n[1] * (ngs.y - cy)) * ngs.ds(name), mesh)
-        if not flux < 0:
+        if not (flux > 0 if name.startswith("island") else flux < 0):
             raise RuntimeError(f"the mesh's normal on {name!r} points into the tissue")
 
 

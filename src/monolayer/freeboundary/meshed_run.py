@@ -112,11 +112,13 @@ class MeshedRun:
         un = d.normal_speed()
         area = d.area()
         curve = d.edge_curve()
-        holes = curve.hole_areas() if isinstance(curve, StripBoundary) else np.zeros(0)
+        split = isinstance(curve, StripBoundary)
+        holes = curve.hole_areas() if split else np.zeros(0)
+        islands = curve.island_areas() if split else np.zeros(0)
         return {
             "L1": diag.amplitude_L1(pts),
             "L1_cos": diag.cosine_amplitude(pts, self.k),
-            "L_mean": (area + float(holes.sum())) / self.width,
+            "L_mean": (area + float(holes.sum()) - float(islands.sum())) / self.width,
             "area": area,
             "speed_min": float(np.min(un)),
             "speed_max": float(np.max(un)),
@@ -126,6 +128,8 @@ class MeshedRun:
             "remeshes": float(self.state.remeshes),
             "n_holes": float(len(holes)),
             "hole_area": float(holes.sum()),
+            "n_islands": float(len(islands)),
+            "island_area": float(islands.sum()),
         }
 
     def timeseries_so_far(self) -> xr.Dataset:
@@ -254,6 +258,7 @@ class MeshedRun:
                 self.tangential,
                 self.linear_solver,
                 holes=edge.holes,
+                islands=edge.islands,
             )
         else:
             disc = Discretisation(

@@ -25,7 +25,7 @@ DIAGNOSTICS = {
     "dt": "accepted step size",
     "L1": "(h(pi/k) - h(0))/2",
     "L1_cos": "-(2k/pi) int h cos(kx) dx (NaN when the edge is not a graph)",
-    "L_mean": "mean front position, (area + hole_area) k/pi",
+    "L_mean": "mean front position, (area + hole_area - island_area) k/pi",
     "area": "area of the tissue in the half-cell",
     "speed_min": "smallest edge normal speed u.n",
     "speed_max": "largest edge normal speed u.n",
@@ -35,6 +35,8 @@ DIAGNOSTICS = {
     "remeshes": "remeshes so far",
     "n_holes": "cell-free holes in the half-cell (topology changes)",
     "hole_area": "their total area (L_mean counts it: the front is the outer edge)",
+    "n_islands": "pieces of tissue pinched off (topology changes)",
+    "island_area": "their total area (not in L_mean)",
 }
 
 

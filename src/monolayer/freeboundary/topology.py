@@ -15,9 +15,14 @@ holes (:class:`~monolayer.freeboundary.curves.BoundaryCurve`, closed or cut by a
 clockwise). A hole whose area falls below a threshold closes (the sheet heals over it) and
 is removed. Both are recorded as topology events.
 
-Not handled (the run stops with a diagnosis): a neck that pinches off an island (the loop
-cut out encloses tissue), a hole that touches the outer edge, another hole or itself, and
-the tissue retracting onto the midline :math:`y = 0`.
+A neck that thins until its walls meet (the loop cut out encloses tissue) pinches off an
+*island*: a closed piece of tissue with its own free edge (counterclockwise), which evolves
+under the same equations (friction holds it, :math:`\beta > 0`) and vanishes below the area
+threshold.
+
+Not handled (the run stops with a diagnosis): a hole or an island that touches the outer
+edge, another hole or island, or itself; an island at a mirror line; the tissue retracting
+onto the midline :math:`y = 0`.
 """
 
 from __future__ import annotations
@@ -71,13 +76,17 @@ def _clockwise(curve: BoundaryCurve) -> BoundaryCurve:
 
 @dataclass(frozen=True, eq=False)
 class StripBoundary:
-    """The free edges of a strip domain with holes: ``edge`` and ``holes``."""
+    """The free edges of a strip domain: the ``edge``, the ``holes`` (clockwise) and the
+    ``islands`` (closed, counterclockwise: pieces of tissue that pinched off)."""
 
     edge: EdgeCurve
     holes: tuple[BoundaryCurve, ...] = ()
+    islands: tuple[BoundaryCurve, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "holes", tuple(_clockwise(h) for h in self.holes))
+        ccw = tuple(_clockwise(i) for i in self.islands)
+        object.__setattr__(self, "islands", tuple(BoundaryCurve(i.points[::-1], None) for i in ccw))
 
     @property
     def width(self) -> float:
@@ -88,15 +97,22 @@ class StripBoundary:
         """Boundary names of the holes in the mesh."""
         return tuple(f"hole{i + 1}" for i in range(len(self.holes)))
 
+    @property
+    def island_names(self) -> tuple[str, ...]:
+        """Boundary names of the islands in the mesh."""
+        return tuple(f"island{i + 1}" for i in range(len(self.islands)))
+
     def items(self) -> Iterator[tuple[str, EdgeCurve | BoundaryCurve]]:
         yield "edge", self.edge
         yield from zip(self.names, self.holes, strict=True)
+        yield from zip(self.island_names, self.islands, strict=True)
 
     @property
     def points(self) -> NDArray[np.float64]:
-        """The edge's points, then each hole's, separated by rows of NaN."""
+        """The edge's points, then each hole's and island's, separated by rows of NaN (a
+        hole is clockwise, an island counterclockwise)."""
         rows = [self.edge.points]
-        for h in self.holes:
+        for h in (*self.holes, *self.islands):
             rows += [np.full((1, 2), np.nan), h.points]
         return np.vstack(rows)
 
@@ -105,25 +121,41 @@ class StripBoundary:
         arr = np.asarray(packed, dtype=float)
         gaps = np.flatnonzero(np.isnan(arr[:, 0]))
         pieces = [p[1:] if i else p for i, p in enumerate(np.split(arr, gaps))]
-        holes = tuple(BoundaryCurve(p, hole_mirrors(p, width)) for p in pieces[1:])
-        return cls(EdgeCurve(pieces[0], width), holes)
+        holes = tuple(
+            BoundaryCurve(p, hole_mirrors(p, width)) for p in pieces[1:] if signed_area(p) < 0
+        )
+        islands = tuple(BoundaryCurve(p, None) for p in pieces[1:] if signed_area(p) > 0)
+        return cls(EdgeCurve(pieces[0], width), holes, islands)
 
     def hole_areas(self) -> NDArray[np.float64]:
         return np.array([abs(signed_area(h.points)) for h in self.holes])
 
+    def island_areas(self) -> NDArray[np.float64]:
+        return np.array([abs(signed_area(i.points)) for i in self.islands])
+
     def resampled(self, **kwargs: Any) -> StripBoundary:
         return StripBoundary(
-            self.edge.resampled(**kwargs), tuple(h.resampled(**kwargs) for h in self.holes)
+            self.edge.resampled(**kwargs),
+            tuple(h.resampled(**kwargs) for h in self.holes),
+            tuple(i.resampled(**kwargs) for i in self.islands),
         )
 
     def without(self, index: int) -> StripBoundary:
-        return StripBoundary(self.edge, self.holes[:index] + self.holes[index + 1 :])
+        """Without hole ``index``."""
+        return StripBoundary(self.edge, self.holes[:index] + self.holes[index + 1 :], self.islands)
+
+    def without_island(self, index: int) -> StripBoundary:
+        kept = self.islands[:index] + self.islands[index + 1 :]
+        return StripBoundary(self.edge, self.holes, kept)
 
     def is_graph(self) -> bool:  # (for the strip's mesh-size heuristics)
         return self.edge.is_graph()
 
     def __repr__(self) -> str:
-        return f"StripBoundary({self.edge!r}, {len(self.holes)} hole(s))"
+        return (
+            f"StripBoundary({self.edge!r}, {len(self.holes)} hole(s), "
+            f"{len(self.islands)} island(s))"
+        )
 
 
 @dataclass
@@ -155,6 +187,8 @@ def _in_tissue(boundary: StripBoundary, q: NDArray[np.float64]) -> bool:
     W = boundary.width
     e = boundary.edge.points
     domain = np.vstack([e, [[W, 0.0], [0.0, 0.0]]])
+    if any(Path(i.points).contains_point(q) for i in boundary.islands):
+        return True
     if not Path(domain).contains_point(q):
         return False
     return not any(Path(h.points).contains_point(q) for h in boundary.holes)
@@ -218,12 +252,16 @@ def merge_at_contact(
         if len(loop) < 3 or abs(signed_area(loop)) < area_floor:
             detail["area"] = abs(signed_area(loop)) if len(loop) >= 3 else 0.0
             event = TopologyEvent(t, "sulcus sealed", float(mid[0]), float(mid[1]), detail)
-            return StripBoundary(EdgeCurve(outer, W), boundary.holes), event
+            return StripBoundary(EdgeCurve(outer, W), boundary.holes, boundary.islands), event
         probe = _interior_point(loop)
-        if probe is None or _in_tissue(boundary, probe):
-            return f"{kind}: the part cut off is tissue (an island), which is not handled"
+        if probe is None:
+            return f"{kind}: the loop cut off is degenerate"
         detail["area"] = abs(signed_area(loop))
-        new = StripBoundary(EdgeCurve(outer, W), (*boundary.holes, BoundaryCurve(loop, None)))
+        piece = BoundaryCurve(loop, None)
+        if _in_tissue(boundary, probe):  # a neck pinched: the finger beyond is an island
+            new = StripBoundary(EdgeCurve(outer, W), boundary.holes, (*boundary.islands, piece))
+            return new, TopologyEvent(t, "island pinched off", float(mid[0]), float(mid[1]), detail)
+        new = StripBoundary(EdgeCurve(outer, W), (*boundary.holes, piece), boundary.islands)
         return new, TopologyEvent(t, "hole enclosed", float(mid[0]), float(mid[1]), detail)
     if kind in ("mirror x=0", "mirror x=pi/k"):
         at_end = kind == "mirror x=pi/k"
@@ -252,13 +290,13 @@ def merge_at_contact(
             event = TopologyEvent(
                 t, f"trough sealed at the mirror x = {side}", xm, float(cut[1]), detail
             )
-            return StripBoundary(outer, boundary.holes), event
+            return StripBoundary(outer, boundary.holes, boundary.islands), event
         probe = _interior_point(piece)
         if probe is None or _in_tissue(boundary, probe):
             return f"{kind}: the part cut off is tissue (an island at the mirror), not handled"
         hole = BoundaryCurve(piece, hole_mirrors(piece, W))
         event = TopologyEvent(t, f"hole cut by the mirror x = {side}", xm, float(cut[1]), detail)
-        return StripBoundary(outer, (*boundary.holes, hole)), event
+        return StripBoundary(outer, (*boundary.holes, hole), boundary.islands), event
     return f"{kind}: no topology change is defined for this contact"
 
 
@@ -306,6 +344,20 @@ def strip_boundary_problem(boundary: StripBoundary, h_edge: float) -> str | None
         d, _ = cKDTree(e).query(h.points)
         if np.min(d) < 0.5 * h_edge:
             return f"{name} touches the outer edge (a hole opening to the outside is not handled)"
+    from scipy.spatial import cKDTree
+
+    others = [boundary.edge.points, *(h.points for h in boundary.holes)]
+    for k, island in enumerate(boundary.islands, start=1):
+        if _self_intersects(island.loop()):
+            return f"island{k} intersects itself"
+        if np.any(island.points[:, 0] < 0) or np.any(island.points[:, 0] > boundary.width):
+            return f"island{k} reached a mirror line (not handled)"
+        if np.min(island.points[:, 1]) <= 0:
+            return f"island{k} reached the midline y = 0"
+        for other in [*others, *(i.points for i in boundary.islands[k:])]:
+            d, _ = cKDTree(other).query(island.points)
+            if np.min(d) < 0.5 * h_edge:
+                return f"island{k} touches another edge (merging an island back is not handled)"
     for a in range(len(boundary.holes)):
         for b in range(a + 1, len(boundary.holes)):
             from scipy.spatial import cKDTree
@@ -363,6 +415,18 @@ class MergeOnContact:
                 float(sim.t), "hole closed", float(c[0]), float(c[1]), {"area": float(areas[i])}
             )
             return self._apply(sim, boundary.without(i), event)
+        islands = boundary.island_areas()
+        if islands.size and float(islands.min()) < floor:
+            i = int(np.argmin(islands))
+            c = boundary.islands[i].points.mean(axis=0)
+            event = TopologyEvent(
+                float(sim.t),
+                "island vanished",
+                float(c[0]),
+                float(c[1]),
+                {"area": float(islands[i])},
+            )
+            return self._apply(sim, boundary.without_island(i), event)
         res = detect_contact(
             boundary.edge.points,
             boundary.width,
