@@ -125,6 +125,7 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
     spec: MeshSpec,
     holes: Sequence[BoundaryCurve] = (),
     islands: Sequence[BoundaryCurve] = (),
+    _flipped: bool = False,
 ):
     """Mesh the region below ``edge`` (minus ``holes``, plus ``islands``); a curved mesh.
 
@@ -230,9 +231,24 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
     if names != {"bottom", "left", "right", *curves}:
         raise RuntimeError(f"meshing lost boundary names: {sorted(names)}")
     if holes or islands:
-        _check_hole_normals(mesh, curves)
+        wrong = _wrong_normals(mesh, curves)
+        if wrong:
+            # OCC orients a cut-out's boundary as it likes: build again with those curves
+            # traversed the other way (the normal follows the segments' orientation)
+            if _flipped:
+                raise RuntimeError(f"the mesh's normal on {wrong} points into the tissue")
+            holes = [_reverse(h) if f"hole{i}" in wrong else h for i, h in enumerate(holes, 1)]
+            islands = [
+                _reverse(c) if f"island{i}" in wrong else c for i, c in enumerate(islands, 1)
+            ]
+            return build_mesh(edge, spec, holes, islands, _flipped=True)
     mesh.Curve(int(spec.order))
     return mesh
+
+
+def _reverse(curve: BoundaryCurve) -> BoundaryCurve:
+    mirrors = None if curve.mirrors is None else (curve.mirrors[1], curve.mirrors[0])
+    return BoundaryCurve(curve.points[::-1], mirrors)
 
 
 def _polygon_mesh(
@@ -293,19 +309,21 @@ def _nearest(curves: dict[str, NDArray[np.float64]], e) -> str:  # noqa: ANN001 
     )
 
 
-def _check_hole_normals(mesh, curves: dict[str, NDArray[np.float64]]) -> None:  # noqa: ANN001
-    """NGSolve's boundary normal follows the segments' orientation: on a hole's edge it
-    must point into the hole (p = n is the tissue's outward normal)."""
+def _wrong_normals(mesh, curves: dict[str, NDArray[np.float64]]) -> list[str]:  # noqa: ANN001
+    """The holes and islands whose NGSolve boundary normal is not the tissue's outward
+    normal (into a hole, out of an island): :math:`\\oint (x - c)\\cdot n\\,ds = \\pm 2A`."""
     import ngsolve as ngs
 
     n = ngs.specialcf.normal(2)
+    wrong = []
     for name, pts in curves.items():
         if name == "edge":
             continue
         cx, cy = (float(v) for v in pts.mean(axis=0))
         flux = ngs.Integrate((n[0] * (ngs.x - cx) + n[1] * (ngs.y - cy)) * ngs.ds(name), mesh)
         if not (flux > 0 if name.startswith("island") else flux < 0):
-            raise RuntimeError(f"the mesh's normal on {name!r} points into the tissue")
+            wrong.append(name)
+    return wrong
 
 
 def occ_points(points: NDArray[np.float64]):  # noqa: ANN201
