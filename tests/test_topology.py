@@ -198,3 +198,13 @@ def test_polygon_mesh_fallback_meshes_the_same_domain() -> None:
     n = ngs.specialcf.normal(2)  # outward: into the hole on its edge
     flux = ngs.Integrate((n[0] * (ngs.x - 3) + n[1] * (ngs.y - 1)) * ngs.ds("hole1"), mesh)
     assert flux < 0
+
+
+def test_rows_of_an_older_checkpoint_lack_the_new_diagnostics() -> None:
+    """A run resumed from a checkpoint written before n_islands existed: NaN, not KeyError."""
+    from monolayer.freeboundary.result import diagnostics_dataset
+
+    old = {"t": 0.0, "dt": 0.1, "L1": 0.1, "n_holes": 0.0}
+    new = {**old, "t": 1.0, "n_islands": 1.0}
+    ds = diagnostics_dataset([old, new], {})
+    assert np.isnan(ds.n_islands.values[0]) and ds.n_islands.values[1] == 1.0

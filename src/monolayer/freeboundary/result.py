@@ -116,7 +116,7 @@ def diagnostics_dataset(rows: list[dict[str, float]], attrs: dict[str, Any]) -> 
     shaped = bool(rows) and "R_mean" in rows[0]
     described = SHAPED_DIAGNOSTICS if shaped else DIAGNOSTICS
     data = {
-        key: ("t", np.array([r[key] for r in rows]), {"long_name": desc})
+        key: ("t", np.array([r.get(key, np.nan) for r in rows]), {"long_name": desc})
         for key, desc in described.items()
     }
     return xr.Dataset(data, coords={"t": t}, attrs=attrs)
