@@ -208,3 +208,26 @@ def test_rows_of_an_older_checkpoint_lack_the_new_diagnostics() -> None:
     new = {**old, "t": 1.0, "n_islands": 1.0}
     ds = diagnostics_dataset([old, new], {})
     assert np.isnan(ds.n_islands.values[0]) and ds.n_islands.values[1] == 1.0
+
+
+def test_a_pinching_hole_splits_in_two() -> None:
+    """A dumbbell hole whose waist walls touch: two holes, the waist tissue."""
+    from monolayer.freeboundary.topology import closed_contact, split_closed
+
+    t = np.linspace(0, 2 * np.pi, 800, endpoint=False)
+    # two lobes joined by a waist 0.02 wide (at x = 0)
+    x = 2.0 * np.cos(t)
+    y = 0.6 * np.sin(t) * (0.01 / 0.6 + np.abs(np.cos(t)))
+    pts = np.column_stack([x, y])
+    found = closed_contact(pts, 2.0)
+    assert found is not None
+    i, j, d = found
+    assert d < 0.05 and abs(pts[i, 0]) < 0.2 and abs(pts[j, 0]) < 0.2
+    first, second, where = split_closed(
+        pts, i, j, 2.0 * np.median(np.linalg.norm(np.diff(pts, axis=0), axis=1))
+    )
+    areas = sorted(abs(signed_area(p)) for p in (first, second))
+    assert abs(where[0]) < 0.2
+    assert areas[0] == pytest.approx(areas[1], rel=0.05)  # the two lobes
+    total = abs(signed_area(pts))
+    assert 0.9 * total < sum(areas) < total

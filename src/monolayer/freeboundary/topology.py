@@ -300,6 +300,54 @@ def merge_at_contact(
     return f"{kind}: no topology change is defined for this contact"
 
 
+def closed_contact(
+    points: NDArray[np.float64], reach_spacings: float, arc_ratio: float = 3.0
+) -> tuple[int, int, float] | None:
+    """The closest pair ``(i, j, d)`` of non-neighbouring points of a closed curve closer
+    than ``reach_spacings`` local spacings (periodic arc separation above ``arc_ratio d``
+    and four spacings), or ``None``."""
+    from scipy.spatial import cKDTree
+
+    loop = np.asarray(points, dtype=float)
+    seg = np.linalg.norm(np.diff(np.vstack([loop, loop[:1]]), axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg[:-1])])
+    length = float(seg.sum())
+    spacing = float(np.median(seg))
+    reach = reach_spacings * spacing
+    pairs = cKDTree(loop).query_pairs(reach, output_type="ndarray")
+    if not len(pairs):
+        return None
+    i, j = pairs.min(axis=1), pairs.max(axis=1)
+    d = np.linalg.norm(loop[i] - loop[j], axis=1)
+    apart = np.minimum(s[j] - s[i], length - (s[j] - s[i]))
+    ok = apart > np.maximum(arc_ratio * d, 4.0 * spacing)
+    if not np.any(ok):
+        return None
+    k = int(np.flatnonzero(ok)[np.argmin(d[ok])])
+    return int(i[k]), int(j[k]), float(d[k])
+
+
+def split_closed(
+    points: NDArray[np.float64], i: int, j: int, reach: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Zip a closed curve whose points ``i < j`` touch: the two loops left (each closed
+    through the midpoint of the last pair in contact on its side) and the contact point."""
+    P = np.asarray(points, dtype=float)
+    n = len(P)
+    a, b = i, j  # zip towards the inside of the arc i..j
+    while b - a > 4 and np.linalg.norm(P[a + 1] - P[b - 1]) < reach:
+        a, b = a + 1, b - 1
+    c, e = i, j  # and towards the inside of the arc j..i (wrapping)
+    while (c - 1) % n != (e + 1) % n and np.linalg.norm(P[(c - 1) % n] - P[(e + 1) % n]) < reach:
+        c, e = (c - 1) % n, (e + 1) % n
+        if (e - c) % n < 5:
+            break
+    first = np.vstack([P[a + 1 : b], 0.5 * (P[a] + P[b])[None, :]])
+    idx = [(e + 1 + m) % n for m in range((c - e - 1) % n)]
+    second = np.vstack([P[idx], 0.5 * (P[c] + P[e])[None, :]]) if idx else np.zeros((0, 2))
+    return first, second, 0.5 * (P[i] + P[j])
+
+
 def _interior_point(loop: NDArray[np.float64]) -> NDArray[np.float64] | None:
     """A point inside the polygon ``loop`` (closed implicitly), or ``None`` if degenerate."""
     from matplotlib.path import Path
@@ -427,6 +475,27 @@ class MergeOnContact:
                 {"area": float(islands[i])},
             )
             return self._apply(sim, boundary.without_island(i), event)
+        for k, hole in enumerate(boundary.holes):
+            if not hole.closed:
+                continue
+            found = closed_contact(hole.points, self.merge_distance)
+            if found is None:
+                continue
+            i, j, d = found
+            spacing = float(np.median(hole.segments()))
+            loops = split_closed(hole.points, i, j, self.merge_distance * spacing)
+            kept = [BoundaryCurve(p, None) for p in loops[:2] if len(p) >= 3]
+            kept = [c for c in kept if abs(signed_area(c.points)) >= floor]
+            holes = boundary.holes[:k] + tuple(kept) + boundary.holes[k + 1 :]
+            where = loops[2]
+            event = TopologyEvent(
+                float(sim.t),
+                f"hole split in {len(kept)}" if len(kept) > 1 else "hole pinched",
+                float(where[0]),
+                float(where[1]),
+                {"distance": d, "area": float(sum(abs(signed_area(c.points)) for c in kept))},
+            )
+            return self._apply(sim, StripBoundary(boundary.edge, holes, boundary.islands), event)
         res = detect_contact(
             boundary.edge.points,
             boundary.width,
