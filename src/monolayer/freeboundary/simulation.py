@@ -477,12 +477,31 @@ class Simulation(MeshedRun):
             undo()
         if dt_try < _GEOMETRIC_DT_MIN * max(1.0, st.t):
             disc.set_state(y_old, check=False)
+            changed = self._merge_now()
+            if changed is not None:  # the walls in contact merged: go on in the new domain
+                return None if changed is True else (RunStatus.STOPPED, changed)
             return RunStatus.FAILED, (
                 f"{problem} at t = {st.t + dt_try:.6g} for every step down to dt = "
                 f"{dt_try:.3g}: the edge is singular (e.g. a cusp or a closing sulcus); "
                 "last good state kept"
             )
         return self._reject(StepOutcome(y_old, None, np.inf, False, 0.5 * dt_try, 0), y_old)
+
+    def _merge_now(self) -> bool | str | None:
+        """Try the ``[contact] mode = "merge"`` change of topology at the current state (the
+        walls are already touching when every step crosses them: a resumed run, or a contact
+        faster than one step). ``True`` if the domain changed, a message if the merge failed,
+        ``None`` if there is no merge condition or nothing to merge."""
+        from monolayer.freeboundary.topology import MergeOnContact
+
+        merge = self.stop_conditions.get("contact")
+        if not isinstance(merge, MergeOnContact):
+            return None
+        before = len(self.state.events)
+        out = merge(self)
+        if isinstance(out, str):
+            return out
+        return True if len(self.state.events) > before else None
 
     def _trial_step(self) -> tuple[float, bool, float]:
         """The step to try, whether it was clipped, and the time it must not pass."""

@@ -206,8 +206,28 @@ def _closest_pair(points: NDArray[np.float64], i: int, j: int, reach: int = 8) -
     return (ii, jj) if ii < jj else (jj, ii)
 
 
+def _clear(loop: NDArray[np.float64], point: NDArray[np.float64], gap: float) -> NDArray:
+    """``loop`` without its points closer than ``gap`` to ``point`` (a bridge of tissue at
+    least ``gap`` wide between a new free edge and the one it came from)."""
+    if gap <= 0:
+        return loop
+    keep = np.linalg.norm(loop - point, axis=1) >= gap
+    if np.all(keep):
+        return loop
+    # the longest run of kept points, cyclically (the loop minus one cap around the point)
+    idx = np.flatnonzero(~keep)
+    start = int(idx[-1]) + 1
+    order = np.roll(np.arange(len(loop)), -start)
+    kept = order[keep[order]]
+    return loop[kept]
+
+
 def merge_at_contact(
-    boundary: StripBoundary, contact: Any, t: float, area_floor: float = 0.0
+    boundary: StripBoundary,
+    contact: Any,
+    t: float,
+    area_floor: float = 0.0,
+    clearance: float = 0.0,
 ) -> tuple[StripBoundary, TopologyEvent] | str:
     """The domain after merging at a contact of the outer edge, or why it cannot be done.
 
@@ -230,6 +250,9 @@ def merge_at_contact(
         Time of the event.
     area_floor : float
         Smallest hole kept.
+    clearance : float
+        The new hole or island keeps at least this distance from the reconnected edge (its
+        points nearer the reconnection become tissue, or empty space for an island).
     """
     edge = boundary.edge
     P = edge.points
@@ -246,7 +269,7 @@ def merge_at_contact(
         while i > 0 and j < len(P) - 1 and np.linalg.norm(P[i - 1] - P[j + 1]) < reach:
             i, j = i - 1, j + 1
         mid = 0.5 * (P[i] + P[j])
-        loop = np.vstack([P[a + 1 : b], 0.5 * (P[a] + P[b])[None, :]])
+        loop = _clear(np.vstack([P[a + 1 : b], 0.5 * (P[a] + P[b])[None, :]]), mid, clearance)
         outer = np.vstack([P[:i], mid[None, :], P[j + 1 :]])
         detail = {"distance": float(np.linalg.norm(P[i] - P[j])), "area": 0.0}
         if len(loop) < 3 or abs(signed_area(loop)) < area_floor:
@@ -281,6 +304,11 @@ def merge_at_contact(
         cut, end = Q[i].copy(), Q[a].copy()
         cut[0] = end[0] = xm
         piece = np.vstack([Q[:a], end[None, :]])
+        if clearance > 0:  # keep the hole's end a clearance below the edge's new end
+            far = np.linalg.norm(piece - cut, axis=1) >= clearance
+            piece = piece[: int(np.flatnonzero(far)[-1]) + 1] if np.any(far) else piece[:0]
+            if len(piece):
+                piece = np.vstack([piece, [[xm, piece[-1, 1]]]])
         rest = np.vstack([cut[None, :], Q[i + 1 :]])
         outer = EdgeCurve(rest[::-1] if at_end else rest, W)
         side = "pi/k" if at_end else "0"
@@ -328,7 +356,7 @@ def closed_contact(
 
 
 def split_closed(
-    points: NDArray[np.float64], i: int, j: int, reach: float
+    points: NDArray[np.float64], i: int, j: int, reach: float, clearance: float = 0.0
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Zip a closed curve whose points ``i < j`` touch: the two loops left (each closed
     through the midpoint of the last pair in contact on its side) and the contact point."""
@@ -345,7 +373,8 @@ def split_closed(
     first = np.vstack([P[a + 1 : b], 0.5 * (P[a] + P[b])[None, :]])
     idx = [(e + 1 + m) % n for m in range((c - e - 1) % n)]
     second = np.vstack([P[idx], 0.5 * (P[c] + P[e])[None, :]]) if idx else np.zeros((0, 2))
-    return first, second, 0.5 * (P[i] + P[j])
+    where = 0.5 * (P[i] + P[j])
+    return _clear(first, where, clearance), _clear(second, where, clearance), where
 
 
 def _interior_point(loop: NDArray[np.float64]) -> NDArray[np.float64] | None:
@@ -483,7 +512,7 @@ class MergeOnContact:
                 continue
             i, j, d = found
             spacing = float(np.median(hole.segments()))
-            loops = split_closed(hole.points, i, j, self.merge_distance * spacing)
+            loops = split_closed(hole.points, i, j, self.merge_distance * spacing, h)
             kept = [BoundaryCurve(p, None) for p in loops[:2] if len(p) >= 3]
             kept = [c for c in kept if abs(signed_area(c.points)) >= floor]
             holes = boundary.holes[:k] + tuple(kept) + boundary.holes[k + 1 :]
@@ -507,7 +536,7 @@ class MergeOnContact:
             return False
         if res.kind not in MERGEABLE:
             return res.describe(float(sim.t)) + "; last good state kept"
-        out = merge_at_contact(boundary, res, float(sim.t), area_floor=floor)
+        out = merge_at_contact(boundary, res, float(sim.t), area_floor=floor, clearance=h)
         if isinstance(out, str):
             return f"{res.describe(float(sim.t))}: {out}; last good state kept"
         return self._apply(sim, *out)
