@@ -366,10 +366,8 @@ def split_closed(
     while b - a > 4 and np.linalg.norm(P[a + 1] - P[b - 1]) < reach:
         a, b = a + 1, b - 1
     c, e = i, j  # and towards the inside of the arc j..i (wrapping)
-    while (c - 1) % n != (e + 1) % n and np.linalg.norm(P[(c - 1) % n] - P[(e + 1) % n]) < reach:
+    while (c - e) % n > 4 and np.linalg.norm(P[(c - 1) % n] - P[(e + 1) % n]) < reach:
         c, e = (c - 1) % n, (e + 1) % n
-        if (e - c) % n < 5:
-            break
     first = np.vstack([P[a + 1 : b], 0.5 * (P[a] + P[b])[None, :]])
     idx = [(e + 1 + m) % n for m in range((c - e - 1) % n)]
     second = np.vstack([P[idx], 0.5 * (P[c] + P[e])[None, :]]) if idx else np.zeros((0, 2))
