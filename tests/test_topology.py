@@ -231,3 +231,20 @@ def test_a_pinching_hole_splits_in_two() -> None:
     assert areas[0] == pytest.approx(areas[1], rel=0.05)  # the two lobes
     total = abs(signed_area(pts))
     assert 0.9 * total < sum(areas) < total
+
+
+def test_hole_next_to_the_edge_opens_to_the_outside() -> None:
+    from monolayer.freeboundary.topology import open_hole
+
+    edge = EdgeCurve.cosine(0.5, 0.0, mean=3.0).resampled(spacing=0.01)
+    th = np.linspace(0, 2 * np.pi, 300, endpoint=False)
+    hole = BoundaryCurve(np.column_stack([3 + 0.5 * np.cos(th), 2.49 + 0.5 * np.sin(th)]), None)
+    b = StripBoundary(edge, (hole,))
+    new, event = open_hole(b, 0, t=1.0, clearance=0.05)
+    assert event.kind == "hole opened to the outside" and not new.holes
+    # the edge now dips round the hole: the tissue lost is the hole and the thin bridge
+    tissue = lambda c: abs(signed_area(np.vstack([c.edge.points, [[W, 0], [0, 0]]])))  # noqa: E731
+    lost = tissue(b) - tissue(new)
+    assert lost == pytest.approx(np.pi * 0.25, rel=0.03)
+    assert new.edge.points[0, 0] == 0.0 and new.edge.points[-1, 0] == pytest.approx(W)
+    assert not new.edge.self_intersects()

@@ -375,6 +375,40 @@ def split_closed(
     return _clear(first, where, clearance), _clear(second, where, clearance), where
 
 
+def open_hole(
+    boundary: StripBoundary, index: int, t: float, clearance: float
+) -> tuple[StripBoundary, TopologyEvent] | str:
+    """The domain after hole ``index`` broke through to the outside: the thin tissue between
+    it and the edge is gone, and the edge runs into the hole and round it (counterclockwise,
+    the tissue on its right as along the edge) and back out."""
+    from scipy.spatial import cKDTree
+
+    hole = boundary.holes[index]
+    if not hole.closed:
+        return "a hole cut by a mirror reached the edge (not handled)"
+    E, H = boundary.edge.points, hole.points
+    d, k = cKDTree(H).query(E)
+    e = int(np.argmin(d))
+    m = int(k[e])
+    where = 0.5 * (E[e] + H[m])
+    near_e = np.linalg.norm(E - where, axis=1) < clearance
+    near_h = np.linalg.norm(H - where, axis=1) < clearance
+    left = np.flatnonzero(~near_e[: e + 1])
+    right = np.flatnonzero(~near_e[e:]) + e
+    if not (len(left) and len(right)):
+        return "the hole reached the edge next to a mirror (not handled)"
+    # the hole counterclockwise from just after the gap round to just before it
+    ring = np.roll(H[::-1], -(len(H) - 1 - m), axis=0)  # starts at the contact point
+    ring = ring[~np.roll(near_h[::-1], -(len(H) - 1 - m))]
+    if len(ring) < 3:
+        return "the hole is too small to open"
+    edge = np.vstack([E[: left[-1] + 1], ring, E[right[0] :]])
+    detail = {"distance": float(d[e]), "area": abs(signed_area(H))}
+    event = TopologyEvent(t, "hole opened to the outside", float(where[0]), float(where[1]), detail)
+    holes = boundary.holes[:index] + boundary.holes[index + 1 :]
+    return StripBoundary(EdgeCurve(edge, boundary.width), holes, boundary.islands), event
+
+
 def _interior_point(loop: NDArray[np.float64]) -> NDArray[np.float64] | None:
     """A point inside the polygon ``loop`` (closed implicitly), or ``None`` if degenerate."""
     from matplotlib.path import Path
@@ -523,6 +557,15 @@ class MergeOnContact:
                 {"distance": d, "area": float(sum(abs(signed_area(c.points)) for c in kept))},
             )
             return self._apply(sim, StripBoundary(boundary.edge, holes, boundary.islands), event)
+        from scipy.spatial import cKDTree
+
+        edge_tree = cKDTree(boundary.edge.points)
+        for k, hole in enumerate(boundary.holes):
+            if hole.closed and float(np.min(edge_tree.query(hole.points)[0])) < h:
+                out = open_hole(boundary, k, float(sim.t), clearance=h)
+                if isinstance(out, str):
+                    return f"hole{k + 1} at t = {float(sim.t):.6g}: {out}; last good state kept"
+                return self._apply(sim, *out)
         res = detect_contact(
             boundary.edge.points,
             boundary.width,
