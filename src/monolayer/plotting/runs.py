@@ -78,7 +78,7 @@ def make_pictures(
         return written
     unit = "" if length_scale is None else " (um)"
     scale = length_scale or 1.0
-    ymax = 1.05 * scale * max(float(e[:, 1].max()) for e in edges.values())
+    ymax = 1.05 * scale * max(float(np.nanmax(e[:, 1])) for e in edges.values())
     times = sorted(edges)
     tlim = (times[0], times[-1])
     written.append(plot_edges(edges, k, out / "edges.png", length_scale, periods, tlim=tlim))

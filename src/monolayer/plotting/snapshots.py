@@ -144,7 +144,7 @@ def snapshot_figure(
     line = _mirrored_edge(edge, k, periods) * scale
     reps = 2 * periods
     width = 2 * periods * np.pi / k * scale
-    height = max(float(pts[:, 1].max()), float(edge[:, 1].max())) * scale
+    height = max(float(np.nanmax(pts[:, 1])), float(np.nanmax(edge[:, 1]))) * scale
     vmax = dict(vmax or {})
     with _rc():
         figsize, aspect = _layout(width, ylim[1] if ylim else height, 2)
@@ -258,7 +258,7 @@ def edges_figure(
     scale = float(length_scale) if length_scale else 1.0
     lines = [_mirrored_edge(np.asarray(edges_by_time[t], float), k, periods) * scale for t in times]
     width = 2 * periods * np.pi / k * scale
-    height = max(float(line[:, 1].max()) for line in lines)
+    height = max(float(np.nanmax(line[:, 1])) for line in lines)
     t0, t1 = tlim or (times[0], times[-1])
     norm = mpl.colors.Normalize(t0, t1 if t1 > t0 else t0 + 1)
     cm = mpl.colormaps[cmap]
