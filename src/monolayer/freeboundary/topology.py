@@ -206,12 +206,14 @@ def _closest_pair(points: NDArray[np.float64], i: int, j: int, reach: int = 8) -
     return (ii, jj) if ii < jj else (jj, ii)
 
 
-def _clear(loop: NDArray[np.float64], point: NDArray[np.float64], gap: float) -> NDArray:
-    """``loop`` without its points closer than ``gap`` to ``point`` (a bridge of tissue at
-    least ``gap`` wide between a new free edge and the one it came from)."""
-    if gap <= 0:
+def _clear(loop: NDArray[np.float64], other: NDArray[np.float64], gap: float) -> NDArray:
+    """``loop`` without its points closer than ``gap`` to the points ``other`` (a bridge of
+    tissue at least ``gap`` wide between a new free edge and the one it came from)."""
+    if gap <= 0 or not len(loop):
         return loop
-    keep = np.linalg.norm(loop - point, axis=1) >= gap
+    from scipy.spatial import cKDTree
+
+    keep = cKDTree(np.atleast_2d(other)).query(loop)[0] >= gap
     if np.all(keep):
         return loop
     # the longest run of kept points, cyclically (the loop minus one cap around the point)
@@ -269,8 +271,8 @@ def merge_at_contact(
         while i > 0 and j < len(P) - 1 and np.linalg.norm(P[i - 1] - P[j + 1]) < reach:
             i, j = i - 1, j + 1
         mid = 0.5 * (P[i] + P[j])
-        loop = _clear(np.vstack([P[a + 1 : b], 0.5 * (P[a] + P[b])[None, :]]), mid, clearance)
         outer = np.vstack([P[:i], mid[None, :], P[j + 1 :]])
+        loop = _clear(np.vstack([P[a + 1 : b], 0.5 * (P[a] + P[b])[None, :]]), outer, clearance)
         detail = {"distance": float(np.linalg.norm(P[i] - P[j])), "area": 0.0}
         if len(loop) < 3 or abs(signed_area(loop)) < area_floor:
             detail["area"] = abs(signed_area(loop)) if len(loop) >= 3 else 0.0
@@ -372,7 +374,10 @@ def split_closed(
     idx = [(e + 1 + m) % n for m in range((c - e - 1) % n)]
     second = np.vstack([P[idx], 0.5 * (P[c] + P[e])[None, :]]) if idx else np.zeros((0, 2))
     where = 0.5 * (P[i] + P[j])
-    return _clear(first, where, clearance), _clear(second, where, clearance), where
+    if len(first) and len(second):  # keep the two apart by a bridge of tissue
+        first = _clear(first, np.vstack([second, where[None, :]]), 0.5 * clearance)
+        second = _clear(second, np.vstack([first, where[None, :]]), 0.5 * clearance)
+    return first, second, where
 
 
 def open_hole(
