@@ -46,7 +46,10 @@ if TYPE_CHECKING:
     from monolayer.freeboundary.mesh import MeshSpec
     from monolayer.parameters import Parameters
 
-__all__ = ["MeshedRun", "error_scale"]
+__all__ = ["MeshedRun", "error_scale", "TOPOLOGY_STEP_FACTOR"]
+
+#: The trial step after a change of topology, relative to the one before it.
+TOPOLOGY_STEP_FACTOR = 0.25
 
 
 def error_scale(points: NDArray[np.float64]) -> float:
@@ -352,6 +355,11 @@ class MeshedRun:
         except Exception as exc:  # noqa: BLE001 - netgen raises its own NgException
             return f"{event['kind']} at t = {self.t:.6g}: meshing the new domain failed: {exc}"
         self.state.events = [*self.state.events, dict(event)]
+        # the new edge has a fresh corner where it was reconnected: a step of the size that
+        # suited the old one is rejected about twice; a quarter of it is not (measured on the
+        # k = 1 pinch of validation/topology_convergence.py: 22 -> 5 rejected steps at
+        # h_edge = 0.1 and 35 -> 4 at 0.05, wall time 5.7 -> 2.7 s and 21 -> 7 s)
+        self.state.dt *= TOPOLOGY_STEP_FACTOR
         self._keep()
         return None
 
