@@ -248,3 +248,18 @@ def test_hole_next_to_the_edge_opens_to_the_outside() -> None:
     assert lost == pytest.approx(np.pi * 0.25, rel=0.03)
     assert new.edge.points[0, 0] == 0.0 and new.edge.points[-1, 0] == pytest.approx(W)
     assert not new.edge.self_intersects()
+
+
+def test_island_next_to_the_edge_rejoins_the_tissue() -> None:
+    from monolayer.freeboundary.topology import open_hole
+
+    edge = EdgeCurve.cosine(0.5, 0.0, mean=3.0).resampled(spacing=0.01)
+    th = np.linspace(0, 2 * np.pi, 300, endpoint=False)
+    island = BoundaryCurve(np.column_stack([3 + 0.5 * np.cos(th), 3.51 + 0.5 * np.sin(th)]), None)
+    b = StripBoundary(edge, (), (island,))
+    new, event = open_hole(b, 0, t=1.0, clearance=0.05, island=True)
+    assert event.kind == "island rejoined the tissue" and not new.islands
+    # the tissue gained is the island and the thin gap
+    tissue = lambda c: abs(signed_area(np.vstack([c.edge.points, [[W, 0], [0, 0]]])))  # noqa: E731
+    assert tissue(new) - tissue(b) == pytest.approx(np.pi * 0.25, rel=0.03)
+    assert not new.edge.self_intersects()

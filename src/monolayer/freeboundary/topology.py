@@ -381,14 +381,16 @@ def split_closed(
 
 
 def open_hole(
-    boundary: StripBoundary, index: int, t: float, clearance: float
+    boundary: StripBoundary, index: int, t: float, clearance: float, island: bool = False
 ) -> tuple[StripBoundary, TopologyEvent] | str:
     """The domain after hole ``index`` broke through to the outside: the thin tissue between
     it and the edge is gone, and the edge runs into the hole and round it (counterclockwise,
-    the tissue on its right as along the edge) and back out."""
+    the tissue on its right as along the edge) and back out. With ``island``: island
+    ``index`` rejoins the tissue, the gap between them filled, and the edge runs round the
+    island (clockwise). Both traverse the stored loop backwards."""
     from scipy.spatial import cKDTree
 
-    hole = boundary.holes[index]
+    hole = boundary.islands[index] if island else boundary.holes[index]
     if not hole.closed:
         return "a hole cut by a mirror reached the edge (not handled)"
     E, H = boundary.edge.points, hole.points
@@ -409,9 +411,14 @@ def open_hole(
         return "the hole is too small to open"
     edge = np.vstack([E[: left[-1] + 1], ring, E[right[0] :]])
     detail = {"distance": float(d[e]), "area": abs(signed_area(H))}
-    event = TopologyEvent(t, "hole opened to the outside", float(where[0]), float(where[1]), detail)
+    kind = "island rejoined the tissue" if island else "hole opened to the outside"
+    event = TopologyEvent(t, kind, float(where[0]), float(where[1]), detail)
+    new_edge = EdgeCurve(edge, boundary.width)
+    if island:
+        islands = boundary.islands[:index] + boundary.islands[index + 1 :]
+        return StripBoundary(new_edge, boundary.holes, islands), event
     holes = boundary.holes[:index] + boundary.holes[index + 1 :]
-    return StripBoundary(EdgeCurve(edge, boundary.width), holes, boundary.islands), event
+    return StripBoundary(new_edge, holes, boundary.islands), event
 
 
 def _interior_point(loop: NDArray[np.float64]) -> NDArray[np.float64] | None:
@@ -570,6 +577,12 @@ class MergeOnContact:
                 out = open_hole(boundary, k, float(sim.t), clearance=h)
                 if isinstance(out, str):
                     return f"hole{k + 1} at t = {float(sim.t):.6g}: {out}; last good state kept"
+                return self._apply(sim, *out)
+        for k, island in enumerate(boundary.islands):
+            if float(np.min(edge_tree.query(island.points)[0])) < h:
+                out = open_hole(boundary, k, float(sim.t), clearance=h, island=True)
+                if isinstance(out, str):
+                    return f"island{k + 1} at t = {float(sim.t):.6g}: {out}; last good state kept"
                 return self._apply(sim, *out)
         res = detect_contact(
             boundary.edge.points,
