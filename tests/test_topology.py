@@ -184,7 +184,7 @@ def test_polygon_mesh_fallback_meshes_the_same_domain() -> None:
     """netgen.geom2d on the polygon (used when OCC meshing fails at every grading)."""
     import ngsolve as ngs
 
-    from monolayer.freeboundary.mesh import _polygon_mesh, signed_area_of
+    from monolayer.freeboundary.mesh import _polygon_mesh
 
     edge = EdgeCurve.cosine(0.5, 0.2, mean=2.0).resampled(spacing=0.025)
     th = np.linspace(0, 2 * np.pi, 80, endpoint=False)
@@ -192,7 +192,7 @@ def test_polygon_mesh_fallback_meshes_the_same_domain() -> None:
     spec = MeshSpec(h_edge=0.05, h_bulk=0.2)
     mesh = _polygon_mesh(edge.points, W, [hole], spec, 2.0)
     polygon = np.vstack([edge.points, [[W, 0.0], [0.0, 0.0]]])
-    expected = abs(signed_area_of(polygon)) - abs(signed_area_of(hole))
+    expected = abs(signed_area(polygon)) - abs(signed_area(hole))
     assert ngs.Integrate(ngs.CoefficientFunction(1.0), mesh) == pytest.approx(expected, rel=1e-9)
     assert set(mesh.GetBoundaries()) == {"bottom", "right", "left", "edge", "hole1"}
     n = ngs.specialcf.normal(2)  # outward: into the hole on its edge

@@ -17,9 +17,18 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from monolayer.freeboundary.edge import _cross, _self_intersects, _spacing_density
+from monolayer.freeboundary.edge import _cross, _spacing_density
 
-__all__ = ["BoundaryCurve", "Boundary", "Mirror", "mirror_line", "reflect", "polar_modes"]
+__all__ = [
+    "BoundaryCurve",
+    "Boundary",
+    "Mirror",
+    "loop_crossings",
+    "mirror_line",
+    "reflect",
+    "polar_modes",
+    "signed_area",
+]
 
 
 #: A mirror line at an end of a curve: an angle (the line through the origin at that angle,
@@ -35,6 +44,23 @@ def mirror_line(mirror: Mirror, end: int) -> tuple[NDArray[np.float64], float]:
     a = float(mirror)
     n = np.array([-np.sin(a), np.cos(a)]) if end == 0 else np.array([np.sin(a), -np.cos(a)])
     return n, 0.0
+
+
+def signed_area(points: NDArray[np.float64]) -> float:
+    """Shoelace area of the polygon through ``points`` (closed implicitly); > 0 if ccw."""
+    p = np.asarray(points, dtype=float)
+    return 0.5 * float(np.sum(_cross(p, np.roll(p, -1, axis=0))))
+
+
+def loop_crossings(points: NDArray[np.float64]) -> int:
+    """Crossing pairs of non-adjacent segments of the polygon through ``points`` (closed
+    implicitly; the first and the last segment share a point and do not count)."""
+    from monolayer.freeboundary.contact import segment_intersections
+
+    p = np.asarray(points, dtype=float)
+    pairs = segment_intersections(np.vstack([p, p[:1]]))
+    closing = (pairs[:, 0] == 0) & (pairs[:, 1] == len(p) - 1)
+    return int(np.sum(~closing))
 
 
 def reflect(points: NDArray[np.float64], angle: float) -> NDArray[np.float64]:
@@ -127,11 +153,17 @@ class BoundaryCurve:
 
     def is_star_shaped(self) -> bool:
         """Whether the polar angle increases strictly along the curve (``r = R(theta)``)."""
-        th = np.unwrap(np.arctan2(self.loop()[:, 1], self.loop()[:, 0]))
+        loop = self.loop()
+        th = np.unwrap(np.arctan2(loop[:, 1], loop[:, 0]))
         return bool(np.all(np.diff(th) > 0))
 
     def self_intersects(self) -> bool:
-        return _self_intersects(self.loop())
+        """Whether two non-adjacent segments cross (vectorised)."""
+        from monolayer.freeboundary.contact import segment_intersections
+
+        if self.closed:
+            return loop_crossings(self.points) > 0
+        return len(segment_intersections(self.points)) > 0
 
     def swept_area(self) -> float:
         """:math:`\\tfrac12\\oint (x\\,dy - y\\,dx)` along the curve (the sector it bounds with

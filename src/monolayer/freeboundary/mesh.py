@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from monolayer.freeboundary.curves import BoundaryCurve, mirror_line
+from monolayer.freeboundary.curves import BoundaryCurve, mirror_line, signed_area
 from monolayer.freeboundary.edge import EdgeCurve
 
 #: Netgen gradings tried when meshing at the requested one fails.
@@ -192,13 +192,11 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
     else:
         geo = OCCGeometry(face, dim=2)
     mean_height = float(np.trapezoid(edge.y, edge.x)) / W if edge.is_graph() else edge.y.mean()
-    x = np.concatenate([pts[:, 0], [W, 0.0]])
-    y = np.concatenate([pts[:, 1], [0.0, 0.0]])
-    expected = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+    expected = abs(signed_area(np.vstack([pts, [[W, 0.0], [0.0, 0.0]]])))
     for name, hole_points in curves.items():
         if name != "edge":
             sign = 1.0 if name.startswith("island") else -1.0
-            expected += sign * abs(signed_area_of(hole_points))
+            expected += sign * abs(signed_area(hole_points))
     # netgen reports "Problem in Surface mesh generation / NOT ALL FACES HAVE BEEN MESHED" on
     # stdout only and returns a partial mesh; the field solve on it then gives NaN velocities
     # (seen as "remeshing failed ...: non-finite edge velocity"). Say what happened instead.
@@ -283,8 +281,8 @@ def _polygon_mesh(
     corners = np.vstack([[[0.0, 0.0], [width, 0.0]], points[::-1]])
     names = ["bottom", "right", *(["edge"] * (len(points) - 1)), "mirror"]
     polygon(corners, names)
-    holes_only = [h for h in holes if signed_area_of(h) < 0]
-    islands = [h for h in holes if signed_area_of(h) > 0]  # (counterclockwise: islands)
+    holes_only = [h for h in holes if signed_area(h) < 0]
+    islands = [h for h in holes if signed_area(h) > 0]  # (counterclockwise: islands)
     for number, hole in enumerate(holes_only, start=1):
         polygon(hole, [f"hole{number}"] * len(hole))  # clockwise: the tissue on the left
     for number, island in enumerate(islands, start=1):
@@ -292,12 +290,6 @@ def _polygon_mesh(
     with _native_stdout_captured():
         ngmesh = geo.GenerateMesh(maxh=spec.bulk_size(mean_height), grading=spec.grading)
     return ngs.Mesh(ngmesh)
-
-
-def signed_area_of(points: NDArray[np.float64]) -> float:
-    """Shoelace area of the polygon through ``points``; > 0 counterclockwise."""
-    x, y = points[:, 0], points[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
 
 def _nearest(curves: dict[str, NDArray[np.float64]], e) -> str:  # noqa: ANN001 - an OCC edge

@@ -26,8 +26,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
-from monolayer.freeboundary.contact import ContactResult, ContactStop, segment_intersections
-from monolayer.freeboundary.curves import Boundary, BoundaryCurve, reflect
+from monolayer.freeboundary.contact import ContactResult, ContactStop
+from monolayer.freeboundary.curves import Boundary, BoundaryCurve, loop_crossings, reflect
 
 __all__ = ["whole_loop", "detect_shaped_contact", "ShapedContactStop"]
 
@@ -98,10 +98,9 @@ def detect_shaped_contact(
     loops = [whole_loop(c, m) for c in boundary.values()]
     d_c = rel_distance * h
     for loop in loops:
-        crossings = segment_intersections(np.vstack([loop, loop[:1]]))
-        closing = (crossings[:, 0] == 0) & (crossings[:, 1] == len(loop) - 1)  # (they touch)
-        if np.any(~closing):
-            return ContactResult("self-intersection", 0.0, n_intersections=int(np.sum(~closing)))
+        crossings = loop_crossings(loop)
+        if crossings:
+            return ContactResult("self-intersection", 0.0, n_intersections=crossings)
     best: tuple[float, str, NDArray[np.float64], float, float] | None = None
     for loop in loops:
         s, length = _arc(loop)

@@ -33,9 +33,10 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial import cKDTree
 
-from monolayer.freeboundary.curves import BoundaryCurve
-from monolayer.freeboundary.edge import EdgeCurve, _cross, _self_intersects
+from monolayer.freeboundary.curves import BoundaryCurve, loop_crossings, signed_area
+from monolayer.freeboundary.edge import EdgeCurve
 
 __all__ = [
     "StripBoundary",
@@ -45,12 +46,6 @@ __all__ = [
     "strip_boundary_problem",
     "signed_area",
 ]
-
-
-def signed_area(points: NDArray[np.float64]) -> float:
-    """Shoelace area of the polygon through ``points`` (closed implicitly); > 0 if ccw."""
-    p = np.asarray(points, dtype=float)
-    return 0.5 * float(np.sum(_cross(p, np.roll(p, -1, axis=0))))
 
 
 def hole_mirrors(points: NDArray[np.float64], width: float) -> tuple[Any, Any] | None:
@@ -211,8 +206,6 @@ def _clear(loop: NDArray[np.float64], other: NDArray[np.float64], gap: float) ->
     tissue at least ``gap`` wide between a new free edge and the one it came from)."""
     if gap <= 0 or not len(loop):
         return loop
-    from scipy.spatial import cKDTree
-
     keep = cKDTree(np.atleast_2d(other)).query(loop)[0] >= gap
     if np.all(keep):
         return loop
@@ -336,8 +329,6 @@ def closed_contact(
     """The closest pair ``(i, j, d)`` of non-neighbouring points of a closed curve closer
     than ``reach_spacings`` local spacings (periodic arc separation above ``arc_ratio d``
     and four spacings), or ``None``."""
-    from scipy.spatial import cKDTree
-
     loop = np.asarray(points, dtype=float)
     seg = np.linalg.norm(np.diff(np.vstack([loop, loop[:1]]), axis=0), axis=1)
     s = np.concatenate([[0.0], np.cumsum(seg[:-1])])
@@ -388,8 +379,6 @@ def open_hole(
     the tissue on its right as along the edge) and back out. With ``island``: island
     ``index`` rejoins the tissue, the gap between them filled, and the edge runs round the
     island (clockwise). Both traverse the stored loop backwards."""
-    from scipy.spatial import cKDTree
-
     hole = boundary.islands[index] if island else boundary.holes[index]
     if not hole.closed:
         return "a hole cut by a mirror reached the edge (not handled)"
@@ -449,8 +438,7 @@ def strip_boundary_problem(boundary: StripBoundary, h_edge: float) -> str | None
         return problem
     e = boundary.edge.points
     for name, h in list(boundary.items())[1:]:
-        loop = h.loop() if h.closed else np.vstack([h.points, h.points[:1]])
-        if _self_intersects(loop):
+        if loop_crossings(h.points):  # (a cut hole closed along its mirror)
             return f"{name} intersects itself"
         if (
             not h.in_wedge()
@@ -460,16 +448,12 @@ def strip_boundary_problem(boundary: StripBoundary, h_edge: float) -> str | None
             return f"{name} crossed a mirror line"
         if np.min(h.points[:, 1]) <= 0:
             return f"{name} reached the midline y = 0"
-        from scipy.spatial import cKDTree
-
         d, _ = cKDTree(e).query(h.points)
         if np.min(d) < 0.5 * h_edge:
             return f"{name} touches the outer edge (a hole opening to the outside is not handled)"
-    from scipy.spatial import cKDTree
-
     others = [boundary.edge.points, *(h.points for h in boundary.holes)]
     for k, island in enumerate(boundary.islands, start=1):
-        if _self_intersects(island.loop()):
+        if island.self_intersects():
             return f"island{k} intersects itself"
         if np.any(island.points[:, 0] < 0) or np.any(island.points[:, 0] > boundary.width):
             return f"island{k} reached a mirror line (not handled)"
@@ -481,8 +465,6 @@ def strip_boundary_problem(boundary: StripBoundary, h_edge: float) -> str | None
                 return f"island{k} touches another edge (merging an island back is not handled)"
     for a in range(len(boundary.holes)):
         for b in range(a + 1, len(boundary.holes)):
-            from scipy.spatial import cKDTree
-
             d, _ = cKDTree(boundary.holes[a].points).query(boundary.holes[b].points)
             if np.min(d) < 0.5 * h_edge:
                 return f"hole{a + 1} touches hole{b + 1} (merging holes is not handled)"
@@ -569,8 +551,6 @@ class MergeOnContact:
                 {"distance": d, "area": float(sum(abs(signed_area(c.points)) for c in kept))},
             )
             return self._apply(sim, StripBoundary(boundary.edge, holes, boundary.islands), event)
-        from scipy.spatial import cKDTree
-
         edge_tree = cKDTree(boundary.edge.points)
         for k, hole in enumerate(boundary.holes):
             if hole.closed and float(np.min(edge_tree.query(hole.points)[0])) < h:
