@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -121,6 +122,8 @@ class Discretisation:
         self.timings = {"mesh": t1 - t0, "motion": time.perf_counter() - t1, "evaluations": 0}
         self.capillary_dt = 0.0
         self._current: NDArray[np.float64] | None = None
+        self._moves = 0  # mesh positions set so far (the cached edge curve's key)
+        self._curve: tuple[int, Any] | None = None
 
     @property
     def size(self) -> int:
@@ -134,6 +137,7 @@ class Discretisation:
         """Move the mesh to state ``y``; raise :class:`InvalidMeshError` if it tangles."""
         t0 = time.perf_counter()
         self.motion.set_state(y)
+        self._moves += 1  # (the cached edge curve is stale)
         self.timings["motion"] += time.perf_counter() - t0
         if check:
             q = self.motion.quality()
@@ -172,7 +176,17 @@ class Discretisation:
         return self.motion.edge_points()
 
     def edge_curve(self) -> EdgeCurve | StripBoundary:  # type: ignore[override]
-        """The current edge, with the holes' and islands' edges when there are any."""
+        """The current edge, with the holes' and islands' edges when there are any.
+
+        Sampled once per mesh position (the step check, the diagnostics, the records and the
+        contact check of an accepted step all ask for it)."""
+        cached = self._curve
+        if cached is None or cached[0] != self._moves:
+            cached = (self._moves, self._sample_edges())
+            self._curve = cached
+        return cached[1]
+
+    def _sample_edges(self) -> EdgeCurve | StripBoundary:
         edge = EdgeCurve(self.edge_points(), self.width)
         if not (self.hole_names or self.island_names):
             return edge

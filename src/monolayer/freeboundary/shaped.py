@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -296,8 +297,10 @@ class ShapedDiscretisation(Discretisation):
         self.timings = {"mesh": t1 - t0, "motion": time.perf_counter() - t1, "evaluations": 0}
         self.capillary_dt = 0.0
         self._current = None
+        self._moves = 0  # mesh positions set so far (the cached edge curve's key)
+        self._curve: tuple[int, Any] | None = None
 
-    def edge_curve(self) -> Boundary:  # type: ignore[override]
+    def _sample_edges(self) -> Boundary:  # type: ignore[override]
         mirrors = self.geometry.mirror_angles
         return Boundary(
             {
