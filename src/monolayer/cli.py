@@ -19,6 +19,7 @@ COMMAND_MODULES = (
     "monolayer.commands.disc",
     "monolayer.commands.linear",
     "monolayer.commands.simulate",
+    "monolayer.commands.spectrum",
     "monolayer.commands.sweep",
     "monolayer.commands.figures",
     "monolayer.commands.explore",
