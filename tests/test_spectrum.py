@@ -17,6 +17,7 @@ from monolayer.freeboundary.spectrum import (
     edge_spectrum,
     finger_history,
     linear_most_amplified,
+    mean_wavenumber,
     mode_growth_rates,
     outer_edge,
     spectrum_history,
@@ -201,6 +202,10 @@ def test_spectrum_history_growth_rates_holes_and_open_edges():
     peak = dominant_wavenumber(S).values
     assert peak[0] == pytest.approx(3 * K) and peak[2] == pytest.approx(8 * K)
     assert np.isnan(peak[3])
+    # power-weighted mean: (3 a_3^2 + 8 a_8^2) K / (a_3^2 + a_8^2)
+    a3, a8 = 1e-3 * np.exp(0.2 * times[:3]), 1e-3 * np.exp(0.3 * times[:3])
+    expected = (3 * a3**2 + 8 * a8**2) * K / (a3**2 + a8**2)
+    np.testing.assert_allclose(mean_wavenumber(S).values[:3], expected, rtol=1e-6)
 
 
 def test_linear_most_amplified_is_k_Sm():

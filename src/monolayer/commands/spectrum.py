@@ -58,6 +58,7 @@ def run_spectrum(args: argparse.Namespace) -> int:
         dominant_wavenumber,
         finger_history,
         linear_most_amplified,
+        mean_wavenumber,
         spectrum_history,
     )
     from monolayer.plotting.spectrum import wavelength_selection_figure
@@ -66,7 +67,10 @@ def run_spectrum(args: argparse.Namespace) -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     wavelength_selection_figure(ds, out, linear_k=k_linear)
     fingers = finger_history(ds).values
-    peak = dominant_wavenumber(spectrum_history(ds)).values
+    spectrum = spectrum_history(ds)
+    peak = dominant_wavenumber(spectrum).values
+    band = 3.0 * k_linear if math.isfinite(k_linear) else None  # as in the picture
+    mean = mean_wavenumber(spectrum, band).values
     width = math.pi / float(ds.attrs["k"])
     t_last = float(ds["t"].values[-1])
     print_table(
@@ -75,6 +79,11 @@ def run_spectrum(args: argparse.Namespace) -> int:
             ("fingers per 2W at k_S,m", k_linear * width / math.pi, ""),
             (f"fingers per 2W at t = {t_last:g}", float(fingers[-1]), ""),
             (f"largest mode at t = {t_last:g}", float(peak[-1]), "wavenumber"),
+            (
+                f"mean wavenumber at t = {t_last:g}",
+                float(mean[-1]),
+                "power-weighted, k <= 3 k_S,m" if band else "power-weighted",
+            ),
             ("picture", str(out), ""),
         ]
     )

@@ -47,6 +47,7 @@ __all__ = [
     "edge_spectrum",
     "spectrum_history",
     "dominant_wavenumber",
+    "mean_wavenumber",
     "mode_growth_rates",
     "finger_history",
     "linear_most_amplified",
@@ -309,6 +310,49 @@ def dominant_wavenumber(spectrum: xr.DataArray) -> xr.DataArray:
         coords={"t": spectrum["t"].values},
         name="dominant_wavenumber",
         attrs={"long_name": "wavenumber of the largest |a_m|, m >= 1"},
+    )
+
+
+def mean_wavenumber(spectrum: xr.DataArray, k_max: float | None = None) -> xr.DataArray:
+    """Power-weighted mean wavenumber of the edge's relief at each time,
+
+    .. math::
+
+        \\bar k = \\frac{\\sum_{1 \\le m,\\ k_m \\le k_{max}} k_m\\,a_m^2}
+                      {\\sum_{1 \\le m,\\ k_m \\le k_{max}} a_m^2},
+
+    the first moment of the power spectrum over a band (:math:`m \\ge 1`: the mean front is
+    left out). Unlike the wavenumber of the largest mode it does not jump between
+    neighbouring modes of nearly equal amplitude (a broad band of growing modes); a pure
+    mode gives its own :math:`k_m`. The band matters: mesh-scale wiggles (modes near one per
+    element) and the :math:`1/k` tail of an envelope with jumps (an overhanging edge) carry
+    little power but large :math:`k`, so take :math:`k_{max}` a few times the wavenumbers of
+    interest (e.g. :math:`3 k_{S,m}`). NaN where the spectrum is.
+
+    Parameters
+    ----------
+    spectrum
+        :func:`spectrum_history`.
+    k_max
+        Top of the band (default: every mode of ``spectrum``).
+    """
+    amp = spectrum.isel(m=slice(1, None))
+    k = amp["wavenumber"].values
+    if k_max is not None:
+        amp, k = amp.isel(m=k <= k_max), k[k <= k_max]
+        if k.size == 0:
+            raise ValueError(f"no mode m >= 1 with wavenumber <= k_max = {k_max:g}")
+    power = amp.values**2
+    total = power.sum(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mean = np.where(total > 0, (power * k).sum(axis=1) / total, np.nan)
+    band = "all modes" if k_max is None else f"k_m <= {k_max:g}"
+    return xr.DataArray(
+        mean,
+        dims=("t",),
+        coords={"t": spectrum["t"].values},
+        name="mean_wavenumber",
+        attrs={"long_name": f"power-weighted mean wavenumber sum k a^2 / sum a^2, m >= 1, {band}"},
     )
 
 

@@ -16,6 +16,7 @@ from monolayer.freeboundary.spectrum import (
     dominant_wavenumber,
     finger_history,
     linear_most_amplified,
+    mean_wavenumber,
     spectrum_history,
 )
 from monolayer.plotting.style import CMAP_SPEED, figure, save
@@ -61,11 +62,13 @@ def wavelength_selection_figure(
 ) -> Path:
     """Finger count and spectrogram :math:`\\log_{10}|a_m|(t, m\\pi/W)` of a strip run.
 
-    Top: fingers per wavelength :math:`2W` (:func:`~monolayer.freeboundary.spectrum.
-    finger_history`) against time, with the linear prediction :math:`k_{S,m} W/\\pi`
-    (dashed). Bottom: the cosine amplitudes of the edge
+    Top: fingers per wavelength :math:`2W`
+    (:func:`~monolayer.freeboundary.spectrum.finger_history`) against time, with the linear
+    prediction :math:`k_{S,m} W/\\pi` (dashed). Bottom: the cosine amplitudes of the edge
     (:func:`~monolayer.freeboundary.spectrum.spectrum_history`, :math:`m \\ge 1`) over
-    time and wavenumber, the largest at each time (dots), and :math:`k_{S,m}` (dashed).
+    time and wavenumber, the largest at each time (dots), the power-weighted mean wavenumber
+    over the wavenumbers shown (:func:`~monolayer.freeboundary.spectrum.mean_wavenumber`,
+    line) and :math:`k_{S,m}` (dashed).
 
     Parameters
     ----------
@@ -77,7 +80,8 @@ def wavelength_selection_figure(
         :math:`k_{S,m}`; default: from the run's parameters
         (:func:`~monolayer.freeboundary.spectrum.linear_most_amplified`).
     k_max
-        Top of the wavenumber axis (default :math:`3 k_{S,m}`, within the modes computed).
+        Top of the wavenumber axis and of the band of the mean wavenumber (default
+        :math:`3 k_{S,m}`, within the modes computed).
 
     Returns
     -------
@@ -91,6 +95,9 @@ def wavelength_selection_figure(
     fingers = finger_history(dataset)
     peak = dominant_wavenumber(spectrum)
     W = float(spectrum.attrs["width"])
+    if k_max is None:
+        k_max = 3.0 * linear_k if math.isfinite(linear_k) else float(spectrum["wavenumber"][-1])
+    mean = mean_wavenumber(spectrum, k_max)
     t = spectrum["t"].values
     amp = spectrum.isel(m=slice(1, None))
     k = amp["wavenumber"].values
@@ -120,10 +127,9 @@ def wavelength_selection_figure(
     )
     fig.colorbar(mesh, ax=ax_s, label=r"$\log_{10}|a_m|$")
     ax_s.plot(t, peak.values, "o", color="w", mec="k", mew=0.5, ms=4, label="largest $|a_m|$")
+    ax_s.plot(t, mean.values, "-", color="C1", lw=1.5, label=r"mean $\bar k$ (power-weighted)")
     if math.isfinite(linear_k):
         ax_s.axhline(linear_k, color="w", ls="--", lw=1.2, label=rf"$k_{{S,m}}$ = {linear_k:.3g}")
-    if k_max is None:
-        k_max = 3.0 * linear_k if math.isfinite(linear_k) else float(k[-1])
     ax_s.set_ylim(0.0, min(float(k_max), float(k[-1]) + 0.5 * math.pi / W))
     ax_s.set_ylabel(r"wavenumber $m\pi/W$")
     ax_s.set_xlabel(_time_label(attrs))
