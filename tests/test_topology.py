@@ -190,7 +190,7 @@ def test_polygon_mesh_fallback_meshes_the_same_domain() -> None:
     th = np.linspace(0, 2 * np.pi, 80, endpoint=False)
     hole = np.column_stack([3 + 0.4 * np.cos(th), 1.0 + 0.3 * np.sin(th)])[::-1]  # clockwise
     spec = MeshSpec(h_edge=0.05, h_bulk=0.2)
-    mesh = _polygon_mesh(edge.points, W, [hole], spec, 2.0)
+    mesh = _polygon_mesh([edge], [hole], spec, 2.0)
     polygon = np.vstack([edge.points, [[W, 0.0], [0.0, 0.0]]])
     expected = abs(signed_area(polygon)) - abs(signed_area(hole))
     assert ngs.Integrate(ngs.CoefficientFunction(1.0), mesh) == pytest.approx(expected, rel=1e-9)

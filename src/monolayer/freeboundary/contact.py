@@ -273,6 +273,7 @@ def detect_contact(
     min_separation: float = 4.0,
     gap_width_factor: float = 4.0,
     max_turn: float | None = 45.0,
+    ends: tuple[str, str] = ("left", "right"),
 ) -> ContactResult:
     """Closest approach of non-neighbouring parts of an edge and whether it is a contact.
 
@@ -299,6 +300,12 @@ def detect_contact(
     max_turn : float or None
         Report ``"kink"`` when there is no contact but the polyline turns by more than this
         (degrees) between two consecutive segments; ``None`` disables it.
+    ends : (str, str)
+        The mirror lines the first and last point lie on (:class:`EdgeCurve.ends
+        <monolayer.freeboundary.edge.EdgeCurve>`): ``"left"`` or ``"bottom"``, ``"right"``
+        or ``"bottom"`` (a piece of a sheet split at its midline). Near a mirror line an
+        end lies on, the arc from that end counts as for the side mirrors; a mirror line
+        with no end on it is reached by any point closer than :math:`d_c`.
 
     Returns
     -------
@@ -310,6 +317,7 @@ def detect_contact(
     if not np.all(np.isfinite(p)):
         raise ValueError("edge points are not finite")
     W = float(p[-1, 0]) if width is None else float(width)
+    ends = (str(ends[0]), str(ends[1]))
     seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
     s = np.concatenate([[0.0], np.cumsum(seg)])
     dirs = np.diff(p, axis=0)
@@ -402,10 +410,14 @@ def detect_contact(
     local_pt = np.concatenate([[seg[0]], np.maximum(seg[:-1], seg[1:]), [seg[-1]]])
     thr_pt = threshold(local_pt)
     sep_floor = min_separation * np.maximum(local_pt, spacing_floor)
+    no_end = np.full_like(s, np.inf)
+    from_bottom = np.minimum(
+        s if ends[0] == "bottom" else no_end, s[-1] - s if ends[1] == "bottom" else no_end
+    )
     for kind, dist_m, arc_m in (
-        ("mirror x=0", p[:, 0], s),
-        ("mirror x=pi/k", W - p[:, 0], s[-1] - s),
-        ("mirror y=0", p[:, 1], np.full_like(s, np.inf)),
+        ("mirror x=0", p[:, 0], s if ends[0] == "left" else no_end),
+        ("mirror x=pi/k", W - p[:, 0], s[-1] - s if ends[1] == "right" else no_end),
+        ("mirror y=0", p[:, 1], from_bottom),
     ):
         ok = (arc_m > arc_ratio * dist_m) & (arc_m > sep_floor)
         if not np.any(ok):

@@ -71,21 +71,29 @@ class Discretisation:
         linear_solver: str = "auto",
         holes: Sequence[BoundaryCurve] = (),
         islands: Sequence[BoundaryCurve] = (),
+        pieces: Sequence[EdgeCurve] = (),
     ) -> None:
         t0 = time.perf_counter()
-        shaped = bool(holes) or bool(islands)
-        self.edge0 = StripBoundary(edge, tuple(holes), tuple(islands)) if shaped else edge
+        shaped = bool(holes) or bool(islands) or bool(pieces)
+        self.edge0 = (
+            StripBoundary(edge, tuple(holes), tuple(islands), tuple(pieces)) if shaped else edge
+        )
         self.holes0 = self.edge0.holes if shaped else ()  # (clockwise)
         self.islands0 = self.edge0.islands if shaped else ()  # (counterclockwise)
+        self.pieces0 = self.edge0.pieces if shaped else ()  # (the sheet split at y = 0)
         self.params = params
         self.spec = spec
         self.width = edge.width
         self.hole_names = tuple(f"hole{i + 1}" for i in range(len(self.holes0)))
         self.island_names = tuple(f"island{i + 1}" for i in range(len(self.islands0)))
-        free = ("edge", *self.hole_names, *self.island_names)
+        self.piece_names = tuple(f"piece{i + 1}" for i in range(len(self.pieces0)))
+        free = ("edge", *self.piece_names, *self.hole_names, *self.island_names)
         self.layout = BoundaryLayout(free=free) if shaped else STRIP_LAYOUT
+        first = self.edge0.edge if shaped else edge
         self.mesh = (
-            build_mesh(edge, spec, self.holes0, self.islands0) if shaped else build_mesh(edge, spec)
+            build_mesh(first, spec, self.holes0, self.islands0, pieces=self.pieces0)
+            if shaped
+            else build_mesh(edge, spec)
         )
         t1 = time.perf_counter()
         self.motion = ALEMotion(self.mesh, spec.order, self.layout)
@@ -187,15 +195,20 @@ class Discretisation:
         return cached[1]
 
     def _sample_edges(self) -> EdgeCurve | StripBoundary:
-        edge = EdgeCurve(self.edge_points(), self.width)
-        if not (self.hole_names or self.island_names):
-            return edge
+        edge0 = self.edge0
+        if not isinstance(edge0, StripBoundary):
+            return EdgeCurve(self.edge_points(), self.width)
+        edge = EdgeCurve(self.edge_points(), self.width, edge0.edge.ends)
+        pieces = tuple(
+            EdgeCurve(self.motion.edge_points(name), self.width, piece.ends)
+            for name, piece in zip(self.piece_names, edge0.pieces, strict=True)
+        )
         holes = []
         for name in self.hole_names:
             pts = self.motion.edge_points(name)
             holes.append(BoundaryCurve(pts, hole_mirrors(pts, self.width)))
         islands = tuple(BoundaryCurve(self.motion.edge_points(n), None) for n in self.island_names)
-        return StripBoundary(edge, tuple(holes), islands)
+        return StripBoundary(edge, tuple(holes), islands, pieces)
 
     def turn_points(self) -> list[NDArray[np.float64]]:
         """Points of every free edge (a closed one with its first point repeated)."""
@@ -203,7 +216,7 @@ class Discretisation:
         if isinstance(curve, EdgeCurve):
             return [curve.points]
         loops = [h.loop() if h.closed else h.points for h in (*curve.holes, *curve.islands)]
-        return [curve.edge.points, *loops]
+        return [*(e.points for e in curve.sheets), *loops]
 
     def normal_speed(self) -> NDArray[np.float64]:
         """:math:`u\\cdot n` at the ordered edge points (fields must be solved)."""

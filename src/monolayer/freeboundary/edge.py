@@ -24,20 +24,36 @@ from numpy.typing import ArrayLike, NDArray
 __all__ = ["EdgeCurve"]
 
 
+#: The mirror lines an edge can end on: ``x = 0``, ``y = 0`` (first end), ``x = W``, ``y = 0``
+#: (last end).
+FIRST_ENDS = ("left", "bottom")
+LAST_ENDS = ("right", "bottom")
+
+
 @dataclass(frozen=True, eq=False)
 class EdgeCurve:
     """An ordered polyline from the mirror :math:`x = 0` to the mirror :math:`x = W`.
 
+    After the sheet has split at its midline (a sulcus reaching :math:`y = 0`) a piece of
+    the edge may begin or end on the midline :math:`y = 0` instead (``ends``); it meets that
+    mirror at right angles too. The tissue is on the right of the direction of travel
+    (below a left-to-right edge).
+
     Parameters
     ----------
     points : (N, 2) array
-        Points ``(x, y)``; the first has ``x = 0``, the last ``x = width``.
+        Points ``(x, y)``; the first has ``x = 0``, the last ``x = width`` (or ``y = 0`` at a
+        ``"bottom"`` end).
     width : float
         Half-wavelength :math:`W = \\pi/k` of the computational cell.
+    ends : (str, str)
+        Mirror lines of the first and last point: ``"left"`` (x = 0) or ``"bottom"``, and
+        ``"right"`` (x = W) or ``"bottom"``.
     """
 
     points: NDArray[np.float64]
     width: float
+    ends: tuple[str, str] = ("left", "right")
 
     def __post_init__(self) -> None:
         pts = np.array(self.points, dtype=float)
@@ -45,12 +61,45 @@ class EdgeCurve:
             raise ValueError("an edge curve needs an (N, 2) array of N >= 3 points")
         if not np.all(np.isfinite(pts)):
             raise ValueError("edge curve has non-finite coordinates")
-        if np.any(pts[:, 1] <= 0.0):
+        first, last = self.ends
+        if first not in FIRST_ENDS or last not in LAST_ENDS:
+            raise ValueError(f"edge ends must be in {FIRST_ENDS} x {LAST_ENDS}, got {self.ends}")
+        inner = slice(1 if first == "bottom" else 0, -1 if last == "bottom" else None)
+        if np.any(pts[inner, 1] <= 0.0):
             raise ValueError("edge curve must lie above the mirror line y = 0")
-        pts[0, 0] = 0.0
-        pts[-1, 0] = self.width
+        if first == "left":
+            pts[0, 0] = 0.0
+        else:
+            pts[0, 1] = 0.0
+        if last == "right":
+            pts[-1, 0] = self.width
+        else:
+            pts[-1, 1] = 0.0
         pts.setflags(write=False)
         object.__setattr__(self, "points", pts)
+        object.__setattr__(self, "ends", (first, last))
+
+    @classmethod
+    def between_mirrors(cls, points: ArrayLike, width: float) -> EdgeCurve:
+        """The edge through ``points`` with its ends read off where they lie: on
+        :math:`y = 0` (``"bottom"``) or else on the side mirrors."""
+        pts = np.asarray(points, dtype=float)
+        tol = 1e-9 * max(1.0, width)
+        first = "bottom" if abs(pts[0, 1]) <= tol and pts[0, 0] > tol else "left"
+        last = "bottom" if abs(pts[-1, 1]) <= tol and pts[-1, 0] < width - tol else "right"
+        return cls(pts, width, (first, last))
+
+    def tissue_polygon(self) -> NDArray[np.float64]:
+        """The polygon of the tissue below the edge, clockwise: its points closed along the
+        mirror lines through the corners :math:`(W, 0)` and :math:`(0, 0)` it encloses."""
+        corners = [[self.width, 0.0]] if self.ends[1] == "right" else []
+        corners += [[0.0, 0.0]] if self.ends[0] == "left" else []
+        return np.vstack([self.points, *([np.array(corners)] if corners else [])])
+
+    @property
+    def spans(self) -> bool:
+        """Whether the edge runs from one side mirror to the other (the unsplit sheet)."""
+        return self.ends == ("left", "right")
 
     # --- construction ------------------------------------------------------------------------
     @classmethod
@@ -148,11 +197,15 @@ class EdgeCurve:
         return -num / den
 
     def _mirror_extended(self, m: int) -> NDArray[np.float64]:
+        """The points with ``m`` mirror images of their neighbours beyond each end."""
         p = self.points
-        left = p[1 : m + 1][::-1] * np.array([-1.0, 1.0])
-        right = (p[-m - 1 : -1][::-1] - np.array([self.width, 0.0])) * np.array(
-            [-1.0, 1.0]
-        ) + np.array([self.width, 0.0])
+        flip_x, flip_y = np.array([-1.0, 1.0]), np.array([1.0, -1.0])
+        left = p[1 : m + 1][::-1] * (flip_x if self.ends[0] == "left" else flip_y)
+        if self.ends[1] == "right":
+            shift = np.array([self.width, 0.0])
+            right = (p[-m - 1 : -1][::-1] - shift) * flip_x + shift
+        else:
+            right = p[-m - 1 : -1][::-1] * flip_y
         return np.vstack([left, p, right])
 
     def resampled(
@@ -214,22 +267,27 @@ class EdgeCurve:
                 count = np.concatenate([[0.0], np.cumsum(0.5 * (density[1:] + density[:-1]) * seg)])
                 m_pts = max(3, int(np.ceil(count[-1])) + 1)
                 new = spline(np.interp(np.linspace(0.0, count[-1], m_pts), count, u))
-            inside = np.all(new[1:-1, 0] > -tol) and np.all(new[1:-1, 0] < self.width + tol)
+            inside = (
+                np.all(new[1:-1, 0] > -tol)
+                and np.all(new[1:-1, 0] < self.width + tol)
+                and np.all(new[1:-1, 1] > 0.0)
+            )
             graph_kept = not was_graph or bool(np.all(np.diff(new[:, 0]) > 0))
             simple_kept = was_graph or not was_simple or not _self_intersects(new)
             if inside and graph_kept and simple_kept:
                 break
         new[:, 0] = np.clip(new[:, 0], 0.0, self.width)
-        return EdgeCurve(new, self.width)
+        return EdgeCurve(new, self.width, self.ends)
 
     def length(self) -> float:
         """Length of the polyline."""
         return float(self.arclength()[-1])
 
     def __repr__(self) -> str:
+        ends = "" if self.spans else f", ends={self.ends}"
         return (
             f"EdgeCurve({len(self.points)} points, width={self.width:.6g}, "
-            f"y in [{self.y.min():.6g}, {self.y.max():.6g}])"
+            f"y in [{self.y.min():.6g}, {self.y.max():.6g}]{ends})"
         )
 
 

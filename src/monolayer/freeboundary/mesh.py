@@ -126,32 +126,34 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
     holes: Sequence[BoundaryCurve] = (),
     islands: Sequence[BoundaryCurve] = (),
     _flipped: bool = False,
+    pieces: Sequence[EdgeCurve] = (),
 ):
     """Mesh the region below ``edge`` (minus ``holes``, plus ``islands``); a curved mesh.
 
     The edge spline interpolates ``edge.points`` (resampled to about ``h_edge/2`` spacing
-    when coarser), with horizontal end tangents so the edge meets the mirrors at right angles.
-    Each hole (a closed curve, or one cut by a mirror: both ends on ``x = 0`` or on
-    ``x = pi/k``, closed along the mirror) is cut out; its edge is the boundary ``holeN``.
-    Each island (a closed curve: a piece of tissue that pinched off) is a face of its own,
-    its edge the boundary ``islandN``.
+    when coarser), with end tangents normal to the mirrors so the edge meets them at right
+    angles. Each hole (a closed curve, or one cut by a mirror: both ends on ``x = 0``, on
+    ``x = pi/k`` or on ``y = 0``, closed along the mirror) is cut out; its edge is the
+    boundary ``holeN``. Each island (a closed curve: a piece of tissue that pinched off) is
+    a face of its own, its edge the boundary ``islandN``. After the sheet split at its
+    midline, ``edge`` and each of ``pieces`` (edges ending on ``y = 0``) bound a face of
+    their own, closed along the mirror lines; the pieces' edges are ``pieceN``.
     """
     import ngsolve as ngs
-    from netgen.occ import Face, OCCGeometry, Segment, SplineInterpolation, Wire, gp_Pnt, gp_Vec
+    from netgen.occ import Face, OCCGeometry, Wire
 
     W = edge.width
-    pts = edge.points
-    if np.max(np.linalg.norm(np.diff(pts, axis=0), axis=1)) > spec.h_edge:
-        pts = edge.resampled(spacing=0.5 * spec.h_edge).points
-    top = [gp_Pnt(float(px), float(py), 0.0) for px, py in pts[::-1]]
-    bottom = Segment(gp_Pnt(0, 0, 0), gp_Pnt(W, 0, 0))
-    right = Segment(gp_Pnt(W, 0, 0), top[0])
-    spline = SplineInterpolation(
-        top, tangents={0: gp_Vec(-1, 0, 0), len(top) - 1: gp_Vec(-1, 0, 0)}
-    )
-    left = Segment(top[-1], gp_Pnt(0, 0, 0))
-    face = Face(Wire([bottom, right, spline, left]))
-    curves: dict[str, NDArray[np.float64]] = {"edge": pts}
+    curves: dict[str, NDArray[np.float64]] = {}
+    faces = []
+    sheet_points = []
+    for number, sheet in enumerate((edge, *pieces)):
+        pts = sheet.points
+        if np.max(np.linalg.norm(np.diff(pts, axis=0), axis=1)) > spec.h_edge:
+            pts = sheet.resampled(spacing=0.5 * spec.h_edge).points
+        sheet = EdgeCurve(pts, W, sheet.ends)
+        curves["edge" if number == 0 else f"piece{number}"] = pts
+        sheet_points.append(sheet)
+        faces.append(Face(Wire(_sheet_wire(sheet))))
     for number, hole in enumerate(holes, start=1):
         if np.max(hole.segments()) > spec.h_edge:
             hole = hole.resampled(spacing=0.5 * spec.h_edge)
@@ -160,10 +162,24 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
             cutout = Face(Wire([occ_spline(hole)]))
         else:
             a, b = occ_points(hole.points[[0, -1]])
-            cutout = Face(Wire([occ_spline(hole), Segment(b, a)]))
-        face = face - cutout
+            cutout = Face(Wire([occ_spline(hole), _segment(b, a)]))
+        owner = _owner(sheet_points, hole.points[len(hole.points) // 2])
+        faces[owner] = faces[owner] - cutout
     tol = 1e-9 * max(1.0, W)
-    pieces = [face]
+    named = bool(holes) or bool(pieces)
+    for face in faces:
+        # Names given before building the face are lost (NOTES.md): name edges by position.
+        for e in face.edges:
+            c = e.center
+            if abs(c.y) < tol and abs(e.start.y) < tol and abs(e.end.y) < tol:
+                e.name = "bottom"
+            elif abs(e.start.x) < tol and abs(e.end.x) < tol and abs(c.x) < tol:
+                e.name = "left"
+            elif abs(e.start.x - W) < tol and abs(e.end.x - W) < tol and abs(c.x - W) < tol:
+                e.name = "right"
+            else:
+                e.name = _nearest(curves, e) if named else "edge"
+                e.maxh = spec.h_edge
     for number, island in enumerate(islands, start=1):
         if np.max(island.segments()) > spec.h_edge:
             island = island.resampled(spacing=0.5 * spec.h_edge)
@@ -172,29 +188,21 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
         for e in piece.edges:
             e.name = f"island{number}"
             e.maxh = spec.h_edge
-        pieces.append(piece)
-    # Names given before building the face are lost (NOTES.md): name its edges by position.
-    for e in face.edges:
-        c = e.center
-        if abs(c.y) < tol and abs(e.start.y) < tol and abs(e.end.y) < tol:
-            e.name = "bottom"
-        elif abs(e.start.x) < tol and abs(e.end.x) < tol and abs(c.x) < tol:
-            e.name = "left"
-        elif abs(e.start.x - W) < tol and abs(e.end.x - W) < tol and abs(c.x - W) < tol:
-            e.name = "right"
-        else:
-            e.name = _nearest(curves, e) if holes else "edge"
-            e.maxh = spec.h_edge
-    if islands:
+        faces.append(piece)
+    if len(faces) > 1:
         from netgen.occ import Glue
 
-        geo = OCCGeometry(Glue(pieces), dim=2)
+        geo = OCCGeometry(Glue(faces), dim=2)
     else:
-        geo = OCCGeometry(face, dim=2)
-    mean_height = float(np.trapezoid(edge.y, edge.x)) / W if edge.is_graph() else edge.y.mean()
-    expected = abs(signed_area(np.vstack([pts, [[W, 0.0], [0.0, 0.0]]])))
+        geo = OCCGeometry(faces[0], dim=2)
+    sheets_area = sum(abs(signed_area(e.tissue_polygon())) for e in sheet_points)
+    if len(sheet_points) == 1 and edge.is_graph() and edge.spans:
+        mean_height = float(np.trapezoid(edge.y, edge.x)) / W
+    else:
+        mean_height = sheets_area / W if len(sheet_points) > 1 else float(edge.y.mean())
+    expected = sheets_area
     for name, hole_points in curves.items():
-        if name != "edge":
+        if name.startswith(("hole", "island")):
             sign = 1.0 if name.startswith("island") else -1.0
             expected += sign * abs(signed_area(hole_points))
     # netgen reports "Problem in Surface mesh generation / NOT ALL FACES HAVE BEEN MESHED" on
@@ -215,19 +223,24 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
         # the last resort: netgen's own 2D mesher on the polygon through the points (the
         # Fig. 0 run at t = 86: OCC meshing covered twice the area at every grading, the
         # polygon meshed in 0.4 s); straight boundary segments h_edge/2 long or shorter
-        loops = [curves[k] for k in curves if k != "edge"]
-        mesh = _polygon_mesh(pts, W, loops, spec, mean_height)
+        loops = [curves[k] for k in curves if k.startswith(("hole", "island"))]
+        mesh = _polygon_mesh(sheet_points, loops, spec, mean_height)
         area = float(ngs.Integrate(ngs.CoefficientFunction(1.0), mesh)) if mesh.ne else 0.0
     if not (mesh.ne and abs(area - expected) <= 1e-3 * expected):
         told = " ".join(line.strip() for line in said() if line.strip())
         raise RuntimeError(
             f"netgen did not mesh the whole domain ({mesh.ne} elements, area {area:.6g} "
-            f"of {expected:.6g}; edge spline through {len(pts)} points)"
+            f"of {expected:.6g}; edge spline through {len(curves['edge'])} points)"
             + (f"; netgen: {told[:200]}" if told else "")
         )
     names = set(mesh.GetBoundaries())
-    if names != {"bottom", "left", "right", *curves}:
+    mirrors = {"bottom", "left", "right"}
+    if not (names - mirrors == set(curves) and names & mirrors):
         raise RuntimeError(f"meshing lost boundary names: {sorted(names)}")
+    if pieces:
+        wrong = _wrong_sheet_normals(mesh, curves, sheet_points)
+        if wrong:
+            raise RuntimeError(f"the mesh's normal on {wrong} points into the tissue")
     if holes or islands:
         wrong = _wrong_normals(mesh, curves)
         if wrong:
@@ -239,9 +252,65 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
             islands = [
                 _reverse(c) if f"island{i}" in wrong else c for i, c in enumerate(islands, 1)
             ]
-            return build_mesh(edge, spec, holes, islands, _flipped=True)
+            return build_mesh(edge, spec, holes, islands, _flipped=True, pieces=pieces)
     mesh.Curve(int(spec.order))
     return mesh
+
+
+def _sheet_wire(edge: EdgeCurve) -> list:
+    """OCC edges round the tissue below ``edge``, counterclockwise: the mirror segments
+    from the first corner, the spline through the points from the last to the first
+    (leaving and meeting its mirror lines at right angles), the segment down from the
+    first point."""
+    from netgen.occ import SplineInterpolation, gp_Vec
+
+    top = occ_points(edge.points[::-1])
+    first, last = edge.ends
+    leave = gp_Vec(-1, 0, 0) if last == "right" else gp_Vec(0, 1, 0)
+    arrive = gp_Vec(-1, 0, 0) if first == "left" else gp_Vec(0, -1, 0)
+    spline = SplineInterpolation(top, tangents={0: leave, len(top) - 1: arrive})
+    corners = occ_points(edge.tissue_polygon()[len(edge.points) :][::-1])
+    path = [top[-1], *corners, top[0]]
+    segments = [_segment(a, b) for a, b in zip(path[:-1], path[1:], strict=True)]
+    # (from the first corner round: netgen's mesh of the whole strip depends on it)
+    return [*segments[1:], spline, *segments[:1]]
+
+
+def _segment(a, b):  # noqa: ANN001, ANN202 - OCC points and edge
+    from netgen.occ import Segment
+
+    return Segment(a, b)
+
+
+def _owner(sheets: Sequence[EdgeCurve], point: NDArray[np.float64]) -> int:
+    """Index of the sheet whose tissue contains ``point`` (the first if none)."""
+    from matplotlib.path import Path
+
+    for n, sheet in enumerate(sheets):
+        if Path(sheet.tissue_polygon()).contains_point(point):
+            return n
+    return 0
+
+
+def _wrong_sheet_normals(
+    mesh,  # noqa: ANN001
+    curves: dict[str, NDArray[np.float64]],
+    sheets: Sequence[EdgeCurve],
+) -> list[str]:
+    """The pieces of the sheet whose NGSolve normal is not outward: along an edge with the
+    tissue on its right, :math:`\\int n\\,ds` is the chord rotated by +90 degrees."""
+    import ngsolve as ngs
+
+    n = ngs.specialcf.normal(2)
+    wrong = []
+    names = ("edge", *(f"piece{i}" for i in range(1, len(sheets))))
+    for name, sheet in zip(names, sheets, strict=True):
+        chord = sheet.points[-1] - sheet.points[0]
+        expect = np.array([-chord[1], chord[0]])
+        got = np.array([ngs.Integrate(n[c] * ngs.ds(name), mesh) for c in (0, 1)])
+        if float(got @ expect) < 0:
+            wrong.append(name)
+    return wrong
 
 
 def _reverse(curve: BoundaryCurve) -> BoundaryCurve:
@@ -250,37 +319,48 @@ def _reverse(curve: BoundaryCurve) -> BoundaryCurve:
 
 
 def _polygon_mesh(
-    points: NDArray[np.float64],
-    width: float,
+    sheets: Sequence[EdgeCurve],
     holes: Sequence[NDArray[np.float64]],
     spec: MeshSpec,
     mean_height: float,
 ):  # noqa: ANN202 - an ngsolve.Mesh
-    """The half-cell below the polyline ``points`` (minus the closed ``holes``, clockwise;
-    plus the islands among them, counterclockwise) by
-    :mod:`netgen.geom2d`: straight boundary segments, the same names as :func:`build_mesh`."""
+    """The tissue below the polylines ``sheets`` (minus the closed ``holes``, clockwise;
+    plus the islands among them, counterclockwise) by :mod:`netgen.geom2d`: straight
+    boundary segments, the same names as :func:`build_mesh`."""
     import ngsolve as ngs
     from netgen.geom2d import SplineGeometry
 
     geo = SplineGeometry()
+    width = sheets[0].width
+    tol = 1e-9 * max(1.0, width)
 
     def polygon(corners: NDArray[np.float64], names: Sequence[str]) -> None:
         """Boundary segments with the tissue on their left (netgen's domain 1)."""
         ids = [geo.AppendPoint(float(px), float(py)) for px, py in corners]
         for i, name in enumerate(names):
-            maxh = spec.h_edge if name != "mirror" else 1e9
+            free = name not in ("bottom", "left", "right")
             geo.Append(
                 ["line", ids[i], ids[(i + 1) % len(ids)]],
-                bc=name if name != "mirror" else "left",
+                bc=name,
                 leftdomain=1,
                 rightdomain=0,
-                maxh=maxh,
+                maxh=spec.h_edge if free else 1e9,
             )
 
-    # counterclockwise: bottom, right, the edge from x = W to 0, left
-    corners = np.vstack([[[0.0, 0.0], [width, 0.0]], points[::-1]])
-    names = ["bottom", "right", *(["edge"] * (len(points) - 1)), "mirror"]
-    polygon(corners, names)
+    def mirror_name(a: NDArray[np.float64], b: NDArray[np.float64], free: str) -> str:
+        if abs(a[1]) < tol and abs(b[1]) < tol:
+            return "bottom"
+        if abs(a[0]) < tol and abs(b[0]) < tol:
+            return "left"
+        if abs(a[0] - width) < tol and abs(b[0] - width) < tol:
+            return "right"
+        return free
+
+    for number, sheet in enumerate(sheets):
+        name = "edge" if number == 0 else f"piece{number}"
+        corners = sheet.tissue_polygon()[::-1]  # counterclockwise
+        m = len(corners)
+        polygon(corners, [mirror_name(corners[i], corners[(i + 1) % m], name) for i in range(m)])
     holes_only = [h for h in holes if signed_area(h) < 0]
     islands = [h for h in holes if signed_area(h) > 0]  # (counterclockwise: islands)
     for number, hole in enumerate(holes_only, start=1):

@@ -118,14 +118,19 @@ class MeshedRun:
         split = isinstance(curve, StripBoundary)
         holes = curve.hole_areas() if split else np.zeros(0)
         islands = curve.island_areas() if split else np.zeros(0)
+        # the amplitudes and the finger count are those of an edge from x = 0 to pi/k: NaN
+        # once the sheet has split at its midline
+        spans = not (split and curve.pieces) and (not split or curve.edge.spans)
+        nan = float("nan")
+        fingers = diag.finger_count(pts, prominence=1e-3 * self.mesh_spec.h_edge) if spans else nan
         return {
-            "L1": diag.amplitude_L1(pts),
-            "L1_cos": diag.cosine_amplitude(pts, self.k),
+            "L1": diag.amplitude_L1(pts) if spans else nan,
+            "L1_cos": diag.cosine_amplitude(pts, self.k) if spans else nan,
             "L_mean": (area + float(holes.sum()) - float(islands.sum())) / self.width,
             "area": area,
             "speed_min": float(np.min(un)),
             "speed_max": float(np.max(un)),
-            "fingers": float(diag.finger_count(pts, prominence=1e-3 * self.mesh_spec.h_edge)),
+            "fingers": float(fingers),
             "min_quality": d.min_quality(),
             "n_nodes": float(d.n_nodes),
             "remeshes": float(self.state.remeshes),
@@ -133,6 +138,7 @@ class MeshedRun:
             "hole_area": float(holes.sum()),
             "n_islands": float(len(islands)),
             "island_area": float(islands.sum()),
+            "n_pieces": float(len(curve.sheets) if split else 1),
         }
 
     def timeseries_so_far(self) -> xr.Dataset:
@@ -262,6 +268,7 @@ class MeshedRun:
                 self.linear_solver,
                 holes=edge.holes,
                 islands=edge.islands,
+                pieces=edge.pieces,
             )
         else:
             disc = Discretisation(

@@ -156,7 +156,8 @@ def smoothed(curve: C, passes: int) -> C | None:
         return q
 
     if isinstance(curve, EdgeCurve):
-        return EdgeCurve(smooth(curve.points), curve.width)  # type: ignore[return-value]
+        return EdgeCurve(smooth(curve.points), curve.width, curve.ends)  # type: ignore[return-value]
     if isinstance(curve, StripBoundary):
-        return StripBoundary(EdgeCurve(smooth(curve.edge.points), curve.width), curve.holes)  # type: ignore[return-value]
+        sheets = tuple(EdgeCurve(smooth(e.points), e.width, e.ends) for e in curve.sheets)
+        return curve.with_sheets(sheets)  # type: ignore[return-value]
     return None

@@ -23,13 +23,13 @@ __all__ = ["RunStatus", "SimulationResult", "SimulationError", "DIAGNOSTICS", "s
 #: Diagnostics recorded at every accepted step, with their descriptions.
 DIAGNOSTICS = {
     "dt": "accepted step size",
-    "L1": "(h(pi/k) - h(0))/2",
+    "L1": "(h(pi/k) - h(0))/2 (NaN once the sheet has split at its midline)",
     "L1_cos": "-(2k/pi) int h cos(kx) dx (NaN when the edge is not a graph)",
     "L_mean": "mean front position, (area + hole_area - island_area) k/pi",
     "area": "area of the tissue in the half-cell",
     "speed_min": "smallest edge normal speed u.n",
     "speed_max": "largest edge normal speed u.n",
-    "fingers": "crests of the edge per wavelength 2 pi/k",
+    "fingers": "crests of the edge per wavelength 2 pi/k (NaN once the sheet has split)",
     "min_quality": "smallest element shape quality (1 equilateral, <= 0 inverted)",
     "n_nodes": "mesh vertices",
     "remeshes": "remeshes so far",
@@ -37,6 +37,7 @@ DIAGNOSTICS = {
     "hole_area": "their total area (L_mean counts it: the front is the outer edge)",
     "n_islands": "pieces of tissue pinched off (topology changes)",
     "island_area": "their total area (not in L_mean)",
+    "n_pieces": "pieces of the sheet reaching the mirrors (> 1 once split at the midline)",
 }
 
 

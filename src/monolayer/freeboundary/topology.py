@@ -20,9 +20,17 @@ A neck that thins until its walls meet (the loop cut out encloses tissue) pinche
 under the same equations (friction holds it, :math:`\beta > 0`) and vanishes below the area
 threshold.
 
-Not handled (the run stops with a diagnosis): a hole or an island that touches the outer
-edge, another hole or island, or itself; an island at a mirror line; the tissue retracting
-onto the midline :math:`y = 0`.
+A sulcus that reaches the midline :math:`y = 0` meets its mirror image there and cuts the
+sheet through (:func:`split_at_midline`): the edge on either side drops to the midline and
+bounds a *piece* of tissue of its own, an :class:`~monolayer.freeboundary.edge.EdgeCurve`
+that ends on :math:`y = 0` (``ends``). Pieces evolve under the same equations (the midline
+is a mirror line of each) and vanish below the area threshold; two neighbouring pieces whose
+edges touch across the gap between them rejoin (:func:`rejoin_pieces`), the gap below the
+contact left as a hole cut by the midline.
+
+Not handled (the run stops with a diagnosis): two holes, or a hole and an island, that
+touch; an island at a mirror line; a hole cut by a mirror that reaches the edge; the gap
+between two pieces closing at the midline itself.
 """
 
 from __future__ import annotations
@@ -39,10 +47,13 @@ from monolayer.freeboundary.curves import BoundaryCurve, loop_crossings, signed_
 from monolayer.freeboundary.edge import EdgeCurve
 
 __all__ = [
+    "MergeOnContact",
     "StripBoundary",
     "TopologyEvent",
     "hole_mirrors",
     "merge_at_contact",
+    "rejoin_pieces",
+    "split_at_midline",
     "strip_boundary_problem",
     "signed_area",
 ]
@@ -59,6 +70,9 @@ def hole_mirrors(points: NDArray[np.float64], width: float) -> tuple[Any, Any] |
     if abs(x0 - width) < tol and abs(x1 - width) < tol:
         line = (-1.0, 0.0, -float(width))  # x < width is inside
         return (line, line)
+    if abs(float(points[0, 1])) < tol and abs(float(points[-1, 1])) < tol:
+        line = (0.0, 1.0, 0.0)  # y > 0 is inside (a hole cut by the midline)
+        return (line, line)
     return None
 
 
@@ -72,16 +86,49 @@ def _clockwise(curve: BoundaryCurve) -> BoundaryCurve:
 @dataclass(frozen=True, eq=False)
 class StripBoundary:
     """The free edges of a strip domain: the ``edge``, the ``holes`` (clockwise) and the
-    ``islands`` (closed, counterclockwise: pieces of tissue that pinched off)."""
+    ``islands`` (closed, counterclockwise: pieces of tissue that pinched off).
+
+    After the sheet has split at its midline :math:`y = 0`, the ``edge`` is the edge of the
+    piece of tissue nearest :math:`x = 0` and ``pieces`` those of the others, in the order
+    of :math:`x` (each an :class:`~monolayer.freeboundary.edge.EdgeCurve` with at least one
+    end on :math:`y = 0`)."""
 
     edge: EdgeCurve
     holes: tuple[BoundaryCurve, ...] = ()
     islands: tuple[BoundaryCurve, ...] = ()
+    pieces: tuple[EdgeCurve, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "holes", tuple(_clockwise(h) for h in self.holes))
         ccw = tuple(_clockwise(i) for i in self.islands)
         object.__setattr__(self, "islands", tuple(BoundaryCurve(i.points[::-1], None) for i in ccw))
+        sheets = sorted((self.edge, *self.pieces), key=lambda e: float(e.points[0, 0]))
+        object.__setattr__(self, "edge", sheets[0])
+        object.__setattr__(self, "pieces", tuple(sheets[1:]))
+
+    @property
+    def sheets(self) -> tuple[EdgeCurve, ...]:
+        """The edges of the pieces of the sheet: ``edge`` and ``pieces``."""
+        return (self.edge, *self.pieces)
+
+    @property
+    def piece_names(self) -> tuple[str, ...]:
+        """Boundary names of the further pieces' edges in the mesh."""
+        return tuple(f"piece{i + 1}" for i in range(len(self.pieces)))
+
+    @property
+    def sheet_names(self) -> tuple[str, ...]:
+        return ("edge", *self.piece_names)
+
+    def piece_areas(self) -> NDArray[np.float64]:
+        """Areas below the edge of every piece of the sheet (holes not subtracted)."""
+        return np.array([abs(signed_area(e.tissue_polygon())) for e in self.sheets])
+
+    def with_sheets(self, sheets: tuple[EdgeCurve, ...], **changes: Any) -> StripBoundary:
+        """The same holes and islands (unless changed) with the pieces ``sheets``."""
+        holes = changes.get("holes", self.holes)
+        islands = changes.get("islands", self.islands)
+        return StripBoundary(sheets[0], holes, islands, tuple(sheets[1:]))
 
     @property
     def width(self) -> float:
@@ -99,15 +146,17 @@ class StripBoundary:
 
     def items(self) -> Iterator[tuple[str, EdgeCurve | BoundaryCurve]]:
         yield "edge", self.edge
+        yield from zip(self.piece_names, self.pieces, strict=True)
         yield from zip(self.names, self.holes, strict=True)
         yield from zip(self.island_names, self.islands, strict=True)
 
     @property
     def points(self) -> NDArray[np.float64]:
-        """The edge's points, then each hole's and island's, separated by rows of NaN (a
-        hole is clockwise, an island counterclockwise)."""
+        """The edge's points, then each further piece's, hole's and island's, separated by
+        rows of NaN (a piece has an end on y = 0, a hole is clockwise, an island
+        counterclockwise)."""
         rows = [self.edge.points]
-        for h in (*self.holes, *self.islands):
+        for h in (*self.pieces, *self.holes, *self.islands):
             rows += [np.full((1, 2), np.nan), h.points]
         return np.vstack(rows)
 
@@ -115,12 +164,17 @@ class StripBoundary:
     def unpack(cls, packed: NDArray[np.float64], width: float) -> StripBoundary:
         arr = np.asarray(packed, dtype=float)
         gaps = np.flatnonzero(np.isnan(arr[:, 0]))
-        pieces = [p[1:] if i else p for i, p in enumerate(np.split(arr, gaps))]
-        holes = tuple(
-            BoundaryCurve(p, hole_mirrors(p, width)) for p in pieces[1:] if signed_area(p) < 0
-        )
-        islands = tuple(BoundaryCurve(p, None) for p in pieces[1:] if signed_area(p) > 0)
-        return cls(EdgeCurve(pieces[0], width), holes, islands)
+        chunks = [p[1:] if i else p for i, p in enumerate(np.split(arr, gaps))]
+        tol = 1e-9 * max(1.0, width)
+
+        def is_piece(p: NDArray[np.float64]) -> bool:  # (a piece of the sheet: an end on y = 0)
+            return abs(float(p[0, 1])) <= tol or abs(float(p[-1, 1])) <= tol
+
+        rest = [p for p in chunks[1:] if not is_piece(p)]
+        pieces = tuple(EdgeCurve.between_mirrors(p, width) for p in chunks[1:] if is_piece(p))
+        holes = tuple(BoundaryCurve(p, hole_mirrors(p, width)) for p in rest if signed_area(p) < 0)
+        islands = tuple(BoundaryCurve(p, None) for p in rest if signed_area(p) > 0)
+        return cls(EdgeCurve.between_mirrors(chunks[0], width), holes, islands, pieces)
 
     def hole_areas(self) -> NDArray[np.float64]:
         return np.array([abs(signed_area(h.points)) for h in self.holes])
@@ -133,23 +187,35 @@ class StripBoundary:
             self.edge.resampled(**kwargs),
             tuple(h.resampled(**kwargs) for h in self.holes),
             tuple(i.resampled(**kwargs) for i in self.islands),
+            tuple(e.resampled(**kwargs) for e in self.pieces),
         )
 
     def without(self, index: int) -> StripBoundary:
         """Without hole ``index``."""
-        return StripBoundary(self.edge, self.holes[:index] + self.holes[index + 1 :], self.islands)
+        kept = self.holes[:index] + self.holes[index + 1 :]
+        return StripBoundary(self.edge, kept, self.islands, self.pieces)
 
     def without_island(self, index: int) -> StripBoundary:
         kept = self.islands[:index] + self.islands[index + 1 :]
-        return StripBoundary(self.edge, self.holes, kept)
+        return StripBoundary(self.edge, self.holes, kept, self.pieces)
+
+    def without_piece(self, index: int) -> StripBoundary:
+        """Without piece ``index`` of :attr:`sheets` (and the holes inside it)."""
+        from matplotlib.path import Path
+
+        sheets = self.sheets
+        gone = Path(sheets[index].tissue_polygon())
+        holes = tuple(h for h in self.holes if not gone.contains_point(h.points.mean(axis=0)))
+        return self.with_sheets(sheets[:index] + sheets[index + 1 :], holes=holes)
 
     def is_graph(self) -> bool:  # (for the strip's mesh-size heuristics)
         return self.edge.is_graph()
 
     def __repr__(self) -> str:
+        pieces = f", {len(self.pieces)} further piece(s)" if self.pieces else ""
         return (
             f"StripBoundary({self.edge!r}, {len(self.holes)} hole(s), "
-            f"{len(self.islands)} island(s))"
+            f"{len(self.islands)} island(s){pieces})"
         )
 
 
@@ -179,12 +245,9 @@ def _in_tissue(boundary: StripBoundary, q: NDArray[np.float64]) -> bool:
     """Whether ``q`` lies in the tissue (below the edge, inside the cell, outside holes)."""
     from matplotlib.path import Path
 
-    W = boundary.width
-    e = boundary.edge.points
-    domain = np.vstack([e, [[W, 0.0], [0.0, 0.0]]])
     if any(Path(i.points).contains_point(q) for i in boundary.islands):
         return True
-    if not Path(domain).contains_point(q):
+    if not any(Path(e.tissue_polygon()).contains_point(q) for e in boundary.sheets):
         return False
     return not any(Path(h.points).contains_point(q) for h in boundary.holes)
 
@@ -223,6 +286,7 @@ def merge_at_contact(
     t: float,
     area_floor: float = 0.0,
     clearance: float = 0.0,
+    piece: int = 0,
 ) -> tuple[StripBoundary, TopologyEvent] | str:
     """The domain after merging at a contact of the outer edge, or why it cannot be done.
 
@@ -248,11 +312,22 @@ def merge_at_contact(
     clearance : float
         The new hole or island keeps at least this distance from the reconnected edge (its
         points nearer the reconnection become tissue, or empty space for an island).
+    piece : int
+        Which edge of :attr:`StripBoundary.sheets` the contact is on (0: ``edge``).
     """
-    edge = boundary.edge
+    index = piece
+    edge = boundary.sheets[index]
     P = edge.points
     W = edge.width
     kind = contact.kind
+
+    def replaced(points: NDArray[np.float64], **changes: Any) -> StripBoundary:
+        sheets = list(boundary.sheets)
+        sheets[index] = EdgeCurve(points, W, edge.ends)
+        return boundary.with_sheets(tuple(sheets), **changes)
+
+    if kind == "mirror y=0":
+        return split_at_midline(boundary, index, contact, t, area_floor, clearance)
     reach = float(contact.threshold) if np.isfinite(contact.threshold) else 0.0
     if kind in ("sulcus closing", "fingers touching", "neck pinching"):
         i, j = _closest_pair(P, _index_at(P, contact.s1), _index_at(P, contact.s2))
@@ -270,19 +345,22 @@ def merge_at_contact(
         if len(loop) < 3 or abs(signed_area(loop)) < area_floor:
             detail["area"] = abs(signed_area(loop)) if len(loop) >= 3 else 0.0
             event = TopologyEvent(t, "sulcus sealed", float(mid[0]), float(mid[1]), detail)
-            return StripBoundary(EdgeCurve(outer, W), boundary.holes, boundary.islands), event
+            return replaced(outer), event
         probe = _interior_point(loop)
         if probe is None:
             return f"{kind}: the loop cut off is degenerate"
         detail["area"] = abs(signed_area(loop))
         piece = BoundaryCurve(loop, None)
+        cut = BoundaryCurve(loop, None)
         if _in_tissue(boundary, probe):  # a neck pinched: the finger beyond is an island
-            new = StripBoundary(EdgeCurve(outer, W), boundary.holes, (*boundary.islands, piece))
+            new = replaced(outer, islands=(*boundary.islands, cut))
             return new, TopologyEvent(t, "island pinched off", float(mid[0]), float(mid[1]), detail)
-        new = StripBoundary(EdgeCurve(outer, W), (*boundary.holes, piece), boundary.islands)
+        new = replaced(outer, holes=(*boundary.holes, cut))
         return new, TopologyEvent(t, "hole enclosed", float(mid[0]), float(mid[1]), detail)
     if kind in ("mirror x=0", "mirror x=pi/k"):
         at_end = kind == "mirror x=pi/k"
+        if edge.ends[1 if at_end else 0] == "bottom":
+            return f"{kind}: a piece of the sheet reached a side mirror away from its ends"
         Q = P[::-1] if at_end else P
         xm = W if at_end else 0.0
         s1 = float(contact.s1)
@@ -305,7 +383,7 @@ def merge_at_contact(
             if len(piece):
                 piece = np.vstack([piece, [[xm, piece[-1, 1]]]])
         rest = np.vstack([cut[None, :], Q[i + 1 :]])
-        outer = EdgeCurve(rest[::-1] if at_end else rest, W)
+        outer = rest[::-1] if at_end else rest
         side = "pi/k" if at_end else "0"
         area = abs(signed_area(piece))
         detail = {"distance": float(abs(Q[i, 0] - xm)), "area": area}
@@ -313,14 +391,134 @@ def merge_at_contact(
             event = TopologyEvent(
                 t, f"trough sealed at the mirror x = {side}", xm, float(cut[1]), detail
             )
-            return StripBoundary(outer, boundary.holes, boundary.islands), event
+            return replaced(outer), event
         probe = _interior_point(piece)
         if probe is None or _in_tissue(boundary, probe):
             return f"{kind}: the part cut off is tissue (an island at the mirror), not handled"
         hole = BoundaryCurve(piece, hole_mirrors(piece, W))
         event = TopologyEvent(t, f"hole cut by the mirror x = {side}", xm, float(cut[1]), detail)
-        return StripBoundary(outer, (*boundary.holes, hole), boundary.islands), event
+        return replaced(outer, holes=(*boundary.holes, hole)), event
     return f"{kind}: no topology change is defined for this contact"
+
+
+def split_at_midline(
+    boundary: StripBoundary,
+    piece: int,
+    contact: Any,
+    t: float,
+    area_floor: float = 0.0,
+    clearance: float = 0.0,
+) -> tuple[StripBoundary, TopologyEvent] | str:
+    """The domain after a sulcus of sheet ``piece`` reached the midline :math:`y = 0`.
+
+    The sheet is mirror symmetric about :math:`y = 0`: a sulcus whose tip comes within the
+    contact distance of the midline meets its mirror image there and cuts the sheet through.
+    The stretch of the edge within half the contact distance of :math:`y = 0` (the thin
+    tissue left between the tip and its image) is removed, widened where the edge stays
+    below ``2 clearance`` until its ends are ``clearance`` apart (a broad trough); the edge
+    on either side drops to the midline at right angles and becomes the edge of a piece of
+    its own, ending on :math:`y = 0`. A piece smaller than ``area_floor`` vanishes. The
+    holes and islands stay where they are.
+    """
+    sheets = list(boundary.sheets)
+    edge = sheets[piece]
+    P, W = edge.points, edge.width
+    reach = float(contact.threshold) if np.isfinite(contact.threshold) else 0.0
+    i = _index_at(P, float(contact.s1))
+    lo, hi = max(1, i - 8), min(len(P) - 1, i + 9)
+    i = lo + int(np.argmin(P[lo:hi, 1]))  # the point nearest the midline around it
+    a = b = i
+    while a - 1 > 0 and P[a - 1, 1] < 0.5 * reach:
+        a -= 1
+    while b + 1 < len(P) - 1 and P[b + 1, 1] < 0.5 * reach:
+        b += 1
+    while P[b, 0] - P[a, 0] < clearance:  # the ends a clearance apart, where still low
+        down_a = P[a - 1, 1] if a - 1 > 0 else np.inf
+        down_b = P[b + 1, 1] if b + 1 < len(P) - 1 else np.inf
+        if min(down_a, down_b) >= 2.0 * clearance:
+            break
+        if down_a <= down_b:
+            a -= 1
+        else:
+            b += 1
+    left = np.vstack([P[:a], [[P[a, 0], 0.0]]])
+    right = np.vstack([[[P[b, 0], 0.0]], P[b + 1 :]])
+    where = P[i]
+    new: list[EdgeCurve] = []
+    kept_area = 0.0
+    gone = []
+    for part, ends in ((left, (edge.ends[0], "bottom")), (right, ("bottom", edge.ends[1]))):
+        if len(part) < 3:
+            gone.append(0.0)
+            continue
+        curve = EdgeCurve(part, W, ends)  # type: ignore[arg-type]
+        area = abs(signed_area(curve.tissue_polygon()))
+        if area < area_floor:
+            gone.append(area)
+            continue
+        new.append(curve)
+        kept_area += area
+    sheets[piece : piece + 1] = new
+    detail = {"distance": float(P[i, 1]), "area": kept_area, "vanished": float(sum(gone))}
+    if not sheets:
+        return "the sheet split at the midline and no piece is left"
+    out = boundary.with_sheets(tuple(sheets))
+    return out, TopologyEvent(t, "sheet split at the midline", float(where[0]), 0.0, detail)
+
+
+def rejoin_pieces(
+    boundary: StripBoundary,
+    first: int,
+    i: int,
+    j: int,
+    t: float,
+    reach: float,
+    area_floor: float = 0.0,
+    clearance: float = 0.0,
+) -> tuple[StripBoundary, TopologyEvent] | str:
+    """The domain after the sheets ``first`` and ``first + 1`` touched across the gap
+    between them (point ``i`` of the one, ``j`` of the other, closer than ``reach``).
+
+    They merge there: the walls are zipped where they stay within ``reach`` of each other,
+    the edge runs across the mouth, and the gap below, closed by the midline, is left as a
+    hole cut by the midline (its top at least ``clearance`` below the new edge), or sealed
+    if smaller than ``area_floor``."""
+    sheets = list(boundary.sheets)
+    A, B = sheets[first], sheets[first + 1]
+    if A.ends[1] != "bottom" or B.ends[0] != "bottom":
+        return "the pieces that touch do not face each other across the midline"
+    P, Q, W = A.points, B.points, A.width
+    a, b = i, j  # zip down the walls (A's towards its end, B's towards its start)
+    while a + 1 < len(P) - 1 and b - 1 > 0 and np.linalg.norm(P[a + 1] - Q[b - 1]) < reach:
+        a, b = a + 1, b - 1
+    while i > 0 and j < len(Q) - 1 and np.linalg.norm(P[i - 1] - Q[j + 1]) < reach:
+        i, j = i - 1, j + 1
+    mid = 0.5 * (P[i] + Q[j])
+    joined = np.vstack([P[:i], mid[None, :], Q[j + 1 :]])
+    # the gap: up B's wall from the midline, across, down A's wall to the midline
+    up, down = Q[:b], P[a + 1 :]
+    if clearance > 0:
+        up = up[: _first_near(up, mid, clearance)]
+        down = down[::-1][: _first_near(down[::-1], mid, clearance)][::-1]
+    gap = np.zeros((0, 2))
+    if len(up) and len(down):
+        gap = np.vstack([up, 0.5 * (up[-1] + down[0])[None, :], down])
+    area = abs(signed_area(gap)) if len(gap) >= 3 else 0.0
+    detail = {"distance": float(np.linalg.norm(P[i] - Q[j])), "area": area}
+    sheets[first : first + 2] = [EdgeCurve(joined, W, (A.ends[0], B.ends[1]))]
+    holes = boundary.holes
+    kind = "pieces rejoined"
+    if len(gap) >= 3 and area >= area_floor:
+        holes = (*holes, BoundaryCurve(gap, hole_mirrors(gap, W)))
+        kind = "pieces rejoined round a hole cut by the midline"
+    out = boundary.with_sheets(tuple(sheets), holes=holes)
+    return out, TopologyEvent(t, kind, float(mid[0]), float(mid[1]), detail)
+
+
+def _first_near(points: NDArray[np.float64], q: NDArray[np.float64], distance: float) -> int:
+    """Index of the first of ``points`` closer than ``distance`` to ``q`` (``len`` if none)."""
+    near = np.flatnonzero(np.linalg.norm(points - q, axis=1) < distance)
+    return int(near[0]) if len(near) else len(points)
 
 
 def closed_contact(
@@ -372,17 +570,24 @@ def split_closed(
 
 
 def open_hole(
-    boundary: StripBoundary, index: int, t: float, clearance: float, island: bool = False
+    boundary: StripBoundary,
+    index: int,
+    t: float,
+    clearance: float,
+    island: bool = False,
+    piece: int = 0,
 ) -> tuple[StripBoundary, TopologyEvent] | str:
     """The domain after hole ``index`` broke through to the outside: the thin tissue between
     it and the edge is gone, and the edge runs into the hole and round it (counterclockwise,
     the tissue on its right as along the edge) and back out. With ``island``: island
     ``index`` rejoins the tissue, the gap between them filled, and the edge runs round the
-    island (clockwise). Both traverse the stored loop backwards."""
+    island (clockwise). Both traverse the stored loop backwards. ``piece`` is the edge of
+    :attr:`StripBoundary.sheets` it reached."""
     hole = boundary.islands[index] if island else boundary.holes[index]
     if not hole.closed:
         return "a hole cut by a mirror reached the edge (not handled)"
-    E, H = boundary.edge.points, hole.points
+    sheet = boundary.sheets[piece]
+    E, H = sheet.points, hole.points
     d, k = cKDTree(H).query(E)
     e = int(np.argmin(d))
     m = int(k[e])
@@ -402,12 +607,13 @@ def open_hole(
     detail = {"distance": float(d[e]), "area": abs(signed_area(H))}
     kind = "island rejoined the tissue" if island else "hole opened to the outside"
     event = TopologyEvent(t, kind, float(where[0]), float(where[1]), detail)
-    new_edge = EdgeCurve(edge, boundary.width)
+    sheets = list(boundary.sheets)
+    sheets[piece] = EdgeCurve(edge, boundary.width, sheet.ends)
     if island:
         islands = boundary.islands[:index] + boundary.islands[index + 1 :]
-        return StripBoundary(new_edge, boundary.holes, islands), event
+        return boundary.with_sheets(tuple(sheets), islands=islands), event
     holes = boundary.holes[:index] + boundary.holes[index + 1 :]
-    return StripBoundary(new_edge, holes, boundary.islands), event
+    return boundary.with_sheets(tuple(sheets), holes=holes), event
 
 
 def _interior_point(loop: NDArray[np.float64]) -> NDArray[np.float64] | None:
@@ -433,11 +639,17 @@ def strip_boundary_problem(boundary: StripBoundary, h_edge: float) -> str | None
     """Why the solver cannot go on with these edges (holes included), or ``None``."""
     from monolayer.freeboundary.remeshing import edge_problem
 
-    problem = edge_problem(boundary.edge)
-    if problem is not None:
-        return problem
-    e = boundary.edge.points
-    for name, h in list(boundary.items())[1:]:
+    for name, sheet in zip(boundary.sheet_names, boundary.sheets, strict=True):
+        problem = edge_problem(sheet)
+        if problem is not None:
+            return problem if name == "edge" else f"{name}: {problem}"
+    sheets = np.vstack([e.points for e in boundary.sheets])
+    names = boundary.sheet_names
+    for n, (a, b) in enumerate(zip(boundary.sheets[:-1], boundary.sheets[1:], strict=True)):
+        d, _ = cKDTree(a.points).query(b.points)
+        if np.min(d) < 0.5 * h_edge:
+            return f"{names[n]} touches {names[n + 1]} (the pieces of the sheet were not rejoined)"
+    for name, h in list(boundary.items())[len(boundary.sheets) :]:
         if loop_crossings(h.points):  # (a cut hole closed along its mirror)
             return f"{name} intersects itself"
         if (
@@ -446,12 +658,13 @@ def strip_boundary_problem(boundary: StripBoundary, h_edge: float) -> str | None
             or np.any(h.points[:, 0] > boundary.width + 1e-9)
         ):
             return f"{name} crossed a mirror line"
-        if np.min(h.points[:, 1]) <= 0:
+        inner = h.points if h.closed else h.points[1:-1]
+        if np.min(inner[:, 1]) <= 0:
             return f"{name} reached the midline y = 0"
-        d, _ = cKDTree(e).query(h.points)
+        d, _ = cKDTree(sheets).query(h.points)
         if np.min(d) < 0.5 * h_edge:
             return f"{name} touches the outer edge (a hole opening to the outside is not handled)"
-    others = [boundary.edge.points, *(h.points for h in boundary.holes)]
+    others = [sheets, *(h.points for h in boundary.holes)]
     for k, island in enumerate(boundary.islands, start=1):
         if island.self_intersects():
             return f"island{k} intersects itself"
@@ -477,19 +690,37 @@ def hole_area_floor(h_edge: float) -> float:
 
 
 #: Contacts of the outer edge that a merge resolves.
-MERGEABLE = ("sulcus closing", "fingers touching", "neck pinching", "mirror x=0", "mirror x=pi/k")
+MERGEABLE = (
+    "sulcus closing",
+    "fingers touching",
+    "neck pinching",
+    "mirror x=0",
+    "mirror x=pi/k",
+    "mirror y=0",
+)
 
 
 @dataclass
 class MergeOnContact:
     """Stop condition of a strip run that changes the topology instead of stopping.
 
-    After every accepted step: a hole smaller than ``hole_area_min`` (default
-    :func:`hole_area_floor`) closes and is removed; else a contact of the outer edge
-    (:func:`~monolayer.freeboundary.contact.detect_contact` with the contact distance
-    :math:`\\delta` = ``merge_distance`` local edge spacings) is resolved by
-    :func:`merge_at_contact` and the run goes on in the new domain. A contact that cannot be
-    resolved stops the run with its diagnosis (the last good state kept).
+    After every accepted step, the first of these that applies is made (one change per
+    step) and the run goes on in the new domain:
+
+    1. a hole, island or piece of the sheet smaller than ``hole_area_min`` (default
+       :func:`hole_area_floor`) closes or vanishes;
+    2. a closed hole whose walls meet pinches or splits (:func:`split_closed`);
+    3. a hole or island within ``h_edge`` of the edge of a piece of the sheet opens to the
+       outside or rejoins the tissue (:func:`open_hole`);
+    4. two pieces of the sheet that touch across the gap between them rejoin
+       (:func:`rejoin_pieces`);
+    5. a contact of a piece's edge with itself or a mirror
+       (:func:`~monolayer.freeboundary.contact.detect_contact` with the contact distance
+       :math:`\\delta` = ``merge_distance`` local edge spacings) is resolved by
+       :func:`merge_at_contact` (a sulcus reaching the midline splits the sheet).
+
+    A contact that cannot be resolved stops the run with its diagnosis (the last good state
+    kept).
 
     Attributes
     ----------
@@ -500,36 +731,52 @@ class MergeOnContact:
     merge_distance: float = 1.0
     max_turn: float | None = 45.0
     hole_area_min: float | None = None
+    arc_ratio: float = 3.0
     events: list[TopologyEvent] = field(default_factory=list)
     last: Any = None
 
     def __call__(self, sim: Any) -> bool | str:
-        from monolayer.freeboundary.contact import detect_contact
-
         h = float(sim.mesh_spec.h_edge)
         curve = sim.disc.edge_curve()
         boundary = curve if isinstance(curve, StripBoundary) else StripBoundary(curve)
         floor = hole_area_floor(h) if self.hole_area_min is None else self.hole_area_min
-        areas = boundary.hole_areas()
-        if areas.size and float(areas.min()) < floor:
-            i = int(np.argmin(areas))
-            c = boundary.holes[i].points.mean(axis=0)
-            event = TopologyEvent(
-                float(sim.t), "hole closed", float(c[0]), float(c[1]), {"area": float(areas[i])}
-            )
-            return self._apply(sim, boundary.without(i), event)
-        islands = boundary.island_areas()
-        if islands.size and float(islands.min()) < floor:
-            i = int(np.argmin(islands))
-            c = boundary.islands[i].points.mean(axis=0)
-            event = TopologyEvent(
-                float(sim.t),
-                "island vanished",
-                float(c[0]),
-                float(c[1]),
-                {"area": float(islands[i])},
-            )
-            return self._apply(sim, boundary.without_island(i), event)
+        t = float(sim.t)
+        for check in (
+            self._small,
+            self._hole_walls,
+            self._reaching_sheets,
+            self._pieces_touching,
+            self._sheet_contacts,
+        ):
+            change = check(boundary, t, h, floor)
+            if isinstance(change, str):
+                return change + "; last good state kept"
+            if change is not None:
+                return self._apply(sim, *change)
+        return False
+
+    def _small(
+        self, boundary: StripBoundary, t: float, h: float, floor: float
+    ) -> tuple[StripBoundary, TopologyEvent] | str | None:
+        """A hole, island or piece of the sheet below the area floor goes."""
+        for kind, areas, curves, without in (
+            ("hole closed", boundary.hole_areas(), boundary.holes, boundary.without),
+            ("island vanished", boundary.island_areas(), boundary.islands, boundary.without_island),
+            ("piece vanished", boundary.piece_areas(), boundary.sheets, boundary.without_piece),
+        ):
+            if areas.size and float(areas.min()) < floor:
+                i = int(np.argmin(areas))
+                if kind == "piece vanished" and len(boundary.sheets) == 1:
+                    return f"the tissue is gone (area {float(areas[i]):.3g}) at t = {t:.6g}"
+                c = curves[i].points.mean(axis=0)
+                event = TopologyEvent(t, kind, float(c[0]), float(c[1]), {"area": float(areas[i])})
+                return without(i), event
+        return None
+
+    def _hole_walls(
+        self, boundary: StripBoundary, t: float, h: float, floor: float
+    ) -> tuple[StripBoundary, TopologyEvent] | None:
+        """A closed hole whose walls meet pinches (one loop left) or splits in two."""
         for k, hole in enumerate(boundary.holes):
             if not hole.closed:
                 continue
@@ -544,41 +791,93 @@ class MergeOnContact:
             holes = boundary.holes[:k] + tuple(kept) + boundary.holes[k + 1 :]
             where = loops[2]
             event = TopologyEvent(
-                float(sim.t),
+                t,
                 f"hole split in {len(kept)}" if len(kept) > 1 else "hole pinched",
                 float(where[0]),
                 float(where[1]),
                 {"distance": d, "area": float(sum(abs(signed_area(c.points)) for c in kept))},
             )
-            return self._apply(sim, StripBoundary(boundary.edge, holes, boundary.islands), event)
-        edge_tree = cKDTree(boundary.edge.points)
-        for k, hole in enumerate(boundary.holes):
-            if hole.closed and float(np.min(edge_tree.query(hole.points)[0])) < h:
-                out = open_hole(boundary, k, float(sim.t), clearance=h)
-                if isinstance(out, str):
-                    return f"hole{k + 1} at t = {float(sim.t):.6g}: {out}; last good state kept"
-                return self._apply(sim, *out)
-        for k, island in enumerate(boundary.islands):
-            if float(np.min(edge_tree.query(island.points)[0])) < h:
-                out = open_hole(boundary, k, float(sim.t), clearance=h, island=True)
-                if isinstance(out, str):
-                    return f"island{k + 1} at t = {float(sim.t):.6g}: {out}; last good state kept"
-                return self._apply(sim, *out)
-        res = detect_contact(
-            boundary.edge.points,
-            boundary.width,
-            rel_distance=self.merge_distance,
-            max_turn=self.max_turn,
-        )
-        self.last = res
-        if not res.contact:
-            return False
-        if res.kind not in MERGEABLE:
-            return res.describe(float(sim.t)) + "; last good state kept"
-        out = merge_at_contact(boundary, res, float(sim.t), area_floor=floor, clearance=h)
-        if isinstance(out, str):
-            return f"{res.describe(float(sim.t))}: {out}; last good state kept"
-        return self._apply(sim, *out)
+            return boundary.with_sheets(boundary.sheets, holes=holes), event
+        return None
+
+    def _reaching_sheets(
+        self, boundary: StripBoundary, t: float, h: float, floor: float
+    ) -> tuple[StripBoundary, TopologyEvent] | str | None:
+        """A hole (closed) or island within ``h`` of a piece's edge opens or rejoins."""
+        trees = [cKDTree(e.points) for e in boundary.sheets]
+
+        def nearest(points: NDArray[np.float64]) -> tuple[int, float]:
+            gaps = [float(np.min(tree.query(points)[0])) for tree in trees]
+            return int(np.argmin(gaps)), min(gaps)
+
+        for island, curves in ((False, boundary.holes), (True, boundary.islands)):
+            for k, c in enumerate(curves):
+                if island or c.closed:
+                    piece, gap = nearest(c.points)
+                    if gap < h:
+                        out = open_hole(boundary, k, t, clearance=h, island=island, piece=piece)
+                        name = f"island{k + 1}" if island else f"hole{k + 1}"
+                        return f"{name} at t = {t:.6g}: {out}" if isinstance(out, str) else out
+        return None
+
+    def _pieces_touching(
+        self, boundary: StripBoundary, t: float, h: float, floor: float
+    ) -> tuple[StripBoundary, TopologyEvent] | str | None:
+        """Neighbouring pieces of the sheet whose edges meet across the gap between them
+        (the arc through the gap longer than ``arc_ratio`` times the distance: not the two
+        ends next to each other on the midline, which a split leaves about a sulcus tip's
+        width apart)."""
+        sheets = boundary.sheets
+        for n in range(len(sheets) - 1):
+            A, B = sheets[n].points, sheets[n + 1].points
+            spacing = float(np.median(np.linalg.norm(np.diff(np.vstack([A, B]), axis=0), axis=1)))
+            reach = self.merge_distance * spacing
+            d, j = cKDTree(B).query(A, distance_upper_bound=reach)
+            s_a = sheets[n].arclength()
+            s_b = sheets[n + 1].arclength()
+            i = np.flatnonzero(np.isfinite(d))
+            if not len(i):
+                continue
+            jj = j[i]
+            through_gap = (s_a[-1] - s_a[i]) + float(B[0, 0] - A[-1, 0]) + s_b[jj]
+            ok = through_gap > np.maximum(self.arc_ratio * d[i], 4.0 * spacing)
+            if np.any(ok):
+                m = int(np.argmin(np.where(ok, d[i], np.inf)))
+                return rejoin_pieces(
+                    boundary, n, int(i[m]), int(jj[m]), t, reach, floor, clearance=h
+                )
+            if float(B[0, 0] - A[-1, 0]) < 0.25 * reach:  # (the ends would cross)
+                return (
+                    f"the gap between {boundary.sheet_names[n]} and "
+                    f"{boundary.sheet_names[n + 1]} closed at the midline at t = {t:.6g} "
+                    "(not handled)"
+                )
+        return None
+
+    def _sheet_contacts(
+        self, boundary: StripBoundary, t: float, h: float, floor: float
+    ) -> tuple[StripBoundary, TopologyEvent] | str | None:
+        """A contact of a piece's edge with itself or with a mirror line."""
+        from monolayer.freeboundary.contact import detect_contact
+
+        for k, sheet in enumerate(boundary.sheets):
+            res = detect_contact(
+                sheet.points,
+                boundary.width,
+                rel_distance=self.merge_distance,
+                max_turn=self.max_turn,
+                ends=sheet.ends,
+            )
+            if k == 0:
+                self.last = res
+            if not res.contact:
+                continue
+            where = "" if k == 0 else f" ({boundary.sheet_names[k]})"
+            if res.kind not in MERGEABLE:
+                return res.describe(t) + where
+            out = merge_at_contact(boundary, res, t, area_floor=floor, clearance=h, piece=k)
+            return f"{res.describe(t)}{where}: {out}" if isinstance(out, str) else out
+        return None
 
     def _apply(self, sim: Any, new: StripBoundary, event: TopologyEvent) -> bool | str:
         failed = sim.change_topology(new, event.to_dict())

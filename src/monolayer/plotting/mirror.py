@@ -45,7 +45,8 @@ def mirrored_polyline(
     ----------
     points : (P, 2) array
         Curve from the mirror :math:`x = 0` to the mirror :math:`x = W` (e.g. the edge),
-        optionally followed by the holes' edges after rows of NaN (each drawn apart).
+        optionally followed by the edges of holes, islands and pieces of the sheet after
+        rows of NaN (each drawn apart; so is an edge ending on the midline y = 0).
     width : float
         Half-cell width :math:`W`.
     copies : iterable of int
@@ -59,20 +60,27 @@ def mirrored_polyline(
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
     copies = list(copies)
     gaps = np.flatnonzero(np.isnan(pts[:, 0]))
-    if gaps.size:
-        # the edge, then the holes' edges after rows of NaN (a run through topology
-        # changes): the edge's images joined, each hole's images apart
+    tol = 1e-9 * max(1.0, width)
+    on_midline = bool(len(pts)) and (abs(pts[0, 1]) < tol or abs(pts[-1, 1]) < tol)
+    if gaps.size or on_midline:
+        # the edge, then the edges of the holes, islands and further pieces of the sheet
+        # after rows of NaN (a run through topology changes): the images of an edge from
+        # x = 0 to x = W joined, those of every other curve apart (a piece of the sheet
+        # ends on the midline y = 0, its images meet only at the mirror it ends on)
         pieces = [p[1:] if i else p for i, p in enumerate(np.split(pts, gaps))]
-        out = [mirrored_polyline(pieces[0], width, copies)]
-        tol = 1e-9 * max(1.0, width)
-        for hole in pieces[1:]:
-            on_mirror = [
+        first = pieces[0]
+        spans = abs(first[0, 1]) >= tol and abs(first[-1, 1]) >= tol
+        out = [mirrored_polyline(first, width, copies)] if spans else []
+        for hole in pieces if not spans else pieces[1:]:
+            ends_on = [
                 abs(hole[0, 0] - x) < tol and abs(hole[-1, 0] - x) < tol for x in (0.0, width)
             ]
-            if not any(on_mirror):  # a closed hole: draw its closing segment too
+            ends_on.append(abs(hole[0, 1]) < tol or abs(hole[-1, 1]) < tol)
+            if not any(ends_on):  # a closed hole: draw its closing segment too
                 hole = np.vstack([hole, hole[:1]])
             for j in copies:
-                out += [np.full((1, 2), np.nan), mirrored_polyline(hole, width, [j])]
+                image = np.column_stack([mirror_image(hole[:, 0], width, j), hole[:, 1]])
+                out += [np.full((1, 2), np.nan), image] if out else [image]
         return np.concatenate(out)
     parts = []
     for j in copies:
