@@ -158,3 +158,20 @@ def test_a_retracting_sheet_splits_at_its_trough_and_goes_on() -> None:
     jump = float(before.area[-1] - after.area[0])
     rate = float(-(after.area[1] - after.area[0]) / (after.t[1] - after.t[0]))
     assert abs(jump - rate * float(after.t[0] - before.t[-1])) < 0.01
+
+
+def test_a_rupture_height_splits_the_sheet_where_it_is_that_thin() -> None:
+    """With ``rupture_height`` the split comes where the edge is that close to the midline,
+    whatever the mesh; without it, only within the merge distance (one local spacing)."""
+    edge = _sulcus_edge(depth=0.96)  # the tip 0.04 above the midline
+    boundary = StripBoundary(edge)
+    args = (boundary, 1.0, 0.05, 0.01)
+    assert MergeOnContact(max_turn=None)._sheet_contacts(*args) is None
+    assert MergeOnContact(max_turn=None, rupture_height=0.03)._sheet_contacts(*args) is None
+    new, event = MergeOnContact(max_turn=None, rupture_height=0.05)._sheet_contacts(*args)
+    assert event.kind == "sheet split at the midline"
+    assert event.x == pytest.approx(2.0, abs=0.005)
+    assert [s.ends for s in new.sheets] == [("left", "bottom"), ("bottom", "right")]
+    # the tissue below the rupture height at the tip is what goes
+    lost = abs(signed_area(edge.tissue_polygon())) - new.piece_areas().sum()
+    assert 0 < lost < 0.05 * (new.pieces[0].points[0, 0] - new.edge.points[-1, 0]) + 1e-3

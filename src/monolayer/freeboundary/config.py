@@ -224,6 +224,12 @@ class ContactTable(Table):
     merge_distance: float = option(
         1.0, "merge: parts of the edge closer than this many local edge spacings", positive
     )
+    rupture_height: float = option(
+        0.0,
+        "merge: the sheet splits where its edge comes this close to the midline y = 0\n"
+        "# (a length of the model, e.g. a cell size; 0: at the merge distance)",
+        nonnegative,
+    )
     stop: bool = option(
         True, 'false: record contacts and go on (the same as mode = "record")', shown=False
     )

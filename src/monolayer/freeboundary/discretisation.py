@@ -74,7 +74,8 @@ class Discretisation:
         pieces: Sequence[EdgeCurve] = (),
     ) -> None:
         t0 = time.perf_counter()
-        shaped = bool(holes) or bool(islands) or bool(pieces)
+        # (a StripBoundary also for one piece of a sheet split at its midline: its ends)
+        shaped = bool(holes) or bool(islands) or bool(pieces) or not edge.spans
         self.edge0 = (
             StripBoundary(edge, tuple(holes), tuple(islands), tuple(pieces)) if shaped else edge
         )

@@ -233,7 +233,8 @@ class MeshedRun:
             return Boundary.unpack(points, self.geometry.mirror_angles)
         if np.any(np.isnan(points[:, 0])):
             return StripBoundary.unpack(points, self.width)
-        return EdgeCurve(points, self.width)
+        edge = EdgeCurve.between_mirrors(points, self.width)
+        return edge if edge.spans else StripBoundary(edge)
 
     def _edge_problem(self, curve: EdgeCurve | Boundary) -> str | None:
         """Why the solver cannot go on with this edge, or ``None``."""

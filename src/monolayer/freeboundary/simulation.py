@@ -106,7 +106,11 @@ def _contact_condition(cfg: RunConfig, shaped: bool) -> Callable[[Simulation], b
     if mode == "merge" and not shaped:
         # no kink stop: a sharpening sulcus is resolved by the curvature-graded remesh until
         # its walls merge (Fig. 4f: a 92-degree kink at t = 109.65, then sealed from 111.1)
-        return MergeOnContact(merge_distance=float(table.merge_distance), max_turn=None)
+        return MergeOnContact(
+            merge_distance=float(table.merge_distance),
+            max_turn=None,
+            rupture_height=float(table.rupture_height),
+        )
     # (discs and rings stop at a contact: their topology changes are not implemented)
     return (ShapedContactStop if shaped else ContactStop)(
         rel_distance=float(table.rel_distance),

@@ -717,7 +717,12 @@ class MergeOnContact:
     5. a contact of a piece's edge with itself or a mirror
        (:func:`~monolayer.freeboundary.contact.detect_contact` with the contact distance
        :math:`\\delta` = ``merge_distance`` local edge spacings) is resolved by
-       :func:`merge_at_contact` (a sulcus reaching the midline splits the sheet).
+       :func:`merge_at_contact` (a sulcus reaching the midline splits the sheet; with
+       ``rupture_height > 0`` the sheet splits where its half-thickness at the midline, the
+       height of its edge, falls below ``rupture_height`` instead, a length of the model
+       independent of the mesh: a dewetting sheet thins towards the midline without
+       reaching it in finite time, and a split at the merge distance would come at a time
+       set by the mesh).
 
     A contact that cannot be resolved stops the run with its diagnosis (the last good state
     kept).
@@ -732,6 +737,7 @@ class MergeOnContact:
     max_turn: float | None = 45.0
     hole_area_min: float | None = None
     arc_ratio: float = 3.0
+    rupture_height: float = 0.0
     events: list[TopologyEvent] = field(default_factory=list)
     last: Any = None
 
@@ -861,6 +867,11 @@ class MergeOnContact:
         from monolayer.freeboundary.contact import detect_contact
 
         for k, sheet in enumerate(boundary.sheets):
+            if self.rupture_height > 0:
+                thin = self._thinnest(sheet)
+                if thin is not None:
+                    out = split_at_midline(boundary, k, thin, t, floor, clearance=h)
+                    return f"{thin.describe(t)}: {out}" if isinstance(out, str) else out
             res = detect_contact(
                 sheet.points,
                 boundary.width,
@@ -870,7 +881,7 @@ class MergeOnContact:
             )
             if k == 0:
                 self.last = res
-            if not res.contact:
+            if not res.contact or (res.kind == "mirror y=0" and self.rupture_height > 0):
                 continue
             where = "" if k == 0 else f" ({boundary.sheet_names[k]})"
             if res.kind not in MERGEABLE:
@@ -878,6 +889,31 @@ class MergeOnContact:
             out = merge_at_contact(boundary, res, t, area_floor=floor, clearance=h, piece=k)
             return f"{res.describe(t)}{where}: {out}" if isinstance(out, str) else out
         return None
+
+    def _thinnest(self, sheet: EdgeCurve) -> Any:
+        """The lowest point of ``sheet`` below ``rupture_height`` (away from its ends on the
+        midline by ``arc_ratio`` times its height) as a midline contact, or ``None``."""
+        from monolayer.freeboundary.contact import ContactResult
+
+        P, s = sheet.points, sheet.arclength()
+        arc = np.full(len(P), np.inf)
+        if sheet.ends[0] == "bottom":
+            arc = np.minimum(arc, s)
+        if sheet.ends[1] == "bottom":
+            arc = np.minimum(arc, s[-1] - s)
+        low = (P[:, 1] < self.rupture_height) & (arc > self.arc_ratio * P[:, 1])
+        low[[0, -1]] = False
+        if not np.any(low):
+            return None
+        i = int(np.flatnonzero(low)[np.argmin(P[low, 1])])
+        return ContactResult(
+            "mirror y=0",
+            float(P[i, 1]),
+            float(P[i, 0]),
+            float(P[i, 1]),
+            float(s[i]),
+            threshold=2.0 * self.rupture_height,
+        )
 
     def _apply(self, sim: Any, new: StripBoundary, event: TopologyEvent) -> bool | str:
         failed = sim.change_topology(new, event.to_dict())
