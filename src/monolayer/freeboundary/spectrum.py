@@ -100,7 +100,7 @@ def edge_envelope(
     width
         Half-cell width :math:`W`.
     n_grid
-        Number of grid intervals :math:`M` (default ``max(1024, 4 N)``).
+        Number of grid intervals :math:`M` (default: 1024, or 4 per chord if more).
 
     Returns
     -------
