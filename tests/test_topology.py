@@ -263,3 +263,26 @@ def test_island_next_to_the_edge_rejoins_the_tissue() -> None:
     tissue = lambda c: abs(signed_area(np.vstack([c.edge.points, [[W, 0], [0, 0]]])))  # noqa: E731
     assert tissue(new) - tissue(b) == pytest.approx(np.pi * 0.25, rel=0.03)
     assert not new.edge.self_intersects()
+
+
+def test_two_holes_that_meet_merge_into_one() -> None:
+    """Two clockwise circles 0.02 apart: one hole is left, running round both (clockwise,
+    simple), with nearly their summed area; the mesh has one hole, normal into it."""
+    from monolayer.freeboundary.topology import MergeOnContact
+
+    edge = EdgeCurve.cosine(0.5, 0.0, mean=3.0)
+    th = np.linspace(0, 2 * np.pi, 160, endpoint=False)
+    circle = np.column_stack([np.cos(th), -np.sin(th)])  # clockwise
+    a = BoundaryCurve(np.array([2.0, 1.5]) + 0.5 * circle, None)
+    b = BoundaryCurve(np.array([3.02, 1.5]) + 0.5 * circle, None)
+    boundary = StripBoundary(edge, (a, b))
+    new, event = MergeOnContact()._holes_meeting(boundary, 1.0, 0.05, 0.01)
+    assert event.kind == "holes merged"
+    assert event.x == pytest.approx(2.51, abs=0.01)
+    (hole,) = new.holes
+    assert signed_area(hole.points) < 0 and not hole.self_intersects()
+    total = 2 * np.pi * 0.25
+    assert abs(signed_area(hole.points)) == pytest.approx(total, rel=0.01)
+    d = Discretisation(new.edge, Parameters(2.0, 1.0, -1.0), MeshSpec(0.05, 0.2), holes=new.holes)
+    tissue = abs(signed_area(np.vstack([edge.points, [[W, 0.0], [0.0, 0.0]]])))
+    assert d.area() == pytest.approx(tissue - abs(signed_area(hole.points)), rel=1e-3)

@@ -28,8 +28,10 @@ is a mirror line of each) and vanish below the area threshold; two neighbouring 
 edges touch across the gap between them rejoin (:func:`rejoin_pieces`), the gap below the
 contact left as a hole cut by the midline.
 
-Not handled (the run stops with a diagnosis): two holes, or a hole and an island, that
-touch; an island at a mirror line; a hole cut by a mirror that reaches the edge; the gap
+Two closed holes that meet merge into one (:func:`merge_holes`).
+
+Not handled (the run stops with a diagnosis): a hole and an island that touch; a hole cut by
+a mirror that meets another hole or reaches the edge; an island at a mirror line; the gap
 between two pieces closing at the midline itself.
 """
 
@@ -52,6 +54,7 @@ __all__ = [
     "TopologyEvent",
     "hole_mirrors",
     "merge_at_contact",
+    "merge_holes",
     "rejoin_pieces",
     "split_at_midline",
     "strip_boundary_problem",
@@ -616,6 +619,43 @@ def open_hole(
     return boundary.with_sheets(tuple(sheets), holes=holes), event
 
 
+def merge_holes(
+    boundary: StripBoundary, a: int, b: int, t: float, clearance: float
+) -> tuple[StripBoundary, TopologyEvent] | str:
+    """The domain after the closed holes ``a`` and ``b`` met: the tissue bridge between
+    them goes and one hole is left, its edge running round both (clockwise: round ``a``
+    from just after the gap to just before it, then round ``b`` the same way); the points
+    of both within ``clearance`` of the contact are dropped."""
+    A, B = boundary.holes[a], boundary.holes[b]
+    if not (A.closed and B.closed):
+        return "a hole cut by a mirror met another hole (not handled)"
+    P, Q = A.points, B.points
+    d, k = cKDTree(Q).query(P)
+    i = int(np.argmin(d))
+    j = int(k[i])
+    where = 0.5 * (P[i] + Q[j])
+
+    def round_from_gap(loop: NDArray[np.float64], m: int) -> NDArray[np.float64]:
+        """``loop`` from just after the contact point ``m`` round to just before it."""
+        ring = np.roll(loop, -m, axis=0)
+        keep = np.linalg.norm(ring - where, axis=1) >= clearance
+        keep[0] = False
+        if not np.any(keep):
+            return ring[:0]
+        first = int(np.argmax(keep))
+        last = len(ring) - 1 - int(np.argmax(keep[::-1]))
+        return ring[first : last + 1]
+
+    merged = np.vstack([round_from_gap(P, i), round_from_gap(Q, j)])
+    if len(merged) < 3:
+        return "the holes are too small to merge"
+    hole = BoundaryCurve(merged, None)
+    holes = [h for n, h in enumerate(boundary.holes) if n not in (a, b)]
+    detail = {"distance": float(d[i]), "area": abs(signed_area(merged))}
+    event = TopologyEvent(t, "holes merged", float(where[0]), float(where[1]), detail)
+    return boundary.with_sheets(boundary.sheets, holes=(*holes, hole)), event
+
+
 def _interior_point(loop: NDArray[np.float64]) -> NDArray[np.float64] | None:
     """A point inside the polygon ``loop`` (closed implicitly), or ``None`` if degenerate."""
     from matplotlib.path import Path
@@ -680,7 +720,7 @@ def strip_boundary_problem(boundary: StripBoundary, h_edge: float) -> str | None
         for b in range(a + 1, len(boundary.holes)):
             d, _ = cKDTree(boundary.holes[a].points).query(boundary.holes[b].points)
             if np.min(d) < 0.5 * h_edge:
-                return f"hole{a + 1} touches hole{b + 1} (merging holes is not handled)"
+                return f"hole{a + 1} touches hole{b + 1} (they were not merged)"
     return None
 
 
@@ -709,7 +749,8 @@ class MergeOnContact:
 
     1. a hole, island or piece of the sheet smaller than ``hole_area_min`` (default
        :func:`hole_area_floor`) closes or vanishes;
-    2. a closed hole whose walls meet pinches or splits (:func:`split_closed`);
+    2. a closed hole whose walls meet pinches or splits (:func:`split_closed`); two closed
+       holes within ``h_edge`` of each other merge (:func:`merge_holes`);
     3. a hole or island within ``h_edge`` of the edge of a piece of the sheet opens to the
        outside or rejoins the tissue (:func:`open_hole`);
     4. two pieces of the sheet that touch across the gap between them rejoin
@@ -750,6 +791,7 @@ class MergeOnContact:
         for check in (
             self._small,
             self._hole_walls,
+            self._holes_meeting,
             self._reaching_sheets,
             self._pieces_touching,
             self._sheet_contacts,
@@ -804,6 +846,23 @@ class MergeOnContact:
                 {"distance": d, "area": float(sum(abs(signed_area(c.points)) for c in kept))},
             )
             return boundary.with_sheets(boundary.sheets, holes=holes), event
+        return None
+
+    def _holes_meeting(
+        self, boundary: StripBoundary, t: float, h: float, floor: float
+    ) -> tuple[StripBoundary, TopologyEvent] | str | None:
+        """Two closed holes within ``h`` of each other merge."""
+        holes = boundary.holes
+        for a in range(len(holes)):
+            tree = cKDTree(holes[a].points)
+            for b in range(a + 1, len(holes)):
+                if float(np.min(tree.query(holes[b].points)[0])) < h:
+                    out = merge_holes(boundary, a, b, t, clearance=h)
+                    return (
+                        f"hole{a + 1} and hole{b + 1} at t = {t:.6g}: {out}"
+                        if isinstance(out, str)
+                        else out
+                    )
         return None
 
     def _reaching_sheets(
