@@ -42,7 +42,8 @@ def run_spectrum(args: argparse.Namespace) -> int:
     source = run_dir / TIMESERIES
     if not source.is_file():
         raise ValueError(f"no {TIMESERIES} in {str(run_dir)!r} (not a run folder?)")
-    out = check_output_file(args.out or str(run_dir / PICTURE), "--out")
+    out = Path(args.out) if args.out is not None else run_dir / PICTURE
+    check_output_file(str(out), "--out")
     with xr.open_dataset(source, engine="h5netcdf") as ds:
         ds = ds.load()
     kind = ds.attrs.get("geometry_kind")

@@ -226,7 +226,7 @@ def edge_spectrum(
         a = np.zeros(n + 1)
         a[: min(n, M) + 1] = c[: min(n, M) + 1]
     a[0] /= 2.0
-    return m * (np.pi / W), a
+    return (m * (np.pi / W)).astype(np.float64), np.asarray(a, dtype=np.float64)
 
 
 def _check_strip(dataset: xr.Dataset) -> float:
