@@ -140,6 +140,21 @@ def test_cache_round_trip(tmp_path: Path) -> None:
     assert other.key() != spec.key()
 
 
+def test_contact_mode_is_part_of_the_run() -> None:
+    """A run through topology changes passes [contact] mode = "merge" to its config and has
+    its own key; a run without a contact check keeps its dict (its cache key)."""
+    from dataclasses import replace
+
+    off = RunSpec(8.0, 1.5, -1.4, k=0.4, amplitude=0.01, t_end=1.0)
+    merge = replace(off, contact="merge")
+    assert "contact" not in off.to_dict() and "contact" not in off.config()
+    assert merge.config()["contact"] == {"mode": "merge"}
+    assert merge.key() != off.key() != replace(off, contact="stop").key()
+    assert "topology" in merge.label()
+    with pytest.raises(ValueError, match="contact"):
+        replace(off, contact="merged")
+
+
 def test_random_modes_are_part_of_the_run() -> None:
     """A run seeded with random modes passes them to the config and has its own key; a
     single-mode run's dict has no random-mode keys (its cache key does not change)."""

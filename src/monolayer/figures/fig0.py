@@ -52,6 +52,11 @@ def compute(ctx: Context) -> dict:
         random_modes=RANDOM_MODES,
         random_amplitude=RANDOM_AMPLITUDE,
         seed=SEED,
+        # through the changes of topology (troughs sealed at the mirrors, sulci closing,
+        # holes, the sheet split at its midline) to 18 h, with the time stepping of
+        # examples/fig0.toml (rtol = 1e-4, at most 2 time units a step)
+        contact="merge",
+        **({} if ctx.quick else {"rtol": 1e-4, "dt_max": 2.0}),
     )
     rec = ctx.run(spec)
     return {

@@ -44,6 +44,10 @@ RECORD_VERSION = 4
 SOLVER_CALLS = {"count": 0}
 
 
+#: ``RunSpec.contact`` values.
+CONTACT_MODES = ("off", "merge", "stop")
+
+
 @dataclass(frozen=True)
 class RunSpec:
     """Inputs of one free-boundary run (everything that changes its result).
@@ -79,6 +83,10 @@ class RunSpec:
         ``seed`` (the ``[initial]`` keys of a configuration); 0: the single mode only.
     random_amplitude : float
     seed : int
+    contact : {"off", "merge", "stop"}
+        The ``[contact]`` mode: ``"off"`` runs until the solver's own checks stop it;
+        ``"merge"`` goes on through the changes of topology (holes, islands, the sheet
+        split at its midline); ``"stop"`` stops at the first contact.
     """
 
     Lambda: float
@@ -99,6 +107,11 @@ class RunSpec:
     random_modes: int = 0
     random_amplitude: float = 0.0
     seed: int = 0
+    contact: str = "off"
+
+    def __post_init__(self) -> None:
+        if self.contact not in CONTACT_MODES:
+            raise ValueError(f"contact must be one of {CONTACT_MODES}, got {self.contact!r}")
 
     @property
     def params(self) -> Parameters:
@@ -126,6 +139,7 @@ class RunSpec:
                 "wall_time_limit": self.wall_time_limit or 0.0,
             },
             "output": {"n_outputs": self.n_out},
+            **({"contact": {"mode": self.contact}} if self.contact != "off" else {}),
         }
 
     def _random(self) -> dict[str, Any]:
@@ -146,6 +160,8 @@ class RunSpec:
         for name in ("random_modes", "random_amplitude", "seed"):
             d.pop(name)
         d.update(self._random())
+        if self.contact == "off":  # (the runs without a contact check keep their keys)
+            d.pop("contact")
         return d
 
     def key(self) -> str:
@@ -167,9 +183,10 @@ class RunSpec:
             if self.random_modes
             else ""
         )
+        merge = ", through topology changes" if self.contact == "merge" else ""
         return (
             f"Lambda={self.Lambda:g}, beta={self.beta:g}, alpha={self.alpha:g}, k={self.k:g}"
-            f"{noise}, t_end={self.t_end:g}"
+            f"{noise}, t_end={self.t_end:g}{merge}"
         )
 
 
@@ -303,7 +320,9 @@ def run_simulation(spec: RunSpec) -> RunRecord:
                 pass
 
     try:
-        sim = Simulation.from_config(spec.config(), contact=False)
+        sim = Simulation.from_config(
+            spec.config(), contact=False if spec.contact == "off" else None
+        )
         sim.add_callback("figure-fields", grab)
         outs = np.union1d(spec.output_times, snaps[(snaps > 0) & (snaps <= spec.t_end)])
         res = sim.run(spec.t_end, output_times=outs)
