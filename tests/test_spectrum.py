@@ -143,8 +143,31 @@ def test_outer_edge_first_curve_and_incomplete_edges():
     hole = np.array([[3.0, 0.5], [3.1, 0.4], [3.0, 0.3], [2.9, 0.4]])
     packed = np.vstack([edge, [[np.nan, np.nan]], hole])
     np.testing.assert_array_equal(outer_edge(packed, W), edge)
-    ends_on_axis = np.vstack([edge[:-3], [[edge[-4, 0], 0.0]]])
-    assert outer_edge(ends_on_axis, W) is None
+    ends_inside = edge[: len(edge) // 2]
+    assert outer_edge(ends_inside, W) is None
+
+
+def test_a_sheet_split_at_its_midline_is_a_profile_with_gaps_at_height_zero():
+    """Two pieces ending on y = 0: one P2 profile from x = 0 to W (odd length, the gap at
+    height 0), whose spectrum is that of the height with the gap filled by zeros."""
+    edge = p2_points(40, {0: 1.0, 2: 0.3})
+    x, y = edge[:, 0], edge[:, 1]
+    # each piece drops to y = 0 along one vertical P2 element (as the solver's pieces)
+    left = np.vstack([edge[:31], [[x[30], 0.5 * y[30]], [x[30], 0.0]]])
+    right = np.vstack([[[x[50], 0.0], [x[50], 0.5 * y[50]]], edge[50:]])
+    packed = np.vstack([left, [[np.nan, np.nan]], right])
+    profile = outer_edge(packed, W)
+    assert len(profile) % 2 == 1 and profile[0, 0] == 0 and profile[-1, 0] == W
+    gap = (profile[:, 0] > x[30]) & (profile[:, 0] < x[50])
+    assert np.all(profile[gap, 1] == 0)
+    # against the spectrum of the profile with the gap's heights set to zero on a fine grid
+    fine = np.linspace(0, W, 20001)
+    h = np.interp(fine, x, y)
+    h[(fine > x[30]) & (fine < x[50])] = 0.0
+    _, a = edge_spectrum(profile, W, 6)
+    for m in range(7):
+        ref = (2 / W) * np.trapezoid(h * np.cos(m * np.pi * fine / W), fine) / (2 if m == 0 else 1)
+        assert a[m] == pytest.approx(ref, abs=2e-3)
 
 
 def three_fingers(amplitude: float, n: int = 4001) -> np.ndarray:

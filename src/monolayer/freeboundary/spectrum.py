@@ -63,22 +63,48 @@ _SUBDIVISIONS = 8
 
 
 def outer_edge(points: ArrayLike, width: float, *, rtol: float = 1e-8) -> NDArray | None:
-    """The outer edge: the first curve of the stored points, if it spans the half-cell.
+    """The outer edge as a height profile from :math:`x = 0` to :math:`x = W`, or ``None``.
 
-    After changes of topology the stored points hold the edge, then each hole's and
-    island's curve, separated by rows of NaN; the first curve is the edge from the mirror
-    :math:`x = 0`. It is returned when it ends on the mirror :math:`x = W` (both ends within
-    ``rtol * max(1, W)`` of the mirrors), ``None`` otherwise (an edge that ends elsewhere,
-    e.g. on :math:`y = 0`, has no cosine series on the half-cell).
+    After changes of topology the stored points hold the edge, then the curves of the
+    further pieces of the sheet, holes and islands, separated by rows of NaN. When the first
+    curve runs from the mirror :math:`x = 0` to the mirror :math:`x = W` (both ends within
+    ``rtol * max(1, W)`` of them) it is the outer edge. Once the sheet has split at its
+    midline the first curve ends on :math:`y = 0`: the profile is then the edges of all the
+    pieces (the curves with an end on :math:`y = 0`) in the order of :math:`x`, joined
+    along :math:`y = 0` across the gaps between them (height 0: no tissue), each gap given a
+    midpoint so that the P2 vertex, midpoint alternation is kept. ``None`` for a first curve
+    that ends anywhere else.
     """
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
     gaps = np.flatnonzero(np.isnan(pts).any(axis=1))
-    if gaps.size:
-        pts = pts[: gaps[0]]
+    chunks = [c[1:] if i else c for i, c in enumerate(np.split(pts, gaps))] if gaps.size else [pts]
+    first = chunks[0]
     tol = rtol * max(1.0, float(width))
-    if len(pts) < 2 or abs(pts[0, 0]) > tol or abs(pts[-1, 0] - width) > tol:
+    if len(first) < 2:
         return None
-    return pts
+    if abs(first[0, 0]) <= tol and abs(first[-1, 0] - width) <= tol:
+        return first
+
+    def on_midline(c: NDArray[np.float64]) -> bool:
+        return len(c) >= 2 and (abs(c[0, 1]) <= tol or abs(c[-1, 1]) <= tol)
+
+    if not on_midline(first):
+        return None
+    sheets = sorted((c for c in chunks if on_midline(c)), key=lambda c: float(c[0, 0]))
+    corner = np.array([[0.0, 0.0]])
+    rows: list[NDArray[np.float64]] = []
+    at = corner[0] if abs(sheets[0][0, 0]) > tol else None  # (the tissue left x = 0)
+    for c in sheets:
+        if at is not None:  # across the gap from the last end on y = 0
+            rows += [at[None, :], [[0.5 * (at[0] + c[0, 0]), 0.0]]]
+        rows.append(c[:-1] if abs(c[-1, 1]) <= tol else c)
+        at = c[-1] if abs(c[-1, 1]) <= tol else None
+    if at is not None:
+        rows += [at[None, :], [[0.5 * (at[0] + width), 0.0]], [[float(width), 0.0]]]
+    profile = np.vstack(rows)
+    if abs(profile[0, 0]) > tol or abs(profile[-1, 0] - width) > tol:
+        return None
+    return profile
 
 
 def edge_envelope(
@@ -269,7 +295,8 @@ def spectrum_history(dataset: xr.Dataset, n_modes: int | None = None) -> xr.Data
     -------
     xarray.DataArray
         Dimensions ``(t, m)``, coordinate ``wavenumber`` :math:`m\\pi/W` on ``m``; NaN at the
-        times whose outer edge does not span the half-cell (:func:`outer_edge`).
+        times without an outer edge profile (:func:`outer_edge`; a sheet split at its
+        midline has one, its gaps at height 0).
     """
     W = _check_strip(dataset)
     edges = _outer_edges(dataset, W)
