@@ -291,3 +291,30 @@ def test_snapshot_panel_true_aspect_zoom_with_inset() -> None:
     assert ins.get_ylim()[0] == 0.0 and ins.get_ylim()[1] >= height
     assert len(ins.patches) == 1  # the rectangle marking the zoom
     plt.close(fig)
+
+
+def test_fig0_gallery_run_is_the_example_run(tmp_path) -> None:
+    """One source for Fig. 0: in full mode the gallery's run has the configuration of
+    ``monolayer simulate examples/fig0.toml`` (parameters, seed, mesh, stepping, output
+    times, merge through the changes of topology), so both stop at the same time."""
+    from monolayer.figures import fig0
+    from monolayer.figures.context import Context
+    from monolayer.freeboundary.config import load_config
+
+    example = load_config(Path(__file__).parents[1] / "examples" / "fig0.toml")
+    spec = fig0.run_spec(Context(quick=False, nonlinear=True, cache=RunCache(tmp_path)))
+    mine = load_config(spec.config())
+    for key in ("Lambda", "beta", "alpha", "Ca"):
+        assert getattr(mine.params, key) == pytest.approx(getattr(example.params, key)), key
+    assert (mine.initial.k, mine.initial.amplitude) == (example.initial.k, 0.0)
+    for key in ("random_modes", "random_amplitude", "seed"):
+        assert getattr(mine.initial, key) == getattr(example.initial, key), key
+    assert mine.mesh_spec == example.mesh_spec
+    for key in ("rtol", "atol", "dt_max", "stepper"):
+        assert getattr(mine.time, key) == getattr(example.time, key), key
+    assert spec.t_end == pytest.approx(example.t_end, rel=1e-12)
+    np.testing.assert_allclose(spec.output_times, example.output_times(), rtol=1e-12)
+    assert (mine.contact.mode, mine.contact.merge_distance) == (
+        example.contact.mode,
+        example.contact.merge_distance,
+    )

@@ -24,6 +24,7 @@ from matplotlib.figure import Figure
 import monolayer as ml
 from monolayer.figures.context import Context
 from monolayer.figures.panels import draw_snapshot, note, panel_label
+from monolayer.figures.runner import RunSpec
 
 TITLE = "Spreading monolayer in physical units (Fig. 0 b, c)"
 K = 0.4
@@ -31,6 +32,8 @@ T_HOURS = 18.0
 #: The seed of the edge (``examples/fig0.toml``): random cosine modes m = 1..24 (wavenumbers
 #: 0.4..9.6, the unstable band), standard deviation 1e-3, seed 1.
 RANDOM_MODES, RANDOM_AMPLITUDE, SEED = 24, 1e-3, 1
+#: Output times of ``examples/fig0.toml`` (every 6 time units = 30 min from 0 to 216).
+N_OUTPUTS = 37
 
 
 def physical() -> ml.PhysicalParameters:
@@ -41,12 +44,19 @@ def physical() -> ml.PhysicalParameters:
         return ml.PhysicalParameters(ell=100, mu=1e4, h=5, T=0.1, Lc=12.5, zeta=-2.8, xi=1.5)
 
 
-def compute(ctx: Context) -> dict:
+def run_spec(ctx: Context) -> RunSpec:
+    """The Fig. 0 run: in full mode that of ``monolayer simulate examples/fig0.toml`` (its
+    parameters, seed, mesh, time stepping, output times and ``[contact] mode = "merge"``)."""
     phys = physical()
     p = phys.to_dimensionless()
     t_end = T_HOURS / phys.time_scale
-    spec = ctx.spec(p.Lambda, p.beta, p.alpha, K, t_end=t_end, t_end_quick=5.0, snapshots=True)
-    spec = replace(
+    # (full mode: the output times of examples/fig0.toml, every 30 min: the integrator steps
+    # onto them, so the run is that of `monolayer simulate examples/fig0.toml`)
+    n_out = None if ctx.quick else N_OUTPUTS
+    spec = ctx.spec(
+        p.Lambda, p.beta, p.alpha, K, t_end=t_end, t_end_quick=5.0, snapshots=True, n_out=n_out
+    )
+    return replace(
         spec,
         amplitude=0.0,
         random_modes=RANDOM_MODES,
@@ -58,6 +68,13 @@ def compute(ctx: Context) -> dict:
         contact="merge",
         **({} if ctx.quick else {"rtol": 1e-4, "dt_max": 2.0}),
     )
+
+
+def compute(ctx: Context) -> dict:
+    phys = physical()
+    p = phys.to_dimensionless()
+    t_end = T_HOURS / phys.time_scale
+    spec = run_spec(ctx)
     rec = ctx.run(spec)
     return {
         "params": p,
