@@ -31,9 +31,9 @@ def _fixed_step_error(method, n):
     return np.abs(y - _exact(T, y0)).max()
 
 
-#: Multistep methods: a Dormand-Prince start and larger error constants put the asymptotic
+#: Multistep methods: a Runge-Kutta start and larger error constants put the asymptotic
 #: range at more steps (abm4: local slopes 2.5, 3.4, 3.7, 3.9, 3.9 from n = 8 to 256).
-MULTISTEP = {"abm4"}
+MULTISTEP = {"abm4", "sbdf2", "sbdf3"}
 
 
 @pytest.mark.parametrize("name", sorted(STEPPERS))

@@ -20,7 +20,7 @@ def _sim(**kw) -> Simulation:
 
 def test_abm4_resumes_from_a_checkpoint_file_bit_for_bit(tmp_path):
     full = _sim().run(2.0, output_times=TIMES)
-    sim = _sim(max_steps=7)  # past the Dormand-Prince start: the history is in use
+    sim = _sim(max_steps=7)  # past the Runge-Kutta start: the history is in use
     assert sim.run(2.0, output_times=TIMES).status == 1
     state = sim.checkpoint_state()
     assert len(state["stepper_state"]["h"]) == 3

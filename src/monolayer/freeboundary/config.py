@@ -174,8 +174,9 @@ class TimeTable(Table):
         0.0, "final time in hours (needs [physical]; replaces t_end)", nonnegative, shown=False
     )
     stepper: str = option(
-        "rk45",
-        "rk45 (Dormand-Prince 5(4)), rk23, heun21, abm4 (Adams PECE), si-euler, si-extrap2",
+        "abm4",
+        "abm4 (Adams PECE), rk45 (Dormand-Prince 5(4)), rk23, heun21, sbdf2, sbdf3 (IMEX BDF), "
+        "si-euler, si-extrap2",
         one_of(tuple(STEPPERS)),
     )
     rtol: float = option(1e-5, "relative tolerance of the local error (edge positions)", positive)
@@ -200,8 +201,8 @@ class SolverTable(Table):
     name: ClassVar[str] = "solver"
 
     linear: str = option(
-        "auto",
-        '"auto" = "direct" (refactorise at every solve), "reuse" (CG, one factorisation a step)',
+        "reuse",
+        '"reuse" (CG, one factorisation a step), "direct" = "auto" (refactorise every solve)',
         one_of(LINEAR_SOLVERS),
     )
 

@@ -26,7 +26,7 @@ from monolayer.freeboundary.curves import BoundaryCurve
 from monolayer.freeboundary.edge import EdgeCurve
 from monolayer.freeboundary.equations import FieldSolver
 from monolayer.freeboundary.layout import STRIP_LAYOUT, BoundaryLayout
-from monolayer.freeboundary.mesh import MeshSpec, build_mesh
+from monolayer.freeboundary.mesh import LAST_MESHER, MeshSpec, build_mesh
 from monolayer.freeboundary.motion import ALEMotion
 from monolayer.freeboundary.stepping import StageFailure
 from monolayer.freeboundary.topology import StripBoundary, hole_mirrors
@@ -60,6 +60,10 @@ class Discretisation:
     linear_solver : str
         Sparse direct solver of the field systems
         (:data:`~monolayer.freeboundary.equations.LINEAR_SOLVERS`).
+    holes, islands, pieces : sequences of curves
+        The further free edges of a strip domain after changes of topology.
+    polygon_first : bool
+        Try netgen's polygon mesher before OCC (:func:`~monolayer.freeboundary.mesh.build_mesh`).
     """
 
     def __init__(
@@ -72,6 +76,7 @@ class Discretisation:
         holes: Sequence[BoundaryCurve] = (),
         islands: Sequence[BoundaryCurve] = (),
         pieces: Sequence[EdgeCurve] = (),
+        polygon_first: bool = False,
     ) -> None:
         t0 = time.perf_counter()
         # (a StripBoundary also for one piece of a sheet split at its midline: its ends)
@@ -92,10 +97,19 @@ class Discretisation:
         self.layout = BoundaryLayout(free=free) if shaped else STRIP_LAYOUT
         first = self.edge0.edge if shaped else edge
         self.mesh = (
-            build_mesh(first, spec, self.holes0, self.islands0, pieces=self.pieces0)
+            build_mesh(
+                first,
+                spec,
+                self.holes0,
+                self.islands0,
+                pieces=self.pieces0,
+                polygon_first=polygon_first,
+            )
             if shaped
-            else build_mesh(edge, spec)
+            else build_mesh(edge, spec, polygon_first=polygon_first)
         )
+        #: ``"occ"`` or ``"polygon"``: the mesher that made the mesh (mesh.LAST_MESHER)
+        self.mesher = LAST_MESHER["name"]
         t1 = time.perf_counter()
         self.motion = ALEMotion(self.mesh, spec.order, self.layout)
         self.fields = FieldSolver(
@@ -132,6 +146,7 @@ class Discretisation:
         self.capillary_dt = 0.0
         self._current: NDArray[np.float64] | None = None
         self._moves = 0  # mesh positions set so far (the cached edge curve's key)
+        self._solved = -1  # the mesh position of the last field solve
         self._curve: tuple[int, Any] | None = None
 
     @property
@@ -163,14 +178,29 @@ class Discretisation:
         """Polarity and velocity on the current geometry."""
         self.fields.solve(self.capillary_dt)
 
-    def rhs(self, y: NDArray[np.float64], capillary_dt: float = 0.0) -> NDArray[np.float64]:
+    def rhs(
+        self,
+        y: NDArray[np.float64],
+        capillary_dt: float = 0.0,
+        shift: NDArray[np.float64] | None = None,
+    ) -> NDArray[np.float64]:
         """:math:`F(y)`: edge displacement rate at state ``y``.
 
         ``capillary_dt = tau > 0`` takes the edge tension at :math:`x + \\tau u`
-        (semi-implicit; used by the ``si-euler`` stepper).
+        (semi-implicit; used by the ``si-euler`` and ``sbdf`` steppers), ``shift = z`` (an
+        edge displacement, like ``y``) at :math:`x + z + \\tau u`. At the state of the last
+        solve the polarity is not solved again.
         """
-        self.set_state(y)
-        self.fields.solve(capillary_dt)
+        same = self._solved == self._moves and self._current is not None
+        same = same and np.array_equal(y, self._current)
+        if not same:
+            self.set_state(y)
+        full = None
+        if shift is not None:
+            full = np.zeros(self.motion.ndof)
+            full[self.motion.state_index] = shift
+        self.fields.solve(capillary_dt, shift=full, polarity=not same)
+        self._solved = self._moves
         t0 = time.perf_counter()
         rate = self.motion.edge_rate(self._velocity)
         self.timings["motion"] += time.perf_counter() - t0

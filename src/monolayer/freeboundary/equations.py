@@ -28,21 +28,29 @@ on the mirrors, which the edge meets at right angles), with :math:`u_y = 0` on
 (semi-implicit surface tension), which adds :math:`\\mathrm{Ca}\\,\\tau\\int \\nabla_s
 \\mathbf u:\\nabla_s\\mathbf v\\,ds` to the left-hand side.
 
-Both systems are symmetric positive definite and are reassembled on the moved mesh. How they
-are solved (:data:`LINEAR_SOLVERS`):
+Both systems are symmetric positive definite and are reassembled on the moved mesh. The
+polarity components decouple on meshes without oblique mirror lines: one scalar P2 system,
+factorised once per component (:class:`FieldSolver`). How the systems are solved
+(:data:`LINEAR_SOLVERS`):
 
-* ``"direct"`` (the default, also ``"auto"``): refactorise at every solve (umfpack below 1500
-  unknowns, sparse Cholesky above), reusing the symbolic factorisation (``Update``);
-  ``"sparsecholesky"`` and ``"umfpack"`` force one of the two.
-* ``"reuse"``: the factorisation made at the first solve of a step attempt
-  (:meth:`FieldSolver.refresh`) preconditions conjugate gradients at the other stages of the
-  step, starting from the previous stage's solution; it is refreshed when CG needs more than
+* ``"reuse"`` (the default): the factorisation made at the first solve of a step attempt
+  (:meth:`FieldSolver.refresh`) preconditions conjugate gradients at the other solves of the
+  step, starting from the previous solve's solution; it is refreshed when CG needs more than
   :data:`CG_MAXITER` iterations. The solve depends only on the state at which the step
   starts, so runs stay bit-reproducible and resumable. Measured on Fig. 4(e) (15-28k
   unknowns): 5-7 CG iterations per solve, each a 2.3 ms pair of triangular solves against a
-  20 ms refactorisation; the run took 27.6 s against 37.5 s (and 31.8 s against 36.7 s on a
-  busier machine), L1 at t = 20 agreeing to 0.3 % (``benchmarks/results/linear_solvers.json``).
-  Not the default: its 1e-9 CG tolerance is noise for the time-step convergence studies.
+  20-30 ms refactorisation; with ``abm4`` (two evaluations a step) every step is one
+  refactorisation and one CG solve. The CG tolerance :data:`CG_TOL` = 1e-9 (relative, of
+  the preconditioned residual) is below the time-step errors of the convergence studies
+  (``tests/test_linear_solvers.py``: the same run as ``"direct"`` to 1e-7).
+* ``"direct"`` (also ``"auto"``): refactorise at every solve (umfpack below 1500 unknowns,
+  sparse Cholesky above), reusing the symbolic factorisation (``Update``);
+  ``"sparsecholesky"`` and ``"umfpack"`` force one of the two.
+
+Measured alternatives that lost (``benchmarks/results/linear_solvers.md``): CG with
+NGSolve's BDDC preconditioner is slower than the direct path at every size from 7e2 to
+1.8e5 unknowns; MKL PARDISO (the ``mkl`` wheel) refactorised the 18k-unknown systems in
+24-27 ms against 28-31 ms for sparse Cholesky, but its solves took 8-12 ms against 3 ms.
 """
 
 from __future__ import annotations
@@ -68,7 +76,7 @@ __all__ = [
 # Direct solvers of NGSolve by name. Measured here (P2 vector Laplacian, one refactorisation
 # with the symbolic analysis reused): sparsecholesky has a fixed ~25 ms overhead but scales
 # well (40 ms at 4k dofs, 0.19 s at 15k); umfpack takes 1.5 ms at 260 dofs, 0.34 s at 4k.
-LINEAR_SOLVERS = ("auto", "reuse", "direct", "sparsecholesky", "umfpack")
+LINEAR_SOLVERS = ("reuse", "auto", "direct", "sparsecholesky", "umfpack")
 
 #: Conjugate gradients preconditioned by a kept factorisation (``"reuse"``): relative
 #: tolerance of the preconditioned residual, and the iteration count beyond which the
@@ -159,10 +167,21 @@ class FieldSolver:
     order : int
         Polynomial order of ``p`` and ``u``.
     inverse : str
-        Linear solver from :data:`LINEAR_SOLVERS` (``"auto"`` is ``"direct"``).
+        Linear solver from :data:`LINEAR_SOLVERS` (``"auto"`` is ``"direct"``; the
+        configuration's default is ``"reuse"``).
     layout : BoundaryLayout
         Free edges and mirror lines (default: the strip's ``edge``, ``left``, ``right``,
         ``bottom``).
+
+    Notes
+    -----
+    Without oblique mirror lines the polarity equation does not couple the components of
+    :math:`\\mathbf p`: each solves :math:`-\\nabla^2 p_i + \\Lambda^2 p_i = 0` with its own
+    Dirichlet set (the free edges and the mirror lines normal to :math:`e_i`), so one scalar
+    P2 matrix is assembled and factorised once per component. Measured at 18k unknowns
+    (Fig. 4e at t = 16): assembly 5.5 ms against 10.8 ms for the vector form, whose sparsity
+    pattern also holds the zero blocks between components, and two refactorisations of 8 ms
+    against one of 31 ms.
     """
 
     def __init__(  # noqa: ANN001
@@ -182,7 +201,6 @@ class FieldSolver:
         self.inverse = inverse
         choose_inverse(inverse, 0)
         self.reuse = inverse == "reuse"
-        self._stale = True  # the next solve factorises (start of a step, new mesh)
         self.timings = {"assemble": 0.0, "factorise": 0.0, "solve": 0.0}
         self.counts = {"factorisations": 0, "cg_solves": 0, "cg_iterations": 0}
         self.layout = layout
@@ -203,10 +221,29 @@ class FieldSolver:
         t = ngs.CoefficientFunction((-n[1], n[0]))
         Lam, beta, alpha, Ca = params.Lambda, params.beta, params.alpha, params.Ca
 
-        p, q = self.Vp.TnT()
-        pform = ngs.InnerProduct(ngs.grad(p), ngs.grad(q)) * ngs.dx + Lam**2 * p * q * ngs.dx
-        mirror_p = layout.penalty_form(p, q)  # p.nu = 0 on oblique mirror lines
-        self.ap = ngs.BilinearForm(pform if mirror_p is None else pform + mirror_p)
+        # polarity: component-wise scalar systems (one matrix, one Dirichlet set each), or
+        # the vector system where an oblique mirror's penalty couples the components
+        self.scalar_polarity = not layout.oblique
+        if self.scalar_polarity:
+            Vs = ngs.H1(mesh, order=order)
+            p, q = Vs.TnT()
+            self.ap = ngs.BilinearForm(ngs.grad(p) * ngs.grad(q) * ngs.dx + Lam**2 * p * q * ngs.dx)
+            self._p_systems = [
+                (f"p{c}", ngs.H1(mesh, order=order, dirichlet=layout.join(free, *mirrors)))
+                for c, mirrors in (("x", layout.mirror_x), ("y", layout.mirror_y))
+            ]
+            self._p_systems = [(name, V.FreeDofs()) for name, V in self._p_systems]
+            self._p_masks = [bitarray_to_numpy(free) for _, free in self._p_systems]
+            self._ns = Vs.ndof
+            self._ps = [ngs.GridFunction(Vs).vec for _ in range(2)]  # lift, correction
+        else:
+            p, q = self.Vp.TnT()
+            pform = ngs.InnerProduct(ngs.grad(p), ngs.grad(q)) * ngs.dx
+            pform += Lam**2 * p * q * ngs.dx
+            mirror_p = layout.penalty_form(p, q)  # p.nu = 0 on oblique mirror lines
+            self.ap = ngs.BilinearForm(pform if mirror_p is None else pform + mirror_p)
+            self._p_systems = [("p", self.Vp.FreeDofs())]
+            self._p_masks = [bitarray_to_numpy(self.Vp.FreeDofs())]
         u, v = self.Vu.TnT()
         self._tau = ngs.Parameter(0.0)
         form = 2 * ngs.InnerProduct(ngs.Sym(ngs.grad(u)), ngs.Sym(ngs.grad(v))) * ngs.dx
@@ -224,11 +261,17 @@ class FieldSolver:
         if alpha != 0:
             pp = ngs.OuterProduct(self.p, self.p)
             rhs += alpha * ngs.InnerProduct(pp, ngs.grad(v)) * ngs.dx
+        # the edge tension at x + shift (shift: an edge displacement, zero unless given)
+        self.shift = ngs.GridFunction(ngs.VectorH1(mesh, order=order), name="shift")
+        self._shifted = False
         if Ca > 0:
-            rhs += -Ca * ngs.InnerProduct(ngs.grad(v).Trace() * t, t) * ngs.ds(free)
+            gv = ngs.grad(v).Trace() * t
+            rhs += -Ca * ngs.InnerProduct(gv, t) * ngs.ds(free)
+            gz = ngs.grad(self.shift).Trace() * t
+            rhs += -Ca * ngs.InnerProduct(gv, gz) * ngs.ds(free)
         self.fu = ngs.LinearForm(rhs)
-        self._inv_p = None
-        self._inv_u = None
+        self._inv: dict[str, object] = {}
+        self._fresh: set[str] = set()  # systems factorised in the current step attempt
         # the lift p = n on the free edges, with the mirror components zeroed where an
         # edge meets an axis mirror (the normal is along the mirror there)
         mirror_x = ngs.VectorH1(mesh, order=order, dirichletx=layout.dirichlet_x()).FreeDofs()
@@ -236,76 +279,112 @@ class FieldSolver:
         self._mirror_x_np = ~bitarray_to_numpy(mirror_x)
         self._mirror_y_np = ~bitarray_to_numpy(mirror_y)
         self._edge = mesh.Boundaries(free)
-        self._p_free = bitarray_to_numpy(self.Vp.FreeDofs())
 
     def refresh(self) -> None:
         """Factorise anew at the next solve (called at the start of every step attempt)."""
-        self._stale = True
+        self._fresh = set()
 
-    def solve(self, capillary_dt: float = 0.0) -> None:
-        """Assemble and solve for ``p`` then ``u`` on the current mesh geometry."""
-        import ngsolve as ngs
+    def solve(
+        self,
+        capillary_dt: float = 0.0,
+        shift: NDArray[np.float64] | None = None,
+        polarity: bool = True,
+    ) -> None:
+        """Assemble and solve for ``p`` then ``u`` on the current mesh geometry.
 
+        Parameters
+        ----------
+        capillary_dt : float
+            :math:`\\tau`: the edge tension is taken at :math:`\\mathbf x + \\tau\\mathbf u`
+            (adds :math:`\\mathrm{Ca}\\,\\tau\\int\\nabla_s\\mathbf u:\\nabla_s\\mathbf v\\,ds`
+            to the force balance).
+        shift : array, optional
+            Coefficients of an edge displacement :math:`\\mathbf z` in the P2 vector space
+            of the mesh (the ALE displacement's): the tension is taken at
+            :math:`\\mathbf x + \\mathbf z + \\tau\\mathbf u`, adding
+            :math:`-\\mathrm{Ca}\\int\\nabla_s\\mathbf z:\\nabla_s\\mathbf v\\,ds` to the
+            right-hand side (ignored at ``Ca = 0``).
+        polarity : bool
+            Solve for ``p`` (``False``: keep ``p``, solved on this same geometry before).
+        """
         t0 = time.perf_counter()
-        self.ap.Assemble()
+        if polarity:
+            self.ap.Assemble()
         self._tau.Set(float(capillary_dt))
         self.au.Assemble()
         t1 = time.perf_counter()
-        direct = not self.reuse or self._stale or self._inv_p is None
-        if direct:
-            self._factorise()
+        self.timings["assemble"] += t1 - t0
+        if polarity:
+            self._solve_polarity()
         t2 = time.perf_counter()
+        if self.params.Ca > 0 and (shift is not None or self._shifted):
+            arr = self.shift.vec.FV().NumPy()
+            arr[:] = 0.0 if shift is None else shift
+            self._shifted = shift is not None
+        self.fu.Assemble()
+        self.timings["assemble"] += time.perf_counter() - t2
+        uv = self.u.vec  # (CG starts from the previous solve's u)
+        self._solve_system("u", self.au.mat, self.Vu.FreeDofs(), self.fu.vec, uv)
+
+    def _solve_polarity(self) -> None:
+        """``p = lift + c`` with ``A c = -A lift`` on the free dofs (per component)."""
+        import ngsolve as ngs
+
         pv = self.p.vec
-        previous = pv.FV().NumPy()[self._p_free].copy() if self.reuse else None
+        parr = pv.FV().NumPy()
+        previous = parr.copy() if self.reuse else None
         pv[:] = 0.0
         self.p.Set(self.normal, ngs.BND, definedon=self._edge)  # p = n on the edge: the lift
-        pv.FV().NumPy()[self._mirror_x_np] = 0.0
-        pv.FV().NumPy()[self._mirror_y_np] = 0.0
-        r = pv.CreateVector()
-        r.data = -1.0 * (self.ap.mat * pv)  # p = lift + c, A c = -A lift on the free dofs
-        if not direct:
+        parr[self._mirror_x_np] = 0.0
+        parr[self._mirror_y_np] = 0.0
+        mat = self.ap.mat
+        if not self.scalar_polarity:
+            ((name, free),) = self._p_systems
+            r = pv.CreateVector()
+            r.data = -1.0 * (mat * pv)
             c = pv.CreateVector()
             c[:] = 0.0
-            c.FV().NumPy()[self._p_free] = previous  # the previous solve's (same step attempt)
-            if self._cg(self.ap.mat, self._inv_p, r, c):
-                pv.data += c
-            else:  # the kept factorisation is too far from this geometry
-                t2 = self._refactorise_timed(t2)
-                direct = True
-        if direct:
-            pv.data += self._inv_p * r
-        t3 = time.perf_counter()
-        self.fu.Assemble()
-        t4 = time.perf_counter()
-        uv = self.u.vec
-        if direct:
-            uv.data = self._inv_u * self.fu.vec
-        else:  # from the previous solve's u (same step attempt)
-            if not self._cg(self.au.mat, self._inv_u, self.fu.vec, uv):
-                t4 = self._refactorise_timed(t4)
-                uv.data = self._inv_u * self.fu.vec
-        t5 = time.perf_counter()
-        self.timings["assemble"] += (t1 - t0) + (t4 - t3)
-        self.timings["factorise"] += t2 - t1
-        self.timings["solve"] += (t3 - t2) + (t5 - t4)
+            if previous is not None:  # the previous solve's p on the free dofs (CG's start)
+                c.FV().NumPy()[:] = np.where(self._p_masks[0], previous, 0.0)
+            self._solve_system(name, mat, free, r, c)
+            pv.data += c
+            return
+        ns = self._ns
+        lift, c = self._ps
+        for i, (name, free) in enumerate(self._p_systems):
+            part = slice(i * ns, (i + 1) * ns)
+            lift.FV().NumPy()[:] = parr[part]
+            r = lift.CreateVector()
+            r.data = -1.0 * (mat * lift)
+            carr = c.FV().NumPy()
+            carr[:] = 0.0 if previous is None else np.where(self._p_masks[i], previous[part], 0.0)
+            self._solve_system(name, mat, free, r, c)
+            parr[part] += carr
 
-    def _factorise(self) -> None:
-        """Factorise both systems at the current geometry (symbolic analysis reused)."""
-        if self._inv_p is None:
-            kind = choose_inverse(self.inverse, self.Vu.ndof)
-            self._inv_p = self.ap.mat.Inverse(self.Vp.FreeDofs(), kind)
-            self._inv_u = self.au.mat.Inverse(self.Vu.FreeDofs(), kind)
+    def _solve_system(self, name: str, mat, free, rhs, x) -> None:  # noqa: ANN001
+        """``x = mat^{-1} rhs`` on the free dofs ``free`` (zero elsewhere).
+
+        ``"direct"``: refactorise (symbolic analysis reused). ``"reuse"``: factorise at the
+        first solve of a step attempt, then CG from ``x`` preconditioned by that
+        factorisation, refactorising when CG needs more than :data:`CG_MAXITER` iterations.
+        """
+        t0 = time.perf_counter()
+        inv = self._inv.get(name)
+        if self.reuse and inv is not None and name in self._fresh:
+            if self._cg(mat, inv, rhs, x):
+                self.timings["solve"] += time.perf_counter() - t0
+                return
+        t1 = time.perf_counter()
+        if inv is None:
+            inv = self._inv[name] = mat.Inverse(free, choose_inverse(self.inverse, self.Vu.ndof))
         else:
-            self._inv_p.Update()
-            self._inv_u.Update()
-        self._stale = False
+            inv.Update()
+        self._fresh.add(name)
         self.counts["factorisations"] += 1
-
-    def _refactorise_timed(self, t_start: float) -> float:
-        t = time.perf_counter()
-        self._factorise()
-        self.timings["factorise"] += time.perf_counter() - t
-        return t_start + (time.perf_counter() - t)  # solve time excludes the factorisation
+        t2 = time.perf_counter()
+        x.data = inv * rhs
+        self.timings["factorise"] += t2 - t1
+        self.timings["solve"] += (t1 - t0) + (time.perf_counter() - t2)
 
     def _cg(self, mat, pre, rhs, x) -> bool:  # noqa: ANN001
         iterations = pcg(mat, pre, rhs, x)

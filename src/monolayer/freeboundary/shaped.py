@@ -298,6 +298,7 @@ class ShapedDiscretisation(Discretisation):
         self.capillary_dt = 0.0
         self._current = None
         self._moves = 0  # mesh positions set so far (the cached edge curve's key)
+        self._solved = -1  # the mesh position of the last field solve
         self._curve: tuple[int, Any] | None = None
 
     def _sample_edges(self) -> Boundary:  # type: ignore[override]

@@ -5,7 +5,7 @@ at every stage the polarity :math:`\\nabla^2 p = \\Lambda^2 p` (:math:`p = n` on
 the force balance :math:`\\nabla\\cdot\\sigma + f = 0` (:math:`\\sigma n = -\\mathrm{Ca}\\,
 \\kappa n`) are solved on the current domain by P2 finite elements on a curved ALE mesh, and
 the edge moves with the kinematic condition :math:`(\\partial_t x_s - u)\\cdot n = 0`.
-Time stepping is an adaptive embedded Runge-Kutta pair on the edge coefficients; the mesh is
+Time stepping is adaptive (Adams PECE by default) on the edge coefficients; the mesh is
 rebuilt from the edge curve when its quality drops (:mod:`~monolayer.freeboundary.remeshing`).
 
 The run loop (:meth:`Simulation.run`, :meth:`Simulation.step`) owns stop criteria (end time,
@@ -165,7 +165,8 @@ class Simulation(MeshedRun):
     order : int
         Element order when ``mesh`` is not given.
     stepper : str
-        Time integrator from :data:`monolayer.freeboundary.stepping.STEPPERS`.
+        Time integrator from :data:`monolayer.freeboundary.stepping.STEPPERS` (``[time]
+        stepper``): default ``"abm4"`` (Adams PECE); ``"rk45"`` is the earlier default.
     rtol, atol : float
         Tolerances of the local error estimate on the edge coefficients.
     error_norm : {"max", "rms"}
@@ -183,8 +184,10 @@ class Simulation(MeshedRun):
         The Lagrangian default is the only one free of grid-scale (odd-even) growth of the
         edge nodes in strongly nonlinear runs (docs/freeboundary.md, *Edge node motion*).
     linear_solver : str
-        Sparse direct solver of the field systems, from
-        :data:`~monolayer.freeboundary.equations.LINEAR_SOLVERS` (``[solver] linear``).
+        Solver of the field systems, from
+        :data:`~monolayer.freeboundary.equations.LINEAR_SOLVERS` (``[solver] linear``):
+        default ``"reuse"`` (one factorisation per step attempt, CG at the other solves);
+        ``"direct"`` refactorises at every solve (the earlier default).
     max_elements : int
         Refuse a mesh estimated to have more triangles than this
         (:func:`~monolayer.freeboundary.inputs.check_resolution`; ``h_edge`` must also be at
@@ -257,6 +260,8 @@ class Simulation(MeshedRun):
         self.mesh_spec = mesh if mesh is not None else default_mesh(params.Lambda, order)
         self.stepper = get_stepper(stepper)
         self.stepper.norm = error_norm
+        if hasattr(self.stepper, "implicit"):  # an IMEX stepper: the tension is implicit
+            self.stepper.implicit = params.Ca > 0
         self.rtol, self.atol = float(rtol), float(atol)
         self.dt_initial, self.dt_max, self.dt_min = dt_initial, dt_max, dt_min
         self.remesh_quality = float(remesh_quality)

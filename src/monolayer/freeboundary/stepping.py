@@ -17,19 +17,27 @@ estimate,
 where :math:`s` is the height of the domain (largest edge height, at least 1) and :math:`q`
 the lower order of the pair; a step is accepted when :math:`\\mathrm{err} \\le 1`.
 
-Which method to pick: ``"rk45"`` (Dormand-Prince 5(4), 6 new evaluations per step) is the
-default and the most efficient at ``rtol <= 1e-4``; ``"rk23"`` (Bogacki-Shampine 3(2), 3 per
-step) is cheaper at loose tolerances (``rtol >= 1e-3``). ``"si-euler"`` (semi-implicit
-surface tension, first order) is for large ``Ca`` on fine meshes, where the explicit pairs
-are limited by the capillary time step. Compared with the paper's BDF 2-5,
-an explicit pair needs no Jacobian of the free-boundary map (which would cost one mesh
-derivative per Newton step), and its work per unit accuracy is lower for the smooth, non-stiff
-edge dynamics at Ca = 0; surface tension adds stiffness that error control handles by smaller
-steps (stability bound :math:`\\Delta t \\lesssim h/\\mathrm{Ca}`).
+Which method to pick: ``"abm4"`` (variable-step Adams-Bashforth-Moulton PECE of order 4,
+two evaluations a step after a Bogacki-Shampine start) is the default: on the Fig. 4(e) run,
+whose 41 output times bound the step, it needs about half the evaluations of ``"rk45"``
+(Dormand-Prince 5(4), 6 new evaluations per step, the baseline), and the lowest error per
+evaluation in the work-precision comparison (``benchmarks/bench_steppers.py``). ``"rk23"``
+(Bogacki-Shampine 3(2), 3 per step) is cheap at loose tolerances (``rtol >= 1e-3``).
+For strong surface tension, where explicit methods are held to the capillary step
+(:math:`\Delta t \lesssim h/\mathrm{Ca}`), the IMEX BDF steppers ``"sbdf2"`` and
+``"sbdf3"`` (:class:`IMEXBDF`: the tension implicit, one evaluation and one velocity solve
+a step, variable step, orders 2 and 3 observed under step halving) and the semi-implicit
+one-step ``"si-euler"`` (first order) and ``"si-extrap2"`` (second order) take it at the
+new position. At the paper's ``Ca <= 0.05`` tension is not stiff on the default meshes
+(``abm4`` takes 64 steps on Fig. 4(e) at ``Ca = 0.05`` against 49 at ``Ca = 0``). Compared
+with the paper's BDF 2-5, the explicit methods need no Jacobian of the free-boundary map
+(which would cost one mesh derivative per Newton step); the IMEX steppers need only the
+Jacobian of the tension term at frozen geometry, which is one more velocity solve.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -42,6 +50,8 @@ __all__ = [
     "SemiImplicitEuler",
     "ExtrapolatedSemiImplicitEuler",
     "AdamsPECE",
+    "IMEXBDF",
+    "SBDF_MAX_RATIO",
     "STEPPERS",
     "StepOutcome",
     "get_stepper",
@@ -291,24 +301,27 @@ class AdamsPECE:
     over the scaled nodes of each formula (19/270 for equal steps).
 
     Until three steps are on record (at the start and after every remesh, which changes the
-    unknowns) a Dormand-Prince step is taken instead; the history is valid only for a step
-    from the state the last accepted step produced (any other ``y`` starts afresh). Step
-    sizes grow at most twofold a step (variable-step multistep stability). The history is
-    part of the run state (:meth:`state`, :meth:`set_state`), so checkpoints resume it
+    unknowns) a step of the ``starter`` (default Bogacki-Shampine ``rk23``, three evaluations;
+    order 3, which does not lower the global order) is taken instead: on Fig. 4(e), with five
+    starts, 122 evaluations against 163 with a Dormand-Prince start. The history is valid
+    only for a step from the state the last accepted step produced (any other ``y`` starts
+    afresh). A step rejected by the error estimate is rejected before its second evaluation.
+    Step sizes grow at most twofold a step (variable-step multistep stability). The history
+    is part of the run state (:meth:`state`, :meth:`set_state`), so checkpoints resume it
     exactly.
     """
 
-    def __init__(self) -> None:
-        self.name = "abm4"
+    def __init__(self, starter: str = "rk23") -> None:
+        self.name = "abm4" if starter == "rk23" else f"abm4-{starter}"
         self.order = 4
-        self.error_order = 4
         self.stages = 2
         self.fsal = True
         self.safety = 0.9
         self.min_factor = 0.2
         self.max_factor = 2.0
         self._norm = "max"
-        self.starter = EmbeddedRK("rk45", _DP_A, _DP_B, _DP_BHAT, _DP_C, 5, 4)
+        self.starter = STEPPERS[starter]()
+        self.error_order = self.starter.error_order  # of the first step (its initial size)
         self.reset()
 
     @property
@@ -379,25 +392,222 @@ class AdamsPECE:
             y_p = y + dt * sum(w * f for w, f in zip(wp, fs, strict=True))
             f_p = fun(y_p)
             nev += 1
+            if not np.all(np.isfinite(f_p)):
+                raise FloatingPointError("non-finite stage derivative")
             y_c = y + dt * (wc[0] * f_p + sum(w * f for w, f in zip(wc[1:], fs[:3], strict=True)))
+            err_vec = cc / (cp - cc) * (y_c - y_p)
+            err = scaled_error(err_vec, atol + rtol * scale, self.norm)
+            factor = self.max_factor if err == 0 else self.safety * err ** (-1.0 / 5.0)
+            factor = min(self.max_factor, max(self.min_factor, factor))
+            if not err <= 1.0:  # rejected before the second evaluation
+                return StepOutcome(y, None, err, False, dt * min(factor, 1.0), nev)
             f_c = fun(y_c)
             nev += 1
-            if not (np.all(np.isfinite(f_p)) and np.all(np.isfinite(f_c))):
+            if not np.all(np.isfinite(f_c)):
                 raise FloatingPointError("non-finite stage derivative")
         except (ArithmeticError, _StageFailure):
             return StepOutcome(y, None, np.inf, False, 0.5 * dt, nev)
-        err_vec = cc / (cp - cc) * (y_c - y_p)
-        err = scaled_error(err_vec, atol + rtol * scale, self.norm)
-        accepted = err <= 1.0
-        factor = self.max_factor if err == 0 else self.safety * err ** (-1.0 / 5.0)
-        factor = min(self.max_factor, max(self.min_factor, factor))
-        if not accepted:
-            return StepOutcome(y, None, err, False, dt * min(factor, 1.0), nev)
         self._push(dt, f0, y_c)
         return StepOutcome(y_c, f_c, err, True, dt * factor, nev)
 
     def __repr__(self) -> str:
-        return "AdamsPECE('abm4', order 4, variable step, rk45 start)"
+        return f"AdamsPECE({self.name!r}, order 4, variable step, {self.starter.name} start)"
+
+
+class IMEXBDF:
+    r"""Variable-step, variable-order IMEX BDF (SBDF 1 to ``max_order``): one evaluation a step.
+
+    The edge tension is split off as a linear implicit part: with :math:`J` its Jacobian
+    at the geometry of :math:`y_n` (:math:`J\mathbf z` = the edge rate caused by the tension
+    of a displacement :math:`\mathbf z`, :math:`J = -\mathrm{Ca}\,P A^{-1} P^T S`) the rest
+    :math:`N = F - Jy` is extrapolated. On the nodes :math:`t_{n+1}, t_n, \dots,
+    t_{n+1-k}` of the actual (variable) steps,
+
+    .. math::
+
+        \sum_{j=0}^{k} a_j\,y_{n+1-j} = \Delta t\Big(\sum_{j=1}^{k} e_j\,N(y_{n+1-j})
+        + J y_{n+1}\Big),
+
+    with :math:`a_j` the BDF weights (the derivative at :math:`t_{n+1}` of the interpolant
+    through the :math:`k+1` nodes) and :math:`e_j` the weights of the extrapolation to
+    :math:`t_{n+1}` from the :math:`k` past nodes: order :math:`k` for any fixed :math:`J`,
+    and the tension is damped as by BDF (A-stable for :math:`k \le 2`, :math:`A(\alpha)` with
+    :math:`\alpha = 86^\circ` for :math:`k = 3`), so its stiffness does not limit the step.
+    With :math:`y^\ast = \sum e_j y_{n+1-j}`, :math:`\tau = \Delta t/a_0` and
+    :math:`w = (\Delta t \sum e_j F_{n+1-j} - a_0 y^\ast - \sum_{j \ge 1} a_j y_{n+1-j})/a_0
+    = \tau F_n + w'`, the step is
+
+    .. math::
+
+        y_{n+1} = y^\ast + (I - \tau J)^{-1} w = y^\ast + w' + \tau\,
+        F_{\tau}(y_n;\, w'),
+
+    where :math:`F_\tau(y; \mathbf z) = (I - \tau J)^{-1}(F(y) + J\mathbf z)` is one field
+    solve on the geometry of :math:`y` with the tension taken at :math:`\mathbf x +
+    \mathbf z + \tau\mathbf u` (``fun(y, tau, z)``; the polarity is not solved again). At
+    ``Ca = 0`` (``implicit = False``) :math:`J = 0` and no extra solve is made.
+
+    The local error is estimated after the one evaluation :math:`F(y_{n+1})` (which is the
+    next step's :math:`F_n`) against the Adams-Moulton formula of order :math:`k + 1` through
+    :math:`F_{n+1}, \dots, F_{n+1-k}`: :math:`\mathrm{err} = y_{n+1} - y_n - \Delta t\sum
+    m_j F_{n+1-j}`, and :math:`\Delta t_{\text{new}} = \Delta t \cdot 0.9\,
+    \mathrm{err}^{-1/(k+1)}`. Until ``max_order - 1`` steps are on record (at the start
+    and after every remesh, which changes the unknowns) a Bogacki-Shampine step is taken
+    instead (order 3: the start does not lower the global order). The order is lowered for
+    a step whose size exceeds the previous one by more than the ratio the order tolerates
+    (:data:`SBDF_MAX_RATIO`). The history is part of the run state (:meth:`state`,
+    :meth:`set_state`), so checkpoints resume it exactly.
+    """
+
+    def __init__(self, max_order: int = 3) -> None:
+        self.max_order = int(max_order)
+        self.name = f"sbdf{self.max_order}"
+        self.order = self.max_order
+        self.starter = EmbeddedRK("rk23", _BS_A, _BS_B, _BS_BHAT, _BS_C, 3, 2)
+        self.error_order = self.starter.error_order  # of the first step (its initial size)
+        self.stages = 1
+        self.fsal = True
+        self.safety = 0.9
+        self.min_factor = 0.2
+        self.max_factor = 5.0
+        self._norm = "max"
+        #: Whether the tension is taken implicitly (set by the simulation: ``Ca > 0``).
+        self.implicit = False
+        self.reset()
+
+    @property
+    def norm(self) -> str:
+        return self._norm
+
+    @norm.setter
+    def norm(self, value: str) -> None:
+        self._norm = value
+        self.starter.norm = value
+
+    # --- history (as AdamsPECE) ----------------------------------------------------------
+    def reset(self) -> None:
+        """Forget the history (the unknowns changed: start, remesh)."""
+        self._h: list[float] = []  # h_{n-1}, h_{n-2}, ...: the previous step sizes
+        self._y: list[Array] = []  # y_{n-1}, y_{n-2}, ...
+        self._f: list[Array] = []  # f_{n-1}, f_{n-2}, ...
+        self._y_last: Array | None = None  # the state the history leads to
+        self._undo: tuple[list[float], list[Array], list[Array], Array | None] | None = None
+
+    def _push(self, h: float, y_n: Array, f_n: Array, y_new: Array) -> None:
+        self._undo = (list(self._h), list(self._y), list(self._f), self._y_last)
+        keep = self.max_order - 1
+        self._h = [float(h), *self._h][:keep]
+        self._y = [np.array(y_n, dtype=float), *self._y][:keep]
+        self._f = [np.array(f_n, dtype=float), *self._f][:keep]
+        self._y_last = np.array(y_new, dtype=float)
+
+    def undo(self) -> None:
+        """Take back the last accepted step (the run rejected it after all)."""
+        if self._undo is not None:
+            self._h, self._y, self._f, self._y_last = self._undo
+            self._undo = None
+
+    def state(self) -> dict[str, Array]:
+        """The history as arrays (for a checkpoint)."""
+        n = len(self._f[0]) if self._f else 0
+        return {
+            "h": np.array(self._h, dtype=float),
+            "y": np.array(self._y, dtype=float).reshape(len(self._y), n),
+            "f": np.array(self._f, dtype=float).reshape(len(self._f), n),
+            "y_last": np.zeros(0) if self._y_last is None else np.array(self._y_last),
+        }
+
+    def set_state(self, state: dict[str, Array]) -> None:
+        """Restore a history from :meth:`state`."""
+        self.reset()
+        self._h = [float(v) for v in np.atleast_1d(state["h"])]
+        m = len(self._h)
+        self._y = [np.array(row, dtype=float) for row in np.atleast_2d(state["y"])][:m]
+        self._f = [np.array(row, dtype=float) for row in np.atleast_2d(state["f"])][:m]
+        y_last = np.asarray(state["y_last"], dtype=float)
+        self._y_last = y_last if y_last.size else None
+
+    def _step_order(self, dt: float) -> int:
+        """The order of a step of size ``dt``: ``max_order``, lowered while the step grows
+        by more than the order tolerates."""
+        k = self.max_order
+        while k > 1 and dt > SBDF_MAX_RATIO[k] * self._h[0]:
+            k -= 1
+        return k
+
+    # --- the step ------------------------------------------------------------------------
+    def step(self, fun, y, f0, dt, rtol, atol, scale):  # noqa: ANN001, ANN201
+        """Attempt one step of size ``dt`` from ``y`` with ``f0 = F(y)``."""
+        last = self._y_last
+        if self._h and (last is None or last.shape != y.shape or not np.array_equal(last, y)):
+            self.reset()  # not a continuation of the recorded steps
+        if len(self._h) < self.max_order - 1:
+            out = self.starter.step(fun, y, f0, dt, rtol, atol, scale)
+            if out.accepted:
+                self._push(dt, y, f0, out.y)
+            out.dt_next = min(out.dt_next, SBDF_MAX_RATIO[self.max_order] * dt)
+            return out
+        k = self._step_order(dt)
+        nodes = np.concatenate([[1.0, 0.0], -np.cumsum(self._h[: k - 1]) / dt])
+        a = _bdf_weights(nodes)
+        e = _extrapolation_weights(nodes[1:])
+        ys = [y, *self._y[: k - 1]]
+        fs = [f0, *self._f[: k - 1]]
+        y_star = sum(w * v for w, v in zip(e, ys, strict=True))
+        w = (dt * sum(c * f for c, f in zip(e, fs, strict=True)) - a[0] * y_star) / a[0]
+        w -= sum(c * v for c, v in zip(a[1:], ys, strict=True)) / a[0]
+        tau = dt / a[0]
+        nev = 0
+        try:
+            if self.implicit:
+                w_rest = w - tau * f0
+                f_tau = fun(y, tau, w_rest)
+                nev += 1
+                y_new = y_star + w_rest + tau * f_tau
+            else:
+                y_new = y_star + w
+            f_new = fun(y_new)
+            nev += 1
+            if not (np.all(np.isfinite(y_new)) and np.all(np.isfinite(f_new))):
+                raise FloatingPointError("non-finite stage derivative")
+        except (ArithmeticError, _StageFailure):
+            return StepOutcome(y, None, np.inf, False, 0.5 * dt, nev)
+        m, _ = _adams_weights(nodes)  # Adams-Moulton of order k + 1: the error reference
+        y_ref = y + dt * sum(c * f for c, f in zip(m, [f_new, *fs], strict=True))
+        err = scaled_error(y_new - y_ref, atol + rtol * scale, self.norm)
+        accepted = err <= 1.0
+        factor = self.max_factor if err == 0 else self.safety * err ** (-1.0 / (k + 1))
+        factor = min(self.max_factor, max(self.min_factor, factor))
+        if not accepted:
+            return StepOutcome(y, None, err, False, dt * min(factor, 1.0), nev)
+        self._push(dt, y, f0, y_new)
+        factor = min(factor, SBDF_MAX_RATIO[self.max_order])
+        return StepOutcome(y_new, f_new, err, True, dt * factor, nev)
+
+    def __repr__(self) -> str:
+        return f"IMEXBDF({self.name!r}, order 1..{self.max_order}, variable step)"
+
+
+#: Largest ratio of consecutive steps at each order of :class:`IMEXBDF` (variable-step BDF2
+#: is zero-stable below 1 + sqrt(2); BDF3 is given a little more than its 1.62 worst-case
+#: bound: the error control catches a growing parasitic mode).
+SBDF_MAX_RATIO = {1: math.inf, 2: 2.4, 3: 1.8}
+
+
+def _bdf_weights(nodes: Array) -> Array:
+    """Weights :math:`a_j` of :math:`p'(s_0) = \\sum a_j y_j` for the interpolant through
+    ``nodes`` (in units of the step)."""
+    n = len(nodes)
+    vander = np.vander(nodes, n, increasing=True)  # row j: s_j^i
+    d = np.array([i * nodes[0] ** (i - 1) if i else 0.0 for i in range(n)])
+    return np.linalg.solve(vander.T, d)
+
+
+def _extrapolation_weights(nodes: Array) -> Array:
+    """Weights of :math:`p(1)` for the interpolant through ``nodes``."""
+    n = len(nodes)
+    vander = np.vander(nodes, n, increasing=True)
+    return np.linalg.solve(vander.T, np.ones(n))
 
 
 def _adams_weights(nodes: Array) -> tuple[Array, float]:
@@ -412,17 +622,19 @@ def _adams_weights(nodes: Array) -> tuple[Array, float]:
     return weights, constant
 
 
-STEPPERS: dict[str, Callable[[], EmbeddedRK | SemiImplicitEuler | AdamsPECE]] = {
+STEPPERS: dict[str, Callable[[], EmbeddedRK | SemiImplicitEuler | AdamsPECE | IMEXBDF]] = {
     "rk45": lambda: EmbeddedRK("rk45", _DP_A, _DP_B, _DP_BHAT, _DP_C, 5, 4),
     "rk23": lambda: EmbeddedRK("rk23", _BS_A, _BS_B, _BS_BHAT, _BS_C, 3, 2),
     "heun21": lambda: EmbeddedRK("heun21", _HE_A, _HE_B, _HE_BHAT, _HE_C, 2, 1),
     "si-euler": SemiImplicitEuler,
     "si-extrap2": ExtrapolatedSemiImplicitEuler,
     "abm4": AdamsPECE,
+    "sbdf2": lambda: IMEXBDF(2),
+    "sbdf3": lambda: IMEXBDF(3),
 }
 
 
-def get_stepper(name: str) -> EmbeddedRK | SemiImplicitEuler | AdamsPECE:
+def get_stepper(name: str) -> EmbeddedRK | SemiImplicitEuler | AdamsPECE | IMEXBDF:
     """A new integrator by registry name (:data:`STEPPERS`)."""
     try:
         return STEPPERS[name]()
