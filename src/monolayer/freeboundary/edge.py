@@ -180,7 +180,7 @@ class EdgeCurve:
         return bool(np.all(np.diff(self.x) > 0.0))
 
     def self_intersects(self) -> bool:
-        """Whether two non-adjacent segments of the polyline cross (an O(N^2) check)."""
+        """Whether two non-adjacent segments of the polyline cross."""
         return _self_intersects(self.points)
 
     def curvature(self) -> NDArray[np.float64]:
@@ -316,18 +316,11 @@ def _spacing_density(
 
 
 def _self_intersects(p: NDArray[np.float64]) -> bool:
-    """Whether two non-adjacent segments of the polyline ``p`` cross."""
-    a, b = p[:-1], p[1:]
-    n = len(a)
-    for i in range(n - 2):
-        c, d = a[i + 2 :], b[i + 2 :]
-        d1 = _cross(b[i] - a[i], c - a[i])
-        d2 = _cross(b[i] - a[i], d - a[i])
-        d3 = _cross(d - c, a[i] - c)
-        d4 = _cross(d - c, b[i] - c)
-        if np.any((d1 * d2 < 0) & (d3 * d4 < 0)):
-            return True
-    return False
+    """Whether two non-adjacent segments of the polyline ``p`` cross (candidates from a
+    k-d tree, then vectorised: :func:`~monolayer.freeboundary.contact.segment_intersections`)."""
+    from monolayer.freeboundary.contact import segment_intersections
+
+    return bool(len(segment_intersections(p)))
 
 
 def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:

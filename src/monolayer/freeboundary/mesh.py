@@ -25,6 +25,10 @@ from monolayer.freeboundary.edge import EdgeCurve
 #: Netgen gradings tried when meshing at the requested one fails.
 GRADINGS = (0.2, 0.45)
 
+#: The mesher of the last :func:`build_mesh` call: ``"occ"`` (curved, through splines) or
+#: ``"polygon"`` (netgen.geom2d through the points, straight segments).
+LAST_MESHER = {"name": "occ"}
+
 __all__ = ["MeshSpec", "build_mesh", "triangle_quality", "default_edge_h", "default_mesh"]
 
 
@@ -127,6 +131,7 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
     islands: Sequence[BoundaryCurve] = (),
     _flipped: bool = False,
     pieces: Sequence[EdgeCurve] = (),
+    polygon_first: bool = False,
 ):
     """Mesh the region below ``edge`` (minus ``holes``, plus ``islands``); a curved mesh.
 
@@ -138,6 +143,13 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
     a face of its own, its edge the boundary ``islandN``. After the sheet split at its
     midline, ``edge`` and each of ``pieces`` (edges ending on ``y = 0``) bound a face of
     their own, closed along the mirror lines; the pieces' edges are ``pieceN``.
+
+    OCC meshing is tried at the gradings ``spec.grading`` and :data:`GRADINGS`, then
+    ``netgen.geom2d`` on the polygon through the points (straight boundary segments; not for
+    holes cut by a mirror). With ``polygon_first`` the polygon is tried first: where OCC
+    failed on the last remesh it fails again on the next, similar domain, at about 5 s a
+    grading on the Fig. 0 run's domains with holes. :data:`LAST_MESHER` says which made
+    the mesh.
     """
     import ngsolve as ngs
     from netgen.occ import Face, OCCGeometry, Wire
@@ -205,6 +217,13 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
         if name.startswith(("hole", "island")):
             sign = 1.0 if name.startswith("island") else -1.0
             expected += sign * abs(signed_area(hole_points))
+    polygon_ok = not any(not h.closed for h in holes)
+    loops = [curves[k] for k in curves if k.startswith(("hole", "island"))]
+    if polygon_first and polygon_ok:
+        mesh = _polygon_mesh(sheet_points, loops, spec, mean_height)
+        area = float(ngs.Integrate(ngs.CoefficientFunction(1.0), mesh)) if mesh.ne else 0.0
+        if mesh.ne and abs(area - expected) <= 1e-3 * expected:
+            return _finish(mesh, curves, sheet_points, spec, "polygon", holes, islands)
     # netgen reports "Problem in Surface mesh generation / NOT ALL FACES HAVE BEEN MESHED" on
     # stdout only and returns a partial mesh; the field solve on it then gives NaN velocities
     # (seen as "remeshing failed ...: non-finite edge velocity"). Say what happened instead.
@@ -217,15 +236,14 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
         area = float(ngs.Integrate(ngs.CoefficientFunction(1.0), mesh)) if mesh.ne else 0.0
         if mesh.ne and abs(area - expected) <= 1e-3 * expected:
             break
-    if not (mesh.ne and abs(area - expected) <= 1e-3 * expected) and not any(
-        not h.closed for h in holes
-    ):
+    mesher = "occ"
+    if not (mesh.ne and abs(area - expected) <= 1e-3 * expected) and polygon_ok:
         # the last resort: netgen's own 2D mesher on the polygon through the points (the
         # Fig. 0 run at t = 86: OCC meshing covered twice the area at every grading, the
         # polygon meshed in 0.4 s); straight boundary segments h_edge/2 long or shorter
-        loops = [curves[k] for k in curves if k.startswith(("hole", "island"))]
         mesh = _polygon_mesh(sheet_points, loops, spec, mean_height)
         area = float(ngs.Integrate(ngs.CoefficientFunction(1.0), mesh)) if mesh.ne else 0.0
+        mesher = "polygon"
     if not (mesh.ne and abs(area - expected) <= 1e-3 * expected):
         told = " ".join(line.strip() for line in said() if line.strip())
         raise RuntimeError(
@@ -233,6 +251,8 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
             f"of {expected:.6g}; edge spline through {len(curves['edge'])} points)"
             + (f"; netgen: {told[:200]}" if told else "")
         )
+    if mesher == "polygon":
+        return _finish(mesh, curves, sheet_points, spec, "polygon", holes, islands)
     names = set(mesh.GetBoundaries())
     mirrors = {"bottom", "left", "right"}
     if not (names - mirrors == set(curves) and names & mirrors):
@@ -254,6 +274,23 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
             ]
             return build_mesh(edge, spec, holes, islands, _flipped=True, pieces=pieces)
     mesh.Curve(int(spec.order))
+    LAST_MESHER["name"] = "occ"
+    return mesh
+
+
+def _finish(mesh, curves, sheets, spec, mesher, holes, islands):  # noqa: ANN001, ANN202, PLR0913
+    """Checks of a polygon mesh (names, outward normals: the polygons are oriented by
+    construction), curved to the order (a no-op on straight segments)."""
+    names = set(mesh.GetBoundaries())
+    mirrors = {"bottom", "left", "right"}
+    if not (names - mirrors == set(curves) and names & mirrors):
+        raise RuntimeError(f"meshing lost boundary names: {sorted(names)}")
+    wrong = _wrong_sheet_normals(mesh, curves, sheets) if len(sheets) > 1 else []
+    wrong += _wrong_normals(mesh, curves) if (holes or islands) else []
+    if wrong:
+        raise RuntimeError(f"the polygon mesh's normal on {wrong} points into the tissue")
+    mesh.Curve(int(spec.order))
+    LAST_MESHER["name"] = mesher
     return mesh
 
 
@@ -389,7 +426,7 @@ def _wrong_normals(mesh, curves: dict[str, NDArray[np.float64]]) -> list[str]:  
     n = ngs.specialcf.normal(2)
     wrong = []
     for name, pts in curves.items():
-        if name == "edge":
+        if not name.startswith(("hole", "island")):
             continue
         cx, cy = (float(v) for v in pts.mean(axis=0))
         flux = ngs.Integrate((n[0] * (ngs.x - cx) + n[1] * (ngs.y - cy)) * ngs.ds(name), mesh)

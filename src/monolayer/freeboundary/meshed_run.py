@@ -61,6 +61,10 @@ def error_scale(points: NDArray[np.float64]) -> float:
     return max(1.0, float(np.max(np.abs(points[:, 1]))))
 
 
+#: Meshes made with the polygon mesher first after OCC failed (then OCC is tried again).
+POLYGON_BUILDS = 10
+
+
 class MeshedRun:
     """Mesh and state bookkeeping of a run (mixed into :class:`Simulation`)."""
 
@@ -204,7 +208,12 @@ class MeshedRun:
         y, f = st.y, st.f
         self.state = st
         try:
-            self._install(self._discretise(self._curve_of(st.edge_ref)))
+            # (with the mesher that made the checkpoint's mesh: the same mesh again; the
+            # mesher state stays the checkpoint's, as if the run had not stopped)
+            saved = (st.mesher, st.polygon_builds)
+            polygon = st.mesher == "polygon"
+            self._install(self._discretise(self._curve_of(st.edge_ref), polygon_first=polygon))
+            st.mesher, st.polygon_builds = saved
         except InvalidMeshError as exc:
             raise SimulationError(f"restart mesh is invalid: {exc}") from None
         if y.shape != (self._disc.size,):
@@ -248,9 +257,14 @@ class MeshedRun:
         return shaped_error_scale(points) if self.shaped else error_scale(points)
 
     def _discretise(
-        self, edge: EdgeCurve | Boundary | StripBoundary
+        self, edge: EdgeCurve | Boundary | StripBoundary, polygon_first: bool | None = None
     ) -> tuple[Discretisation, NDArray[np.float64]]:
-        """Mesh the domain bounded by ``edge`` and solve at zero displacement: (disc, F(0))."""
+        """Mesh the domain bounded by ``edge`` and solve at zero displacement: (disc, F(0)).
+
+        ``polygon_first`` (default: while ``state.polygon_builds > 0``) tries netgen's
+        polygon mesher before OCC."""
+        if polygon_first is None:
+            polygon_first = self.state.polygon_builds > 0
         if self.shaped:
             disc: Discretisation = ShapedDiscretisation(
                 edge,  # type: ignore[arg-type]
@@ -270,14 +284,16 @@ class MeshedRun:
                 holes=edge.holes,
                 islands=edge.islands,
                 pieces=edge.pieces,
+                polygon_first=polygon_first,
             )
         else:
             disc = Discretisation(
-                edge,
+                edge,  # type: ignore[arg-type]
                 self.params,
                 self.mesh_spec,
                 self.tangential,
-                self.linear_solver,  # type: ignore[arg-type]
+                self.linear_solver,
+                polygon_first=polygon_first,
             )
         return disc, disc.rhs(np.zeros(disc.size))
 
@@ -285,6 +301,15 @@ class MeshedRun:
         disc, f = built
         self.disc = disc
         st = self.state
+        # where OCC failed and the polygon mesher made the mesh, the next POLYGON_BUILDS
+        # meshes try the polygon first (each failing OCC grading costs seconds)
+        mesher = getattr(disc, "mesher", "occ")
+        if mesher == "polygon":
+            first = st.polygon_builds > 0
+            st.polygon_builds = st.polygon_builds - 1 if first else POLYGON_BUILDS
+        else:
+            st.polygon_builds = 0
+        st.mesher = mesher
         st.y, st.f = np.zeros(disc.size), f
         st.edge_ref = np.array(disc.edge0.points, dtype=float)
         st.mesh_time += disc.timings["mesh"]

@@ -82,6 +82,13 @@ class RunState:
         Name of the integrator (a checkpoint of another stepper is refused).
     stepper_state : dict of arrays
         The integrator's own history (a multistep method's past steps; empty otherwise).
+    events : list of dict
+        The changes of topology so far.
+    mesher : str
+        The mesher of the current mesh (``"occ"`` or ``"polygon"``: a resume rebuilds it
+        with the same one).
+    polygon_builds : int
+        How many more meshes to try with the polygon mesher first (after OCC failed).
     """
 
     t: float = 0.0
@@ -102,6 +109,8 @@ class RunState:
     stepper: str = ""
     stepper_state: dict[str, NDArray[np.float64]] = field(default_factory=dict)
     events: list[dict[str, Any]] = field(default_factory=list)
+    mesher: str = "occ"
+    polygon_builds: int = 0
 
     def snapshot(self) -> RunState:
         """A copy of the scalars with the arrays and histories shared (they are replaced,
@@ -132,6 +141,8 @@ class RunState:
             "stepper": self.stepper,
             "stepper_state": {k: np.array(v, dtype=float) for k, v in self.stepper_state.items()},
             "events": json.dumps(self.events),
+            "mesher": self.mesher,
+            "polygon_builds": int(self.polygon_builds),
         }
 
     @classmethod
@@ -166,6 +177,8 @@ class RunState:
                     for k, v in dict(state.get("stepper_state", {})).items()
                 },
                 events=list(json.loads(str(state.get("events", "[]")))),
+                mesher=str(state.get("mesher", "occ")),
+                polygon_builds=int(state.get("polygon_builds", 0)),
             )
         except (TypeError, ValueError, KeyError) as exc:
             raise ValueError(f"checkpoint is malformed: {exc}") from None

@@ -729,6 +729,12 @@ def hole_area_floor(h_edge: float) -> float:
     return (2.0 * h_edge) ** 2
 
 
+#: A closed hole or an island opens to the outside (rejoins the tissue) within this many
+#: h_edge of the edge: below the h_edge of tissue a new hole keeps from the edge it was cut
+#: from, so a hole just enclosed does not open again at the next step (on the Fig. 0 run a
+#: sulcus at x = 4.7 enclosed, split and reopened holes every 0.2-0.4 time units at 1.0).
+OPEN_DISTANCE = 0.75
+
 #: Contacts of the outer edge that a merge resolves.
 MERGEABLE = (
     "sulcus closing",
@@ -751,8 +757,8 @@ class MergeOnContact:
        :func:`hole_area_floor`) closes or vanishes;
     2. a closed hole whose walls meet pinches or splits (:func:`split_closed`); two closed
        holes within ``h_edge`` of each other merge (:func:`merge_holes`);
-    3. a hole or island within ``h_edge`` of the edge of a piece of the sheet opens to the
-       outside or rejoins the tissue (:func:`open_hole`);
+    3. a hole or island within ``OPEN_DISTANCE h_edge`` of the edge of a piece of the sheet
+       opens to the outside or rejoins the tissue (:func:`open_hole`);
     4. two pieces of the sheet that touch across the gap between them rejoin
        (:func:`rejoin_pieces`);
     5. a contact of a piece's edge with itself or a mirror
@@ -868,7 +874,8 @@ class MergeOnContact:
     def _reaching_sheets(
         self, boundary: StripBoundary, t: float, h: float, floor: float
     ) -> tuple[StripBoundary, TopologyEvent] | str | None:
-        """A hole (closed) or island within ``h`` of a piece's edge opens or rejoins."""
+        """A hole (closed) or island within ``OPEN_DISTANCE h`` of a piece's edge opens or
+        rejoins."""
         trees = [cKDTree(e.points) for e in boundary.sheets]
 
         def nearest(points: NDArray[np.float64]) -> tuple[int, float]:
@@ -879,7 +886,7 @@ class MergeOnContact:
             for k, c in enumerate(curves):
                 if island or c.closed:
                     piece, gap = nearest(c.points)
-                    if gap < h:
+                    if gap < OPEN_DISTANCE * h:
                         out = open_hole(boundary, k, t, clearance=h, island=island, piece=piece)
                         name = f"island{k + 1}" if island else f"hole{k + 1}"
                         return f"{name} at t = {t:.6g}: {out}" if isinstance(out, str) else out
