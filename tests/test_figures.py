@@ -318,3 +318,140 @@ def test_fig0_gallery_run_is_the_example_run(tmp_path) -> None:
         example.contact.mode,
         example.contact.merge_distance,
     )
+
+
+def _cosine_record(k: float = 0.5, n: int = 201, t_end: float = 2.0, modes=None) -> RunRecord:
+    """A record whose edges are sums of cosines y = 2 + sum_m b_m(t) cos(m k x) on the P2
+    point layout (vertex, midpoint, ...), b_m(t) = b_m(0) exp(t)."""
+    modes = modes or {1: -0.05, 3: 0.002}
+    width = np.pi / k
+    x = np.linspace(0.0, width, n)
+    ts = np.linspace(0.0, t_end, 5)
+    edges = {}
+    for t in ts:
+        y = 2.0 + sum(b * np.exp(t) * np.cos(m * k * x) for m, b in modes.items())
+        edges[float(t)] = np.column_stack([x, y])
+    a1 = -modes[1] * np.exp(ts)
+    spec = RunSpec(1.0, 0.1, 0.0, k=k, amplitude=-modes[1], t_end=t_end, n_out=5)
+    return RunRecord(
+        spec, "reached_end", "", t=ts, L1=a1, L1_cos=a1, L_mean=np.full(5, 2.0), edges=edges
+    )
+
+
+def test_harmonic_summary_reads_the_cosine_modes() -> None:
+    """The spectrum of the record's edges recovers the seeded mode and its third harmonic,
+    the largest harmonic is m = 3, the ratio is b_3/b_1 and a single crest per period is
+    one finger."""
+    from monolayer.figures.harmonics import harmonic_summary, mode_gains
+
+    rec = _cosine_record()
+    h = harmonic_summary(rec)
+    assert h is not None
+    np.testing.assert_allclose(h.a1, 0.05 * np.exp(h.t), rtol=1e-6)
+    np.testing.assert_allclose(h.amplitudes[:, 3], 0.002 * np.exp(h.t), rtol=1e-5)
+    assert np.all(h.harmonic_m == 3)
+    np.testing.assert_allclose(h.ratio, 0.04, rtol=1e-4)
+    assert np.all(h.fingers == 1)
+    last = h.last()
+    assert last["t"] == 2.0 and last["m"] == 3
+    gains = mode_gains(rec, h, [1, 3], 0.0, 2.0)
+    np.testing.assert_allclose(gains[3][0], np.exp(2.0), rtol=1e-5)  # measured
+    assert gains[1][1] > 1.0  # the linear amplification of k = 0.5 over [0, 2]
+
+
+def test_catch_up_projects_the_harmonics_at_their_linear_rates() -> None:
+    """A harmonic near k_S,m at a tenth of the seeded mode k = 0.1 overtakes it at the linear
+    rates (Lambda = 1, beta = 0.1: the k = 0.1 mode plateaus, k = 1.6 grows on); one at
+    1e-12 of it does not by t = 30."""
+    from monolayer.figures.harmonics import catch_up, harmonic_summary
+
+    for b16, reaches in ((-0.005, True), (-5e-14, False)):
+        rec = _cosine_record(k=0.1, n=801, modes={1: -0.05, 16: b16})
+        h = harmonic_summary(rec)
+        cu = catch_up(rec, h, t_max=30.0)
+        assert cu is not None and cu.m == 16
+        assert np.isfinite(cu.t) == reaches
+        assert (cu.ratio >= 1.0) == reaches
+
+
+def test_cache_keeps_holes_and_events(tmp_path: Path) -> None:
+    """Edges after changes of topology (curves after rows of NaN) and the topology events
+    survive the cache; a record that kept no events reads back as None."""
+    spec = RunSpec(1.0, 0.1, 0.0, k=0.5, amplitude=0.01, t_end=1.0, n_out=2, contact="merge")
+    packed = np.vstack([np.ones((5, 2)), np.full((1, 2), np.nan), np.zeros((4, 2))])
+    events = [{"t": 0.5, "kind": "sulcus sealed", "x": 1.0, "y": 2.0, "area": 0.01}]
+
+    def fake(s: RunSpec) -> RunRecord:
+        return RunRecord(
+            s, "reached_end", "", t=np.array([0.0, 1.0]), L1=np.ones(2), L1_cos=np.ones(2),
+            L_mean=np.ones(2), edges={0.0: np.ones((3, 2)), 1.0: packed}, events=events,
+        )  # fmt: skip
+
+    RunCache(tmp_path, runner=fake).run(spec)
+    back = RunCache(tmp_path, runner=fake).get(spec)
+    assert back is not None and back.cached
+    assert back.edges[1.0].shape == (10, 2) and np.isnan(back.edges[1.0][5]).all()
+    assert back.edges[0.0].shape == (3, 2)
+    assert back.events == events and back.event_counts() == {"sulcus sealed": 1}
+    assert back.first_event() == 0.5
+    none = RunRecord(spec, "reached_end", "", events=None)
+    assert none.event_counts() == {} and np.isnan(none.first_event())
+
+
+def test_run_movie_writes_every_output_time(tmp_path: Path) -> None:
+    """One frame per stored edge, named by the run's inputs."""
+    pytest.importorskip("imageio")
+    from monolayer.figures.movies import movie_name, run_movie
+
+    rec = _cosine_record()
+    name = movie_name(rec)
+    assert name.startswith("Lambda1_beta0.1_alpha0_k0.5") and name.endswith(".mp4")
+    path = run_movie(rec, tmp_path / name)
+    assert path is not None and path.is_file() and path.stat().st_size > 1000
+    import imageio.v3 as iio
+
+    frames = iio.imread(path, index=None)
+    assert len(frames) == len(rec.edges)
+    assert run_movie(RunRecord(rec.spec, "unavailable", "none"), tmp_path / "x.mp4") is None
+
+
+def test_gallery_keeps_the_sections_of_figures_not_made(tmp_path: Path) -> None:
+    """A page written by a call with --only keeps the other figures' sections verbatim, in
+    figure order, and says from which call they come; the new section lists measured
+    numbers and movies."""
+    from monolayer.figures import FigureReport
+    from monolayer.figures.gallery import gallery_markdown, previous_sections
+
+    before = (
+        "# Gallery\n\n* command: `monolayer figures --old`\n* made: 2026-01-01, full mode\n\n"
+        "## Fig. 0: Zero\n\n![fig0](img/fig0.png)\n\nold zero, t_last=62.64\n\n"
+        "## Fig. 4: Four\n\n![fig4](img/fig4.png)\n\nold four\n\n"
+        "## The paper's statements next to ours\n\n| old |\n"
+    )
+    kept, header = previous_sections(before)
+    assert set(kept) == {"fig0", "fig4"} and header[0].startswith("* command:")
+    rep = FigureReport(
+        "fig4", [], 1.0, measured=["fingers: 3"], movies=[tmp_path / "movies" / "run.mp4"]
+    )
+    page = tmp_path / "g.md"
+    text = gallery_markdown(
+        [rep], "| new |", page=page, image_dir=tmp_path, mode="full", command="cmd",
+        previous=before,
+    )  # fmt: skip
+    assert "old zero, t_last=62.64" in text and "old four" not in text
+    assert text.index("## Fig. 0") < text.index("## Fig. 4") < text.index("| new |")
+    assert "kept from the page written before (fig0)" in text and "--old" in text
+    assert "* fingers: 3" in text and "](movies/run.mp4)" in text
+
+
+def test_merged_statement_rows_keep_other_figures() -> None:
+    from monolayer.commands.figures import _merge_rows
+
+    old = [
+        {"figure": "1 (sim.)", "ours": "x (full mode, reached_end)"},
+        {"figure": "4 (sim.)", "ours": "old (full mode, failed)"},
+        {"figure": "2 (sim.)", "ours": "y (quick mode, reached_end)"},
+    ]
+    new = [{"figure": "4 (sim.)", "ours": "new (full mode, reached_end)"}]
+    rows = _merge_rows(new, old, {"fig4"}, "full")
+    assert [r["ours"] for r in rows] == ["x (full mode, reached_end)", new[0]["ours"]]

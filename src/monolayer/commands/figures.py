@@ -62,7 +62,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="FILE",
         default=None,
         help="also write the gallery page FILE (e.g. docs/gallery.md): every "
-        "figure with its caption, our findings, the runs and the statements",
+        "figure with its caption, our findings, the runs and the statements; with --only, "
+        "the other figures' sections (and statements, summary entries) are kept from the "
+        "files written before",
+    )
+    f.add_argument(
+        "--movies",
+        action="store_true",
+        help="also write a movie (mp4) of every nonlinear run to OUT/movies/: the edge at "
+        "every output time, then the sampled fields",
     )
     f.set_defaults(func=run_figures)
 
@@ -70,7 +78,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run_figures(args: argparse.Namespace) -> int:
     """Handler: returns the exit code (ValueError for bad input)."""
     from monolayer.commands.common import check_output_dir, check_output_file
-    from monolayer.figures import make_figures, parse_only
+    from monolayer.figures import FIGURES, make_figures, parse_only
     from monolayer.io.atomic import atomic_write_text
 
     names = parse_only(args.only)  # validates before any work
@@ -92,8 +100,13 @@ def run_figures(args: argparse.Namespace) -> int:
         nonlinear=not args.no_nonlinear,
         log=log,
         max_run_seconds=args.max_run_seconds,
+        movies=args.movies,
     )
     mode = "quick" if args.quick else "full"
+    out = Path(args.out)
+    # a call with --only keeps what the files written before say of the other figures
+    partial = bool(args.only) and {r.name for r in reports} != set(FIGURES)
+    made = {r.name for r in reports}
     summary = {
         "mode": mode,
         "nonlinear": not args.no_nonlinear,
@@ -102,21 +115,34 @@ def run_figures(args: argparse.Namespace) -> int:
                 "seconds": round(r.seconds, 2),
                 "files": [str(p) for p in r.files],
                 "runs": r.run_summary(),
+                "measured": r.measured,
+                "movies": [str(p) for p in r.movies],
             }
             for r in reports
         },
     }
+    if partial:
+        before = _read_json(out / "figures_summary.json")
+        if before.get("mode") == mode and before.get("nonlinear") == summary["nonlinear"]:
+            figures = before.get("figures", {})
+            summary["figures"] = {
+                n: summary["figures"][n] if n in made else figures[n]
+                for n in FIGURES
+                if n in made or n in figures
+            }
     if args.statements or args.gallery:
         from monolayer.figures.statements import (
             compute_statements,
             nonlinear_statements,
+            secondary_growth_statements,
             statements_markdown,
         )
 
-        rows = compute_statements() + nonlinear_statements(
-            [(r.name, x) for r in reports for x in r.runs], mode
-        )
-        out = Path(args.out)
+        pairs = [(r.name, x) for r in reports for x in r.runs]
+        simulated = nonlinear_statements(pairs, mode) + secondary_growth_statements(pairs, mode)
+        if partial:
+            simulated = _merge_rows(simulated, _read_json(out / "statements.json"), made, mode)
+        rows = compute_statements() + simulated
         atomic_write_text(out / "statements.md", statements_markdown(rows))
         atomic_write_text(out / "statements.json", json.dumps(rows, indent=2))
         log(f"wrote {out / 'statements.md'}")
@@ -126,6 +152,9 @@ def run_figures(args: argparse.Namespace) -> int:
             page = Path(args.gallery)
             page.parent.mkdir(parents=True, exist_ok=True)
             command = _command_line(args)
+            previous = page.read_text(encoding="utf-8") if partial and page.is_file() else None
+            if previous is not None and f", {mode} mode" not in previous:
+                previous = None  # a page of the other mode: nothing to keep
             atomic_write_text(
                 page,
                 gallery_markdown(
@@ -135,10 +164,11 @@ def run_figures(args: argparse.Namespace) -> int:
                     image_dir=out,
                     mode=mode,
                     command=command,
+                    previous=previous,
                 ),
             )
             log(f"wrote {page}")
-    atomic_write_text(Path(args.out, "figures_summary.json"), json.dumps(summary, indent=2))
+    atomic_write_text(out / "figures_summary.json", json.dumps(summary, indent=2))
     computed = sum(1 for r in reports for x in r.runs if not x.cached and x.status != "unavailable")
     cached = sum(1 for r in reports for x in r.runs if x.cached)
     print(
@@ -146,6 +176,35 @@ def run_figures(args: argparse.Namespace) -> int:
         f"nonlinear runs: {computed} computed, {cached} cached)"
     )
     return 0
+
+
+def _read_json(path: Path) -> dict | list:
+    """A JSON file written before ({} if missing or unreadable)."""
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+
+
+def _merge_rows(new: list[dict], before: object, made: set[str], mode: str) -> list[dict]:
+    """The simulation rows of the statements: this call's for the figures it made, the
+    previous file's for the others (rows of the same mode), in figure order."""
+    from monolayer.figures import FIGURES
+
+    def figure_of(row: dict) -> str:
+        return "fig" + "".join(c for c in str(row.get("figure", "")).split(" ")[0] if c.isdigit())
+
+    old = [
+        r
+        for r in (before if isinstance(before, list) else [])
+        if isinstance(r, dict)
+        and "(sim.)" in str(r.get("figure", ""))
+        and figure_of(r) not in made
+        and f"({mode} mode" in str(r.get("ours", ""))
+    ]
+    rows = new + old
+    order = {name: i for i, name in enumerate(FIGURES)}
+    return sorted(rows, key=lambda r: order.get(figure_of(r), len(order)))
 
 
 def _command_line(args: argparse.Namespace) -> str:
@@ -161,5 +220,7 @@ def _command_line(args: argparse.Namespace) -> str:
         parts += ["--max-run-seconds", f"{args.max_run_seconds:g}"]
     if args.statements:
         parts.append("--statements")
+    if args.movies:
+        parts.append("--movies")
     parts += ["--gallery", str(args.gallery)]
     return " ".join(parts)

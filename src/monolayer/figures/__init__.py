@@ -48,6 +48,10 @@ class FigureReport:
     files: list[Path]
     seconds: float
     runs: list[RunRecord] = field(default_factory=list)
+    #: Measured numbers of the figure (the module's ``summary(results)``), Markdown lines.
+    measured: list[str] = field(default_factory=list)
+    #: Movies of the runs (``movies=True``), one per run with edges, in the order of ``runs``.
+    movies: list[Path] = field(default_factory=list)
 
     def run_summary(self) -> list[str]:
         """One line per nonlinear run: parameters, status, last time, cached or not."""
@@ -99,6 +103,7 @@ def make_figures(
     formats: tuple[str, ...] = ("png", "pdf"),
     log: Callable[[str], object] = print,
     max_run_seconds: float | None = None,
+    movies: bool = False,
 ) -> list[FigureReport]:
     """Regenerate the selected figures into ``out`` as ``NAME.png`` and ``NAME.pdf``.
 
@@ -120,6 +125,10 @@ def make_figures(
         Progress messages.
     max_run_seconds : float, optional
         Wall-time limit of each nonlinear run (default none: runs go to the paper's times).
+    movies : bool
+        Also write a movie of every nonlinear run with edges to ``out/movies/``
+        (:func:`monolayer.figures.movies.run_movie`: the edge at every output time, then
+        the sampled fields).
 
     Returns
     -------
@@ -136,6 +145,7 @@ def make_figures(
         max_run_seconds=max_run_seconds,
     )
     reports = []
+    seen: set[Path] = set()  # movies written by this call
     for name in names:
         module = importlib.import_module(f"monolayer.figures.{name}")
         log(f"{name}: {module.TITLE} [{ctx.mode}]")
@@ -154,7 +164,36 @@ def make_figures(
                 fig.savefig(path)
                 files.append(path)
         plt.close(fig)
-        rep = FigureReport(name, files, time.perf_counter() - t0, ctx.records[first:])
+        summary = getattr(module, "summary", None)
+        measured = list(summary(data)) if summary is not None else []
+        rep = FigureReport(name, files, time.perf_counter() - t0, ctx.records[first:], measured)
         log(f"  wrote {', '.join(str(f) for f in files)} in {rep.seconds:.1f} s")
+        if movies:
+            rep.movies = _movies(rep.runs, out / "movies", log, seen)
         reports.append(rep)
     return reports
+
+
+def _movies(
+    runs: list[RunRecord], folder: Path, log: Callable[[str], object], seen: set[Path]
+) -> list[Path]:
+    """One movie per distinct run of a figure (a run shared by two panels once; one already
+    written for another figure, in ``seen``, is not drawn again)."""
+    from monolayer.figures.movies import movie_name, run_movie
+
+    written: list[Path] = []
+    for rec in runs:
+        path = folder / movie_name(rec)
+        if path in written:
+            continue
+        if path in seen:
+            written.append(path)
+            continue
+        t0 = time.perf_counter()
+        with plt.rc_context(RC):  # type: ignore[arg-type]
+            made = run_movie(rec, path)
+        if made is not None:
+            written.append(made)
+            seen.add(path)
+            log(f"  movie {made} ({time.perf_counter() - t0:.1f} s)")
+    return written

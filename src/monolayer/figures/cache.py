@@ -3,7 +3,9 @@
 Each :class:`~monolayer.figures.runner.RunRecord` is stored as one NetCDF file
 ``<cache>/<key>.nc`` (the key hashes the :class:`~monolayer.figures.runner.RunSpec`, the
 package version and the solver's source fingerprint). A file holds the diagnostics on ``t``,
-the edge curves (padded with NaN) on ``(edge_t, point)`` and the sampled fields on
+the edge curves (padded with NaN) on ``(edge_t, point)`` (after changes of topology a row of
+NaN separates the edge from each hole's and island's curve, as in
+:attr:`~monolayer.freeboundary.topology.StripBoundary.points`) and the sampled fields on
 ``(field_t, element, node)`` (six nodes per element: vertices and edge midpoints); its
 attributes carry the spec as JSON, the status and the message, so it describes itself.
 The folder is a :class:`monolayer.io.store.HashStore`: files are written to a temporary
@@ -35,6 +37,13 @@ def _pad(arrays: list[np.ndarray], shape_tail: tuple[int, ...]) -> np.ndarray:
     return out
 
 
+def _unpad(e: np.ndarray) -> np.ndarray:
+    """The stored points without the trailing padding: rows of NaN *between* curves (the
+    edge, then each hole's or island's, after changes of topology) are kept."""
+    finite = np.flatnonzero(np.isfinite(e[:, 0]))
+    return e[: finite[-1] + 1] if finite.size else e[:0]
+
+
 def record_to_dataset(rec: RunRecord) -> xr.Dataset:
     """The NetCDF layout of one record (see the module docstring)."""
     et = sorted(rec.edges)
@@ -55,6 +64,11 @@ def record_to_dataset(rec: RunRecord) -> xr.Dataset:
         "status": rec.status,
         "message": rec.message,
         "wall_time": float(rec.wall_time),
+        **(
+            {"topology_events": json.dumps(rec.events, default=float)}
+            if rec.events is not None
+            else {}
+        ),
         "monolayer_version": __version__,
         "solver_fingerprint": solver_fingerprint(),
         "description": "free-boundary run behind a paper figure (monolayer figures)",
@@ -70,8 +84,7 @@ def dataset_to_record(ds: xr.Dataset, spec: RunSpec) -> RunRecord:
     """Inverse of :func:`record_to_dataset` (padding removed)."""
     edges = {}
     for i, t in enumerate(ds["edge_t"].values):
-        e = ds["edge"].values[i]
-        edges[float(t)] = e[np.isfinite(e[:, 0])]
+        edges[float(t)] = _unpad(ds["edge"].values[i])
     fields = {}
     for i, t in enumerate(ds["field_t"].values):
         x = ds["field_x"].values[i]
@@ -89,6 +102,7 @@ def dataset_to_record(ds: xr.Dataset, spec: RunSpec) -> RunRecord:
         fields=fields,
         wall_time=float(ds.attrs.get("wall_time", 0.0)),
         cached=True,
+        events=json.loads(ds.attrs["topology_events"]) if "topology_events" in ds.attrs else None,
     )
 
 

@@ -4,8 +4,11 @@ The page is written from what the run produced, so that it can be regenerated, n
 for each figure the image, what the paper's figure shows (the figure module's docstring),
 our findings (the module's ``NOTES``, if any: observations that the numbers support, with
 the runs that measured them), the nonlinear runs behind the panels (status, time reached,
-wall time, cached or computed), and at the end the table of the paper's quantitative
-statements next to our computed values (:mod:`monolayer.figures.statements`).
+wall time, cached or computed), the numbers measured on them (the module's
+``summary(results)``, if any), links to their movies (``--movies``), and at the end the
+table of the paper's quantitative statements next to our computed values
+(:mod:`monolayer.figures.statements`). A call that makes some figures only (``--only``)
+keeps the other figures' sections of the page written before (:func:`previous_sections`).
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-__all__ = ["gallery_markdown"]
+__all__ = ["gallery_markdown", "previous_sections"]
 
 
 def _caption(module: Any) -> str:
@@ -30,6 +33,19 @@ def _caption(module: Any) -> str:
     return body.replace("``", "`")
 
 
+def previous_sections(text: str) -> tuple[dict[str, str], list[str]]:
+    """The figure sections of a gallery page written before (by figure name, from the image
+    link under each ``## `` heading) and its header lines (command, made)."""
+    sections: dict[str, str] = {}
+    parts = re.split(r"(?m)^(?=## )", text)
+    header = [ln for ln in parts[0].splitlines() if ln.startswith(("* command:", "* made:"))]
+    for part in parts[1:]:
+        m = re.search(r"!\[(\w+)\]\(", part)
+        if m:
+            sections[m.group(1)] = part.rstrip() + "\n"
+    return sections, header
+
+
 def gallery_markdown(
     reports: Sequence[Any],
     statements: str,
@@ -38,6 +54,7 @@ def gallery_markdown(
     image_dir: str | Path,
     mode: str,
     command: str,
+    previous: str | None = None,
 ) -> str:
     """Markdown of the gallery page.
 
@@ -54,11 +71,18 @@ def gallery_markdown(
     mode : {"quick", "full"}
     command : str
         The command line that made the page (printed on it).
+    previous : str, optional
+        The page as written before (a call with ``--only``): the sections of the figures not
+        made by this call are kept from it, in the order of
+        :data:`~monolayer.figures.FIGURES`, and the header says which and from which call.
     """
     from monolayer._version import __version__
-    from monolayer.figures import figure_label
+    from monolayer.figures import FIGURES
 
     rel = Path(os.path.relpath(Path(image_dir), Path(page).parent))
+    made = {rep.name for rep in reports}
+    kept, old_header = previous_sections(previous) if previous else ({}, [])
+    kept = {name: text for name, text in kept.items() if name not in made}
     out = [
         "# Gallery: every figure of the paper, regenerated",
         "",
@@ -69,26 +93,54 @@ def gallery_markdown(
         f"{__version__}, {mode} mode",
         "* linear-theory panels: `monolayer.baseflow`, `monolayer.linear`; nonlinear panels: "
         "`monolayer.freeboundary.Simulation` (runs cached by their inputs)",
-        "",
     ]
-    for rep in reports:
-        module = importlib.import_module(f"monolayer.figures.{rep.name}")
-        out += [
-            f"## {figure_label(rep.name)}: {module.TITLE}",
-            "",
-            f"![{rep.name}]({(rel / f'{rep.name}.png').as_posix()})",
-            "",
-            f"**The paper's figure.** {_caption(module)}",
-            "",
-        ]
-        notes = getattr(module, "NOTES", "").strip()
-        if notes:
-            out += [f"**Ours.** {notes}", ""]
-        runs = rep.run_summary()
-        if runs:
-            out += ["Nonlinear runs behind the panels:", ""]
-            out += [f"* {line}" for line in runs]
-            out.append("")
-        out += [f"Made in {rep.seconds:.1f} s.", ""]
+    if kept:
+        names = ", ".join(n for n in FIGURES if n in kept)
+        out += [f"* kept from the page written before ({names}), which had:"]
+        out += [f"  {line}" for line in old_header]
+    out.append("")
+    by_name = {rep.name: rep for rep in reports}
+    for name in FIGURES:
+        if name in kept:
+            out += [kept[name].rstrip(), ""]
+        if name in by_name:
+            out += _section(by_name[name], rel)
     out += ["## The paper's statements next to ours", "", statements.rstrip(), ""]
     return "\n".join(out)
+
+
+def _section(rep: Any, rel: Path) -> list[str]:
+    """The lines of one figure's section: image, caption, notes, runs, measured numbers,
+    movies, cost."""
+    from monolayer.figures import figure_label
+
+    module = importlib.import_module(f"monolayer.figures.{rep.name}")
+    out = [
+        f"## {figure_label(rep.name)}: {module.TITLE}",
+        "",
+        f"![{rep.name}]({(rel / f'{rep.name}.png').as_posix()})",
+        "",
+        f"**The paper's figure.** {_caption(module)}",
+        "",
+    ]
+    notes = getattr(module, "NOTES", "").strip()
+    if notes:
+        out += [f"**Ours.** {notes}", ""]
+    runs = rep.run_summary()
+    if runs:
+        out += ["Nonlinear runs behind the panels:", ""]
+        out += [f"* {line}" for line in runs]
+        out.append("")
+    measured = list(getattr(rep, "measured", []))
+    if measured:
+        out += ["Measured on these runs (the figure module's `summary`):", ""]
+        out += [f"* {line}" for line in measured]
+        out.append("")
+    movies = list(getattr(rep, "movies", []))
+    if movies:
+        links = ", ".join(
+            f"[{Path(m).stem}]({(rel / 'movies' / Path(m).name).as_posix()})" for m in movies
+        )
+        out += [f"Movies (the edge at every output time, then the fields): {links}.", ""]
+    out += [f"Made in {rep.seconds:.1f} s.", ""]
+    return out

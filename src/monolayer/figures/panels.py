@@ -6,6 +6,8 @@
   :math:`x = \\pi/k` (several wavelengths), filled with :math:`|u|` and/or :math:`|p|` when
   the fields were sampled, else the edge curves at several times: a true-aspect zoom on the
   edge region (:func:`zoom_window`) with an inset of the whole domain;
+* :func:`field_norm`, :func:`shared_colorbar` - one labelled colour scale for several panels;
+* :func:`draw_mode_history`, :func:`draw_spectra` - the harmonics of a run's edge over time;
 * :func:`note` - a boxed message on a panel.
 """
 
@@ -13,10 +15,13 @@ from __future__ import annotations
 
 import textwrap
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import matplotlib
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import LogNorm, Normalize
 from matplotlib.figure import Figure, SubFigure
 from matplotlib.patches import Rectangle
 from matplotlib.ticker import MaxNLocator
@@ -26,15 +31,30 @@ from monolayer.figures.runner import SUBDIVISION_TRIANGLES, RunRecord
 from monolayer.plotting.mirror import mirror_images, mirrored_polyline
 from monolayer.plotting.style import CMAP_POLARITY, CMAP_SPEED
 
+if TYPE_CHECKING:
+    from monolayer.figures.harmonics import HarmonicSummary
+
 __all__ = [
+    "FIELD_LABELS",
+    "SYMBOLS",
     "ZoomWindow",
+    "draw_mode_history",
     "draw_snapshot",
+    "draw_spectra",
+    "field_norm",
     "note",
+    "shared_colorbar",
     "overlay_amplitude",
     "panel_label",
     "unavailable_reason",
     "zoom_window",
 ]
+
+
+#: The paper's symbols of the run parameters (titles, notes).
+SYMBOLS = {"Lambda": "Λ", "beta": "β", "alpha": "α", "k": "k", "Ca": "Ca"}
+#: Colour-bar labels of the sampled fields.
+FIELD_LABELS = {"u": r"$|\mathbf{u}|$", "p": r"$|\mathbf{p}|$"}
 
 
 def panel_label(ax: Axes, letter: str) -> None:
@@ -105,12 +125,12 @@ def nonlinear_notes(
     """
     lines = []
     for rec in recs:
-        who = f"{name}={getattr(rec.spec, name):.4g}"
+        who = f"{SYMBOLS.get(name, name)} = {getattr(rec.spec, name):.4g}"
         if not rec.usable:
             lines.append(f"{who}: nonlinear run unavailable: {unavailable_reason(rec)}")
         elif rec.status in ("failed", "stopped"):
             lines.append(
-                f"{who}: run {rec.status} at t={rec.t_last:.3g} of "
+                f"{who}: run {rec.status} at t = {rec.t_last:.4g} of "
                 f"{rec.spec.t_end:.4g} ({unavailable_reason(rec)})"
             )
     if lines:
@@ -204,6 +224,7 @@ def _draw_content(
     s: float,
     value_scale: dict[str, float],
     n_edges: int,
+    norms: dict[str, Normalize] | None = None,
 ) -> tuple[str, dict[str, object], float]:
     """Fields (or edge curves) of the run's last snapshot on ``ax``.
 
@@ -228,7 +249,12 @@ def _draw_content(
             base = np.arange(xs.size).reshape(-1, 6)
             tri = Triangulation(xs, ys, base[:, SUBDIVISION_TRIANGLES].reshape(-1, 3))
             cmap = CMAP_SPEED if name == "u" else CMAP_POLARITY
-            mappables[name] = ax.tripcolor(tri, vs, shading="gouraud", cmap=cmap, rasterized=True)
+            norm = (norms or {}).get(name)
+            if isinstance(norm, LogNorm):  # |u| = 0 on the mirror corners: clip to the floor
+                vs = np.maximum(vs, float(norm.vmin or 0.0))
+            mappables[name] = ax.tripcolor(
+                tri, vs, shading="gouraud", cmap=cmap, norm=norm, rasterized=True
+            )
         if rec.edges:
             t_edge = min(rec.edges, key=lambda t: abs(t - t_snap))
             ex, ey = _edge_line(rec.edges[t_edge], width, n_wavelengths)
@@ -264,6 +290,7 @@ def draw_snapshot(
     cbar_labels: dict[str, str] | None = None,
     fig: Figure | SubFigure | None = None,
     n_edges: int = 5,
+    norms: dict[str, Normalize] | None = None,
 ) -> str:
     """Draw the run's last snapshot; returns what was drawn ("fields", "edges" or "none").
 
@@ -275,8 +302,10 @@ def draw_snapshot(
     :math:`0 \\le y \\le \\max L` at equal aspect with a rectangle marking the zoomed region;
     it is left out when the window already is the whole domain. With
     ``fields = ("u", "p")`` the left half of the copies shows :math:`|u|` and the right half
-    :math:`|p|`, each with its colour bar; without sampled fields the edge curves at
-    ``n_edges`` times are drawn (the zoom follows the last one).
+    :math:`|p|`, each with its colour bar when ``fig`` is given; ``norms`` fixes the colour
+    scale of a field (e.g. one scale shared by several panels, :func:`field_norm`, with one
+    :func:`shared_colorbar`). Without sampled fields the edge curves at ``n_edges`` times
+    are drawn (the zoom follows the last one).
     """
     value_scale = value_scale or {}
     cbar_labels = cbar_labels or {"u": r"$|\mathbf{u}|$", "p": r"$|\mathbf{p}|$"}
@@ -288,7 +317,7 @@ def draw_snapshot(
         ax.set_xlim(-width * s, (2 * n_wavelengths - 1) * width * s)
         return "none"
     drawn, mappables, t_zoom = _draw_content(
-        ax, rec, fields, n_wavelengths, s, value_scale, n_edges
+        ax, rec, fields, n_wavelengths, s, value_scale, n_edges, norms
     )
     if fig is not None:
         for name, m in mappables.items():
@@ -319,7 +348,7 @@ def draw_snapshot(
         side = _inset_corner(edge, win, width, n_wavelengths)
         bounds = [0.01, 0.04, 0.2, 0.9] if side == "left" else [0.79, 0.04, 0.2, 0.9]
         ins = ax.inset_axes(bounds)
-        _draw_content(ins, rec, fields, n_wavelengths, s, value_scale, n_edges)
+        _draw_content(ins, rec, fields, n_wavelengths, s, value_scale, n_edges, norms)
         ins.set_xlim(win.full_x0 * s, win.full_x1 * s)
         ins.set_ylim(0.0, 1.02 * win.top * s)
         ins.set_aspect("equal", adjustable="box")
@@ -343,3 +372,102 @@ def draw_snapshot(
             )
         )
     return drawn
+
+
+def field_norm(
+    recs: list[RunRecord],
+    name: str,
+    *,
+    log: bool = False,
+    value_scale: float = 1.0,
+    decades: float = 2.5,
+) -> Normalize:
+    """One colour scale of the field ``name`` ("u" or "p") over the last snapshots of
+    ``recs``: linear from 0 to the largest value, or logarithmic over ``decades`` below it
+    (``log``: for panels whose values differ by orders of magnitude). ``|p|`` is on
+    :math:`[0, 1]` (unit polarity at the edge) unless a value exceeds it."""
+    top = 0.0
+    for rec in recs:
+        if rec.fields:
+            v = rec.fields[max(rec.fields)][name]
+            if v.size:
+                top = max(top, float(np.nanmax(v)) * value_scale)
+    if name == "p":
+        top = max(top, 1.0)
+    top = top if top > 0 else 1.0
+    if log:
+        return LogNorm(vmin=top * 10.0**-decades, vmax=top)
+    return Normalize(vmin=0.0, vmax=top)
+
+
+def shared_colorbar(
+    fig: Figure | SubFigure,
+    axes: list[Axes],
+    name: str,
+    norm: Normalize,
+    label: str | None = None,
+    **kwargs: object,
+) -> object:
+    """One labelled colour bar of the field ``name`` for the panels ``axes`` drawn with
+    ``norm`` (:func:`field_norm`)."""
+    cmap = CMAP_SPEED if name == "u" else CMAP_POLARITY
+    text = label or FIELD_LABELS[name]
+    if isinstance(norm, LogNorm):
+        text += " (log scale)"
+    opts: dict[str, object] = {"shrink": 0.9, "pad": 0.01, **kwargs}
+    cb = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=axes, label=text, **opts)  # type: ignore[arg-type]
+    cb.ax.tick_params(labelsize=7)
+    return cb
+
+
+def draw_mode_history(ax: Axes, h: HarmonicSummary, modes: tuple[int, ...] = (1, 2, 3)) -> None:
+    """:math:`|a_m|(t)` of a run's edge (:class:`~monolayer.figures.harmonics.
+    HarmonicSummary`): the given modes, and the largest harmonic of the band (its ``m`` is
+    written at its last point)."""
+    hs = h
+    for i, m in enumerate(modes):
+        if m < hs.amplitudes.shape[1]:
+            ax.plot(hs.t, hs.amplitudes[:, m], color=f"C{i}", label=f"$|a_{m}|$")
+    ax.plot(hs.t, hs.harmonic, "k.-", ms=3, lw=0.8, label=r"largest $|a_m|$, $m \geq 2$")
+    ok = np.flatnonzero(np.isfinite(hs.harmonic))
+    if ok.size:
+        i = int(ok[-1])
+        ax.annotate(
+            f"m = {hs.harmonic_m[i]:.0f}",
+            (hs.t[i], hs.harmonic[i]),
+            textcoords="offset points",
+            xytext=(-4, 6),
+            ha="right",
+            fontsize=7,
+        )
+    ax.set_yscale("log")
+    ax.set_xlabel("$t$")
+    ax.set_ylabel("$|a_m|$")
+
+
+def draw_spectra(ax: Axes, h: HarmonicSummary, n_times: int = 5) -> None:
+    """The edge spectrum :math:`|a_m|` against :math:`k_m` at ``n_times`` times of a run,
+    with the most amplified short-time wavenumber :math:`k_{S,m}` dashed."""
+    hs = h
+    ok = np.flatnonzero(np.isfinite(hs.amplitudes[:, 1]))
+    if not ok.size:
+        return
+    pick = ok[np.unique(np.linspace(0, ok.size - 1, n_times).astype(int))]
+    cm = matplotlib.colormaps[CMAP_SPEED]
+    k = hs.wavenumbers
+    band = (np.arange(k.size) >= 1) & (k <= hs.k_max)
+    for j, i in enumerate(pick):
+        ax.plot(
+            k[band],
+            hs.amplitudes[i, band],
+            ".-",
+            ms=2.5,
+            lw=0.8,
+            color=cm(j / max(1, len(pick) - 1)),
+            label=f"t = {hs.t[i]:.3g}",
+        )
+    if np.isfinite(hs.k_sm):
+        ax.axvline(hs.k_sm, color="k", ls="--", lw=0.7, label=r"$k_{S,m}$")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$k_m = m k$")
+    ax.set_ylabel("$|a_m|$")

@@ -215,6 +215,9 @@ class RunRecord:
         Seconds the run took.
     cached : bool
         True when the record was read from the cache.
+    events : list of dict or None
+        Changes of topology (``contact="merge"``): time, kind, position, distance, area of
+        each, as in ``sim.state.events``; None for a record that did not keep them.
     """
 
     spec: RunSpec
@@ -228,6 +231,7 @@ class RunRecord:
     fields: dict[float, dict[str, NDArray[np.float64]]] = field(default_factory=dict)
     wall_time: float = 0.0
     cached: bool = False
+    events: list[dict[str, Any]] | None = field(default_factory=list)
 
     @property
     def usable(self) -> bool:
@@ -246,10 +250,25 @@ class RunRecord:
             return np.full_like(a, np.nan)
         return a / self.spec.amplitude
 
+    def event_counts(self) -> dict[str, int]:
+        """Number of changes of topology of each kind (e.g. ``"sulcus sealed"``)."""
+        counts: dict[str, int] = {}
+        for ev in self.events or []:
+            kind = str(ev.get("kind", "?"))
+            counts[kind] = counts.get(kind, 0) + 1
+        return counts
+
+    def first_event(self) -> float:
+        """Time of the first change of topology (NaN if none)."""
+        times = [float(ev["t"]) for ev in self.events or [] if "t" in ev]
+        return min(times) if times else float("nan")
+
     def __repr__(self) -> str:
         return (
             f"RunRecord({self.spec.label()}, status={self.status!r}, t_last={self.t_last:.4g}, "
-            f"snapshots={sorted(self.fields)}, wall={self.wall_time:.1f}s, cached={self.cached})"
+            f"snapshots={sorted(self.fields)}, "
+            f"events={'?' if self.events is None else len(self.events)}, "
+            f"wall={self.wall_time:.1f}s, cached={self.cached})"
         )
 
 
@@ -366,6 +385,7 @@ def run_simulation(spec: RunSpec) -> RunRecord:
                 fields[float(t[-1])] = _sample_fields(sim)
             except Exception:  # noqa: BLE001 - fields are optional
                 pass
+    events = [dict(ev) for ev in getattr(getattr(sim, "state", None), "events", []) or []]
     return RunRecord(
         spec=spec,
         status=status,
@@ -374,5 +394,6 @@ def run_simulation(spec: RunSpec) -> RunRecord:
         edges=edges,
         fields=fields,
         wall_time=time.perf_counter() - wall0,
+        events=json.loads(json.dumps(events, default=float)),
         **series,
     )

@@ -16,7 +16,13 @@ import numpy as np
 import monolayer as ml
 from monolayer.figures.runner import RunRecord
 
-__all__ = ["compute_statements", "nonlinear_statements", "statements_markdown", "printed_alpha_c"]
+__all__ = [
+    "compute_statements",
+    "nonlinear_statements",
+    "printed_alpha_c",
+    "secondary_growth_statements",
+    "statements_markdown",
+]
 
 
 def printed_alpha_c(Lambda: float, beta: float) -> float:
@@ -448,6 +454,50 @@ def nonlinear_statements(records: list[tuple[str, RunRecord]], mode: str) -> lis
                 f"({mode} mode, {rec.status})",
                 dev < 0.05,
                 "" if dev < 0.05 else "coarse quick-mode numerics" if mode == "quick" else "",
+            )
+        )
+    return rows
+
+
+def secondary_growth_statements(records: list[tuple[str, RunRecord]], mode: str) -> list[dict]:
+    """Sec. 4.3 on Figs. 4(c, d): for k = 0.1 the linear amplitude almost plateaus, but in
+    the simulations "after the plateau, L1 increases with a larger slope than its short-time
+    growth rate". Checked on every Fig. 4 run at k = 0.1: where its L1 (mirror heights)
+    leaves the linear theory by 10 %, and its mean growth rate after that against
+    omega_S(0.1)."""
+    from monolayer.figures.harmonics import linear_departure
+
+    rows = []
+    for fig, rec in records:
+        s = rec.spec
+        if fig != "fig4" or not np.isclose(s.k, 0.1) or not rec.usable:
+            continue
+        dep = linear_departure(rec)
+        if dep is None:
+            continue
+        omega_s = float(ml.LinearStability(s.params).short_time_rate([s.k])[0])
+        if np.isfinite(dep.t):
+            ours = (
+                f"Lambda = {s.Lambda:g}: L1 leaves linear theory (10 %) at t = {dep.t:.3g}, "
+                f"then d ln L1/dt = {dep.rate:.3f} on average to t = {dep.t_last:.4g} "
+                f"(omega_S(0.1) = {omega_s:.3f}); L1/L1_lin = {dep.ratio:.3g} at the end"
+            )
+            agree = dep.ratio > 1 and dep.rate > omega_s
+        else:
+            ours = (
+                f"Lambda = {s.Lambda:g}: L1 within 10 % of linear theory up to t = "
+                f"{dep.t_last:.4g} (L1/L1_lin = {dep.ratio:.3g})"
+            )
+            agree = False
+        rows.append(
+            _row(
+                f"4{'c' if s.Lambda < 2 else 'd'} (sim.)",
+                "k = 0.1: after the linear plateau L1 grows with a larger slope than its "
+                "short-time growth rate (secondary instability)",
+                "rate > omega_S",
+                ours + f" ({mode} mode, {rec.status})",
+                agree,
+                "" if agree else "not seen by the run's final time",
             )
         )
     return rows
