@@ -1,12 +1,15 @@
-"""Benchmark: the paper's Fig. 4(e) run (``examples/fig4e.toml``) to t = 31.613, profiled.
+"""Benchmark: the paper's Fig. 4(e) run (``examples/fig4e.toml``) to t = 31.613, the defaults
+against the baseline method, in one process one after the other.
 
-The target is Fig. 4(e) to t = 31.6 in under 5 minutes on the 2-core test machine. This
-runs ``Simulation.from_config`` of the configuration (no outputs) and writes
-wall time, steps, rejections, evaluations, remeshes, the time spent per stage of the solver
-(assemble, factorise, solve, motion, meshing) and the final L1 to
-``benchmarks/results/fig4e.json``.
+The baseline is ``linear_solver="direct", stepper="rk45"`` (refactorise at every evaluation,
+explicit Dormand-Prince); the defaults are ``"reuse"`` (one factorisation per step attempt,
+CG preconditioned by it at the other solves) and ``"abm4"`` (Adams PECE, two evaluations a
+step). Each run is ``Simulation.from_config`` of the configuration (no outputs); the
+benchmark writes, for both, wall and CPU time, steps, rejections, evaluations, remeshes,
+the time per stage of the solver (assemble, factorise, solve, motion, meshing), L1 at
+t = 20, 25 and 31.613, and the ratios, to ``benchmarks/results/fig4e.json``.
 
-Run: ``.venv/bin/python benchmarks/bench_fig4e.py`` (about a minute).
+Run: ``.venv/bin/python benchmarks/bench_fig4e.py`` (one to two minutes on an idle machine).
 """
 
 from __future__ import annotations
@@ -22,29 +25,49 @@ import monolayer._version
 from monolayer.freeboundary import Simulation
 
 ROOT = Path(__file__).resolve().parents[1]
+CONFIG = ROOT / "examples" / "fig4e.toml"
+RUNS = {
+    "baseline": {"linear_solver": "direct", "stepper": "rk45"},
+    "defaults": {},
+}
 
 
-def main() -> dict:
-    sim = Simulation.from_config(ROOT / "examples" / "fig4e.toml")
-    t0 = time.perf_counter()
+def run(overrides: dict) -> dict:
+    """One run of the configuration with ``overrides``; its statistics."""
+    sim = Simulation.from_config(CONFIG, **overrides)
+    t0, c0 = time.perf_counter(), time.process_time()
     res = sim.run()  # to the configuration's t_end, at its output times
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     st = res.stats
-    out = {
-        "case": "examples/fig4e.toml (Lambda = 1, beta = 0.1, k = 0.25, L10 = 1e-3, t = 31.613)",
+    ts = res.timeseries
+    L1_at = {f"{t:g}": float(ts.L1.sel(t=t, method="nearest")) for t in (20.0, 25.0)}
+    return {
+        "linear_solver": sim.linear_solver,
+        "stepper": sim.stepper.name,
         "status": res.message,
-        "t_reached": float(res.t),
-        "wall_s": wall,
+        "wall_s": round(wall, 2),
+        "cpu_s": round(cpu, 2),
         "steps": st["steps"],
         "rejected": st["rejected"],
         "evaluations": st["evaluations"],
         "remeshes": st["remeshes"],
         "nodes_final": st["n_nodes_final"],
-        "seconds_per_evaluation": wall / max(1, st["evaluations"]),
         "timings_s": {k: round(float(v), 2) for k, v in st["timings"].items()},
-        "L1_final": float(res.timeseries.L1.values[-1]),
-        "fingers_final": int(np.nan_to_num(res.timeseries.fingers.values[-1])),
-        "target_s": 300.0,
+        "L1": {**L1_at, "31.613": float(ts.L1.values[-1])},
+        "L1_cos_final": float(ts.L1_cos.values[-1]),
+        "fingers_final": int(np.nan_to_num(ts.fingers.values[-1])),
+    }
+
+
+def main() -> dict:
+    runs = {name: run(kw) for name, kw in RUNS.items()}
+    base, new = runs["baseline"], runs["defaults"]
+    out = {
+        "case": "examples/fig4e.toml (Lambda = 1, beta = 0.1, k = 0.25, L10 = 1e-3, t = 31.613)",
+        "runs": runs,
+        "speedup_wall": round(base["wall_s"] / new["wall_s"], 2),
+        "speedup_cpu": round(base["cpu_s"] / new["cpu_s"], 2),
+        "L1_final_relative_difference": abs(new["L1"]["31.613"] / base["L1"]["31.613"] - 1),
         "monolayer_version": monolayer._version.__version__,
         "machine": platform.platform(),
         "date_utc": time.strftime("%Y-%m-%d %H:%M", time.gmtime()),

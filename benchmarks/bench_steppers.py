@@ -2,7 +2,8 @@
 
 ``Simulation.from_config("examples/fig4e.toml", stepper=..., rtol=...)`` to t = 20 (the
 growth of the fingers before the late, strongly nonlinear stage) for ``rk45``, ``rk23`` and
-``abm4`` (variable-step Adams-Bashforth-Moulton PECE) at several tolerances, against an
+``abm4`` (variable-step Adams-Bashforth-Moulton PECE) and ``sbdf3`` (variable-step IMEX
+BDF, one evaluation a step) at several tolerances, against an
 ``rk45`` reference at ``rtol = 1e-8``. The error is the largest difference of the edge height
 at t = 20 from the reference (the edges compared on a common x grid) and of L1(20). Writes
 ``benchmarks/results/steppers.json`` and the diagram ``steppers_work_precision.png``
@@ -59,7 +60,7 @@ def main() -> None:
     x = np.linspace(0.0, float(ref["edge"][-1, 0]), 2001)
     y_ref = _height(ref["edge"], x)
     rows = []
-    for stepper in ("rk45", "rk23", "abm4"):
+    for stepper in ("rk45", "rk23", "abm4", "sbdf3"):
         for rtol in (1e-3, 1e-4, 1e-5, 1e-6):
             r = run(stepper, rtol)
             r["edge_error"] = float(np.max(np.abs(_height(r["edge"], x) - y_ref)))
@@ -88,7 +89,7 @@ def plot(rows: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-    for stepper, marker in (("rk45", "o"), ("rk23", "s"), ("abm4", "^")):
+    for stepper, marker in (("rk45", "o"), ("rk23", "s"), ("abm4", "^"), ("sbdf3", "v")):
         sel = [r for r in rows if r["stepper"] == stepper]
         err = [r["edge_error"] for r in sel]
         axes[0].loglog([r["evaluations"] for r in sel], err, marker + "-", label=stepper)

@@ -84,8 +84,9 @@ def test_default_config_parses_and_matches_documentation():
     data = tomllib.loads(DEFAULT_CONFIG)
     cfg = parse_config(data)
     assert cfg.params == Parameters(1.0, 0.1, 0.0)
-    assert cfg.time["stepper"] == "rk45"
+    assert cfg.time["stepper"] == "abm4"
     assert len(cfg.output_times()) == 21
+    assert cfg.solver.linear == "reuse"
 
 
 @pytest.mark.parametrize(

@@ -42,3 +42,25 @@ def test_abm4_small_amplitude_run_follows_linear_theory():
     linear = perturbation_amplitude([1.0], t, 1.0, 0.1, 0.0).amplitude[:, 0]
     np.testing.assert_allclose(ratio, linear, rtol=5e-4)
     assert res.stats["evaluations"] < 3 * res.stats["steps"] + 20  # two a step after the start
+
+
+def test_imex_bdf_resumes_bit_for_bit_and_follows_linear_theory_with_tension():
+    """sbdf3 with the tension implicit (Ca = 0.05): its history is in the checkpoint, and a
+    small-amplitude run follows perturbation_amplitude(..., Ca = 0.05)."""
+    params = Parameters(1.0, 0.1, 0.0, Ca=0.05)
+
+    def sim(**kw) -> Simulation:
+        return Simulation(
+            params, k=1.0, amplitude=1e-3, mesh=MeshSpec(0.1, 0.2), stepper="sbdf3", **kw
+        )
+
+    full = sim(rtol=1e-6, atol=1e-10).run(2.0, output_times=TIMES)
+    first = sim(rtol=1e-6, atol=1e-10, max_steps=6)
+    assert first.run(2.0, output_times=TIMES).status == 1
+    state = first.checkpoint_state()
+    assert len(state["stepper_state"]["h"]) == 2
+    rest = sim(rtol=1e-6, atol=1e-10).run(2.0, output_times=TIMES, resume=state)
+    np.testing.assert_array_equal(rest.steps.L1.values, full.steps.L1.values)
+    ratio = full.timeseries.L1_cos.values / full.timeseries.L1_cos.values[0]
+    linear = perturbation_amplitude([1.0], np.array(TIMES), 1.0, 0.1, 0.0, 0.05).amplitude[:, 0]
+    np.testing.assert_allclose(ratio, linear, rtol=1e-3)

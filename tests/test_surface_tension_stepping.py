@@ -23,6 +23,7 @@ def _L1_cos(stepper: str, n: int) -> float:
         modes={4: 0.005},
         mesh=MeshSpec(0.1, 0.2),
         stepper=stepper,
+        linear_solver="direct",  # (CG's 1e-9 tolerance would be the error floor at 1e-11)
         rtol=1e3,
         atol=1e3,
         dt_initial=T / n,

@@ -189,7 +189,7 @@ class Discretisation:
         ``capillary_dt = tau > 0`` takes the edge tension at :math:`x + \\tau u`
         (semi-implicit; used by the ``si-euler`` and ``sbdf`` steppers), ``shift = z`` (an
         edge displacement, like ``y``) at :math:`x + z + \\tau u`. At the state of the last
-        solve the polarity is not solved again.
+        solve the polarity is not solved again (with a direct linear solver).
         """
         same = self._solved == self._moves and self._current is not None
         same = same and np.array_equal(y, self._current)
@@ -199,7 +199,8 @@ class Discretisation:
         if shift is not None:
             full = np.zeros(self.motion.ndof)
             full[self.motion.state_index] = shift
-        self.fields.solve(capillary_dt, shift=full, polarity=not same)
+        # (with CG the kept p is the previous solve's, not reproducible from a checkpoint)
+        self.fields.solve(capillary_dt, shift=full, polarity=not same or self.fields.reuse)
         self._solved = self._moves
         t0 = time.perf_counter()
         rate = self.motion.edge_rate(self._velocity)

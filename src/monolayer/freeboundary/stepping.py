@@ -24,7 +24,7 @@ whose 41 output times bound the step, it needs about half the evaluations of ``"
 evaluation in the work-precision comparison (``benchmarks/bench_steppers.py``). ``"rk23"``
 (Bogacki-Shampine 3(2), 3 per step) is cheap at loose tolerances (``rtol >= 1e-3``).
 For strong surface tension, where explicit methods are held to the capillary step
-(:math:`\Delta t \lesssim h/\mathrm{Ca}`), the IMEX BDF steppers ``"sbdf2"`` and
+(:math:`\\Delta t \\lesssim h/\\mathrm{Ca}`), the IMEX BDF steppers ``"sbdf2"`` and
 ``"sbdf3"`` (:class:`IMEXBDF`: the tension implicit, one evaluation and one velocity solve
 a step, variable step, orders 2 and 3 observed under step halving) and the semi-implicit
 one-step ``"si-euler"`` (first order) and ``"si-extrap2"`` (second order) take it at the
