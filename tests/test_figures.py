@@ -312,6 +312,7 @@ def test_fig0_gallery_run_is_the_example_run(tmp_path) -> None:
     assert mine.mesh_spec == example.mesh_spec
     for key in ("rtol", "atol", "dt_max", "stepper"):
         assert getattr(mine.time, key) == getattr(example.time, key), key
+    assert mine.solver.linear == example.solver.linear
     assert spec.t_end == pytest.approx(example.t_end, rel=1e-12)
     np.testing.assert_allclose(spec.output_times, example.output_times(), rtol=1e-12)
     assert (mine.contact.mode, mine.contact.merge_distance) == (

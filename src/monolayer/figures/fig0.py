@@ -34,6 +34,10 @@ T_HOURS = 18.0
 RANDOM_MODES, RANDOM_AMPLITUDE, SEED = 24, 1e-3, 1
 #: Output times of ``examples/fig0.toml`` (every 6 time units = 30 min from 0 to 216).
 N_OUTPUTS = 37
+#: The time stepping of ``examples/fig0.toml``: rtol = 1e-4, at most 2 time units a step,
+#: Dormand-Prince 5(4) with a factorisation at every solve (the method of the run quoted in
+#: docs/paper_runs.md).
+FULL_NUMERICS = {"rtol": 1e-4, "dt_max": 2.0, "stepper": "rk45", "linear_solver": "direct"}
 
 
 def physical() -> ml.PhysicalParameters:
@@ -64,9 +68,9 @@ def run_spec(ctx: Context) -> RunSpec:
         seed=SEED,
         # through the changes of topology (troughs sealed at the mirrors, sulci closing,
         # holes, the sheet split at its midline) to 18 h, with the time stepping of
-        # examples/fig0.toml (rtol = 1e-4, at most 2 time units a step)
+        # examples/fig0.toml
         contact="merge",
-        **({} if ctx.quick else {"rtol": 1e-4, "dt_max": 2.0}),
+        **({} if ctx.quick else FULL_NUMERICS),
     )
 
 

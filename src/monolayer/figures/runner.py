@@ -87,6 +87,8 @@ class RunSpec:
         The ``[contact]`` mode: ``"off"`` runs until the solver's own checks stop it;
         ``"merge"`` goes on through the changes of topology (holes, islands, the sheet
         split at its midline); ``"stop"`` stops at the first contact.
+    stepper, linear_solver : str
+        ``[time] stepper`` and ``[solver] linear``; empty: the solver's defaults.
     """
 
     Lambda: float
@@ -108,6 +110,8 @@ class RunSpec:
     random_amplitude: float = 0.0
     seed: int = 0
     contact: str = "off"
+    stepper: str = ""
+    linear_solver: str = ""
 
     def __post_init__(self) -> None:
         if self.contact not in CONTACT_MODES:
@@ -137,7 +141,9 @@ class RunSpec:
                 "rtol": self.rtol,
                 "dt_max": self.dt_max or 0.0,
                 "wall_time_limit": self.wall_time_limit or 0.0,
+                **({"stepper": self.stepper} if self.stepper else {}),
             },
+            **({"solver": {"linear": self.linear_solver}} if self.linear_solver else {}),
             "output": {"n_outputs": self.n_out},
             **({"contact": {"mode": self.contact}} if self.contact != "off" else {}),
         }
@@ -162,6 +168,9 @@ class RunSpec:
         d.update(self._random())
         if self.contact == "off":  # (the runs without a contact check keep their keys)
             d.pop("contact")
+        for name in ("stepper", "linear_solver"):  # (so do runs with the default method)
+            if not d[name]:
+                d.pop(name)
         return d
 
     def key(self) -> str:
