@@ -394,3 +394,150 @@ def simulation(
         "steps": int(result.stats["steps"]),
         "remeshes": int(result.stats.get("remeshes", 0)),
     }
+
+
+def _morphology_mesh(point: Mapping[str, Any]) -> tuple[float, float]:
+    """``(h_edge, h_bulk)`` of a ``morphology`` point; 0 takes the coarse defaults
+    ``h_edge = min(0.15, 0.6/Lambda)``, ``h_bulk = max(0.5, h_edge)``."""
+    lam = float(point["Lambda"])
+    h_edge = float(point["h_edge"]) or (min(0.15, 0.6 / lam) if lam > 0 else 0.15)
+    h_bulk = float(point["h_bulk"]) or max(0.5, h_edge)
+    return h_edge, h_bulk
+
+
+def _morphology_config(point: Mapping[str, Any]) -> dict[str, Any]:
+    """A point of the ``morphology`` kind as a run configuration (merging on contact)."""
+    h_edge, h_bulk = _morphology_mesh(point)
+    return {
+        "parameters": {name: point[name] for name in ("Lambda", "beta", "alpha", "Ca")},
+        "initial": {
+            "k": point["k"],
+            "amplitude": point["amplitude"],
+            "random_modes": point["noise_modes"],
+            "random_amplitude": point["noise"],
+            "seed": point["seed"],
+        },
+        "mesh": {"h_edge": h_edge, "h_bulk": h_bulk, "order": 2},
+        "time": {name: point[name] for name in ("t_end", "stepper", "rtol", "atol", "max_steps")},
+        "contact": {"mode": "merge", "merge_distance": point["merge_distance"]},
+        "output": {"n_outputs": point["n_outputs"]},
+    }
+
+
+def _check_morphology(point: dict[str, Any]) -> None:
+    """Physics, the run configuration's checks and the classifier's needs, up front."""
+    _check_parameters(point)
+    for name in ("noise", "h_edge", "h_bulk", "L_max"):
+        if point[name] < 0:
+            raise ValueError(f"parameter {name!r} must be >= 0, got {point[name]!r}")
+    if point["n_outputs"] < 3:
+        raise ValueError(
+            f"parameter 'n_outputs' must be >= 3 (the classifier compares the last two "
+            f"output times with the first), got {point['n_outputs']!r}"
+        )
+    if point["L_max"] and point["L_max"] <= 1.0 + abs(point["amplitude"]):
+        raise ValueError(
+            f"parameter 'L_max' must be 0 (no limit) or beyond the initial front "
+            f"(1 + |amplitude|), got {point['L_max']!r}"
+        )
+    h_edge, _ = _morphology_mesh(point)
+    if h_edge > math.pi / point["k"] / 8:
+        raise ValueError(
+            f"h_edge = {h_edge:g} is coarser than an eighth of the half-cell pi/k = "
+            f"{math.pi / point['k']:.4g}: take a smaller k or h_edge"
+        )
+    from monolayer.freeboundary.config import load_config
+
+    load_config(_morphology_config(point))
+
+
+@register_kind(
+    outputs={
+        "morphology": "class: -1 unclassified, 0 retracting, 1 harmonic, 2 tip-splitting",
+        "L1_growth": "|a_1(t)|/|a_1(0)|, growth of the seeded cosine amplitude",
+        "fingers": "fingers per wavelength 2 pi/k (prominence 0.1 of the relief)",
+        "harmonic_ratio": "max |a_m|/|a_1| over m >= 2, k_m <= 10",
+        "front_change": "L_mean(t_final) - L_mean(0)",
+        "L_mean": "mean front position at t_final",
+        "t_final": "time reached",
+        "run_status": "-1 failed, 0 reached t_end, 1 stopped (L_max, contact, max_steps)",
+        "alpha_c": "linear-theory critical contractility alpha_c(Lambda, beta) at L_0 = 1",
+    },
+    check=_check_morphology,
+)
+def morphology(
+    *,
+    Lambda: float,
+    beta: float,
+    alpha: float,
+    k: float = 0.5,
+    t_end: float = 30.0,
+    Ca: float = 0.0,
+    amplitude: float = 0.05,
+    noise: float = 2e-3,
+    noise_modes: int = 12,
+    seed: int = 0,
+    h_edge: float = 0.0,
+    h_bulk: float = 0.0,
+    stepper: str = "rk45",
+    rtol: float = 1e-3,
+    atol: float = 1e-6,
+    merge_distance: float = 2.0,
+    n_outputs: int = 16,
+    L_max: float = 0.0,
+    max_steps: int = 0,
+) -> dict[str, Any]:
+    """Morphology of a seeded strip run: retracting, harmonic or tip-splitting (Sec. 4).
+
+    One free-boundary run (:meth:`Simulation.from_config
+    <monolayer.freeboundary.Simulation.from_config>`, ``[contact] mode = "merge"``: the run
+    goes on through changes of topology) of the edge
+    :math:`y = 1 - A\\cos kx + \\sum_{m=1}^{M} \\epsilon_m \\cos mkx` on the half-cell
+    :math:`0 \\le x \\le \\pi/k`, with :math:`A` = ``amplitude`` and the
+    :math:`\\epsilon_m` normal random numbers of standard deviation ``noise``
+    (:math:`M` = ``noise_modes``, ``seed``): the seed of the secondary modes, which the
+    discretisation alone provides at a mesh-dependent :math:`10^{-8}`-:math:`10^{-4}`. It
+    runs to ``t_end``, or until the mean front passes ``L_max`` (0: no limit), and its
+    stored edges are classified by :func:`monolayer.freeboundary.morphology.classify`.
+
+    Coarse numerics, chosen so that a job takes seconds to a minute: ``h_edge = 0`` is
+    :math:`\\min(0.15, 0.6/\\Lambda)` (the polarity boundary layer is :math:`1/\\Lambda`
+    wide), ``h_bulk = 0`` is :math:`\\max(0.5, h_{edge})`, ``rtol = 1e-3``, contacts merged
+    at 2 edge spacings. A run that fails (status -1) or stops early is classified on the
+    state it reached; it is ``unclassified`` (-1) when it ended before half of ``t_end``
+    without reaching ``L_max`` and without receding.
+    """
+    point = dict(locals())
+    from monolayer.baseflow import critical_alpha
+    from monolayer.freeboundary import Simulation
+    from monolayer.freeboundary.morphology import (
+        RETRACTING,
+        UNCLASSIFIED,
+        classify,
+        result_timeseries,
+    )
+
+    sim = Simulation.from_config(_morphology_config(point))
+    limit = f"the mean front passed L_max = {L_max:g}"
+    if L_max:
+        sim.add_stop_condition(
+            "L_max", lambda s: limit if s.last_record()["L_mean"] > L_max else False
+        )
+    result = sim.run(t_end)
+    found = classify(result_timeseries(result))
+    code = found.code
+    early = float(result.t) < 0.5 * t_end and result.message != limit
+    if result.status != 0 and early and code != RETRACTING:
+        code = UNCLASSIFIED
+    last = result.steps.isel(t=-1)
+    return {
+        "morphology": int(code),
+        "L1_growth": float(found.amplitude_growth),
+        "fingers": float(found.fingers),
+        "harmonic_ratio": float(found.harmonic_ratio),
+        "front_change": float(found.front_change),
+        "L_mean": float(last["L_mean"]),
+        "t_final": float(result.t),
+        "run_status": int(result.status),
+        "alpha_c": _scalar(critical_alpha(Lambda, beta, 1.0)),
+    }
