@@ -456,3 +456,60 @@ def test_merged_statement_rows_keep_other_figures() -> None:
     new = [{"figure": "4 (sim.)", "ours": "new (full mode, reached_end)"}]
     rows = _merge_rows(new, old, {"fig4"}, "full")
     assert [r["ours"] for r in rows] == ["x (full mode, reached_end)", new[0]["ours"]]
+
+
+def _synthetic_run(spec: RunSpec) -> RunRecord:
+    """A stand-in for the solver: a cosine edge growing with a third harmonic, the fields on
+    a grid of six-node triangles at the final time, one change of topology."""
+    width = np.pi / spec.k
+    ts = spec.output_times
+    x = np.linspace(0.0, width, 161)
+    edges, L1 = {}, []
+    for t in ts:
+        a = spec.amplitude * np.exp(0.2 * t)
+        y = 1.0 + 0.1 * t - a * np.cos(spec.k * x) + 0.1 * a * np.cos(3 * spec.k * x)
+        edges[float(t)] = np.column_stack([x, y])
+        L1.append(0.5 * (y[-1] - y[0]))
+    xs, ys = np.linspace(0.0, width, 6), np.linspace(0.0, 1.0 + 0.1 * ts[-1], 4)
+    elems = []
+    for i in range(len(xs) - 1):
+        for j in range(len(ys) - 1):
+            a, b = (xs[i], ys[j]), (xs[i + 1], ys[j])
+            c, d = (xs[i + 1], ys[j + 1]), (xs[i], ys[j + 1])
+            for p, q, r in ((a, b, c), (a, c, d)):
+                elems.append([p, q, r, np.add(p, q) / 2, np.add(q, r) / 2, np.add(r, p) / 2])
+    nodes = np.asarray(elems)
+    f = {"x": nodes[..., 0], "y": nodes[..., 1]}
+    f["u"], f["p"] = 0.1 + f["y"] / ys[-1], f["y"] / ys[-1]
+    return RunRecord(
+        spec, "reached_end", "reached", t=ts, L1=np.array(L1), L1_cos=np.array(L1),
+        L_mean=1.0 + 0.1 * ts, edges=edges, fields={float(ts[-1]): f},
+        events=[{"t": float(ts[-1]), "kind": "sulcus sealed", "x": 0.0, "y": 1.0}],
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("name", ["fig4", "fig5", "fig7"])
+def test_nonlinear_figures_draw_and_measure_their_runs(name: str, tmp_path: Path) -> None:
+    """compute, plot and summary of the figures with harmonic panels on stand-in runs (no
+    solver): every run goes through the changes of topology, the measured lines name the
+    time reached, the changes of topology and the harmonics."""
+    import importlib
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from monolayer.figures.context import Context
+
+    module = importlib.import_module(f"monolayer.figures.{name}")
+    ctx = Context(quick=True, nonlinear=True, cache=RunCache(tmp_path, runner=_synthetic_run))
+    d = module.compute(ctx)
+    assert ctx.records and all(r.spec.contact == "merge" for r in ctx.records)
+    fig = module.plot(d)
+    fig.savefig(tmp_path / f"{name}.png")
+    plt.close(fig)
+    _check_png(tmp_path / f"{name}.png")
+    lines = module.summary(d)
+    assert lines and any("changes of topology" in line for line in lines)
+    assert any("harmonic" in line for line in lines)

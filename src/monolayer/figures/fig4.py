@@ -21,7 +21,12 @@ from matplotlib.figure import Figure
 
 import monolayer as ml
 from monolayer.figures.context import Context
-from monolayer.figures.harmonics import HarmonicSummary, harmonic_summary, linear_departure
+from monolayer.figures.harmonics import (
+    HarmonicSummary,
+    crest_prominences,
+    harmonic_summary,
+    linear_departure,
+)
 from monolayer.figures.panels import (
     draw_snapshot,
     field_norm,
@@ -236,6 +241,8 @@ def summary(d: dict) -> list[str]:
                 f" ({_fmt(last.get('ratio', np.nan))} of |a1|); "
                 f"fingers per 2π/k: {last.get('fingers', float('nan')):.0f} at the end"
                 + (f", at most {np.nanmax(h.fingers):.0f}" if h is not None else "")
+                + "; crest prominences / relief: "
+                + ", ".join(f"{p:.3g}" for p in crest_prominences(rec))
             )
         plateau = c["runs"]["plateau"]
         if plateau.usable:

@@ -39,7 +39,7 @@ TIMES_AB = (0.0, 5.0, 10.0, 20.0, 30.0)
 T_END = 30.0
 #: The expanding run goes on until its harmonics would show (Fig. 7's Lambda = 1,
 #: beta = 1 panel is the same run).
-T_EXPANDING = 100.0
+T_EXPANDING = 130.0
 #: How far the harmonics are projected at their linear rates (:func:`catch_up`).
 T_PROJECT = 400.0
 

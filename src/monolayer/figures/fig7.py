@@ -30,7 +30,7 @@ BETAS = (0.0, 0.1, 1.0)
 #: to where the harmonics would show. (Lambda, beta) = (1, 1) is Fig. 5's expanding run.
 T_END = {
     (8.0, 0.0): 60.0,
-    (8.0, 0.1): 80.0,
+    (8.0, 0.1): 130.0,
     (8.0, 1.0): 80.0,
     (1.0, 0.0): 20.0,
     (1.0, 0.1): 40.0,

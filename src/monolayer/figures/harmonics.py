@@ -30,6 +30,7 @@ __all__ = [
     "Departure",
     "HarmonicSummary",
     "catch_up",
+    "crest_prominences",
     "harmonic_summary",
     "linear_departure",
     "mode_gains",
@@ -234,7 +235,8 @@ class CatchUp:
     ratio : float
         :math:`|a_m|/|a_1|` at ``t_max`` on the same projection.
     t_last, t_max : float
-        Start of the projection (the last edge) and its end.
+        Start of the projection (the last edge) and its end (``t_max``, or earlier where the
+        linear theory ends: a flat front that leaves the base flow's range).
     """
 
     m: int
@@ -280,16 +282,19 @@ def catch_up(rec: RunRecord, h: HarmonicSummary, t_max: float, n_t: int = 200) -
         proj = h.amplitudes[i, modes][None, :] * amp / amp[:1]
         ratio = proj[:, 1:] / proj[:, :1]
     ok = np.isfinite(ratio)
-    if not ok.any():
+    rows = np.flatnonzero(ok.any(axis=1))
+    if not rows.size:
         return None
+    end_row = int(rows[-1])  # the linear theory ends where the flat front leaves its range
+    t_end = float(ts[end_row])
     reach = np.where(ok & (ratio >= 1.0))
     if reach[0].size:
         j = int(np.argmin(reach[0]))
         row, col = int(reach[0][j]), int(reach[1][j])
-        return CatchUp(int(band[col]), float(ts[row]), float(ratio[-1, col]), t_last, t_max)
-    end = np.where(ok[-1], ratio[-1], -np.inf)
+        return CatchUp(int(band[col]), float(ts[row]), float(ratio[end_row, col]), t_last, t_end)
+    end = np.where(ok[end_row], ratio[end_row], -np.inf)
     col = int(np.argmax(end))
-    return CatchUp(int(band[col]), float("nan"), float(ratio[-1, col]), t_last, t_max)
+    return CatchUp(int(band[col]), float("nan"), float(ratio[end_row, col]), t_last, t_end)
 
 
 def mode_gains(
@@ -352,3 +357,26 @@ def linear_departure(rec: RunRecord, tolerance: float = 0.1) -> Departure | None
     if last > i and rec.L1[i] > 0 and rec.L1[last] > 0:
         rate = float(np.log(rec.L1[last] / rec.L1[i]) / (rec.t[last] - rec.t[i]))
     return Departure(float(rec.t[i]), rate, float(ratio[last]), float(rec.t[last]))
+
+
+def crest_prominences(rec: RunRecord, n: int = 4) -> NDArray[np.float64]:
+    """The ``n`` largest crest prominences of the run's last edge along one wavelength
+    :math:`2\\pi/k` (mirrored about :math:`x = 0`, as
+    :func:`~monolayer.freeboundary.diagnostics.finger_count` counts them), as fractions of
+    the edge's relief :math:`\\max y - \\min y`: 1 for the highest crest, then how far each
+    other crest stands out (a split crest shows as a second value well above 0)."""
+    from monolayer.freeboundary.diagnostics import periodic_prominences
+    from monolayer.freeboundary.spectrum import outer_edge
+
+    if not rec.edges:
+        return np.zeros(0)
+    e = outer_edge(rec.edges[max(rec.edges)], np.pi / rec.spec.k)
+    if e is None:
+        return np.zeros(0)
+    y = e[:, 1]
+    period = np.concatenate([y[::-1], y[1:-1]])
+    relief = float(y.max() - y.min())
+    if relief <= 0:
+        return np.zeros(0)
+    prom = np.sort(periodic_prominences(period))[::-1][:n]
+    return prom / relief

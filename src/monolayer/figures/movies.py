@@ -3,9 +3,11 @@
 Every frame is drawn from a cached :class:`~monolayer.figures.runner.RunRecord` (nothing is
 recomputed): the edge at one output time, mirrored across :math:`x = 0` and
 :math:`x = \\pi/k`, over the whole domain at true aspect (fixed axes, the earlier edges
-faint), and below it the true-aspect zoom on the current edge (:func:`~monolayer.figures.
-panels.zoom_window`). A run whose fields were sampled (the snapshot at its last time) ends
-on that snapshot, :math:`|u|` and :math:`|p|` as in the figure. Files are mp4
+faint), below it the true-aspect zoom on the current edge (:func:`~monolayer.figures.
+panels.zoom_window`), and the edge's relief :math:`y - \\bar L` about the mean front,
+stretched vertically (a thin layer's harmonics are seen there). A run whose fields were
+sampled (the snapshot at its last time) ends on that snapshot, :math:`|u|` and :math:`|p|`
+as in the figure. Files are mp4
 (:func:`monolayer.plotting.movies.write_movie`; a GIF if ffmpeg is missing).
 """
 
@@ -58,6 +60,8 @@ def _title(rec: RunRecord, t: float) -> str:
 #: Width of a frame and the height range of each of its two panels (inches).
 FRAME_WIDTH = 9.0
 PANEL_HEIGHT = (0.9, 4.0)
+#: Height of the third panel: the edge's relief about the mean front, stretched.
+RELIEF_HEIGHT = 1.3
 
 
 def _layout(rec: RunRecord, n_wavelengths: int) -> tuple[float, float]:
@@ -87,8 +91,10 @@ def _edge_frame(rec: RunRecord, i: int, n_wavelengths: int, heights: tuple[float
     x0, x1 = -width, (2 * n_wavelengths - 1) * width
     cm = matplotlib.colormaps[CMAP_SPEED]
     with plt.rc_context(RC):  # type: ignore[arg-type]
-        fig = Figure(figsize=(FRAME_WIDTH, sum(heights) + 1.8), layout="constrained")
-        whole, zoom = fig.subplots(2, 1, height_ratios=list(heights))
+        fig = Figure(
+            figsize=(FRAME_WIDTH, sum(heights) + RELIEF_HEIGHT + 2.4), layout="constrained"
+        )
+        whole, zoom, relief = fig.subplots(3, 1, height_ratios=[*heights, RELIEF_HEIGHT])
         for j, t in enumerate(times[: i + 1]):
             ex, ey = _edge_line(rec.edges[t], width, n_wavelengths)
             last = j == i
@@ -114,11 +120,19 @@ def _edge_frame(rec: RunRecord, i: int, n_wavelengths: int, heights: tuple[float
         zoom.set_ylim(win.y0, win.y1)
         zoom.set_aspect("equal", adjustable="box")
         zoom.set_title("zoom on the edge (true aspect)", fontsize=8)
-        for ax in (whole, zoom):
+        mean = float(np.interp(times[i], rec.t, rec.L_mean)) if rec.t.size else 0.0
+        relief.plot(ex, ey - mean, color="k", lw=1.0)
+        relief.set_xlim(x0, x1)
+        relief.set_ylabel(r"$y - \bar L$")
+        relief.set_title(
+            "relief of the edge about the mean front (stretched vertically)", fontsize=8
+        )
+        for ax in (whole, zoom, relief):
             for j in range(1, 2 * n_wavelengths):
                 ax.axvline((j - 1) * width, color="0.6", lw=0.4, ls=":")
             ax.set_xlabel("$x$")
-            ax.set_ylabel("$y$")
+        whole.set_ylabel("$y$")
+        zoom.set_ylabel("$y$")
         fig.suptitle(_title(rec, times[i]), fontsize=9)
     return fig
 
@@ -128,7 +142,9 @@ def _field_frame(rec: RunRecord, n_wavelengths: int, heights: tuple[float, float
     import matplotlib.pyplot as plt
 
     with plt.rc_context(RC):  # type: ignore[arg-type]
-        fig = Figure(figsize=(FRAME_WIDTH, sum(heights) + 1.8), layout="constrained")
+        fig = Figure(
+            figsize=(FRAME_WIDTH, sum(heights) + RELIEF_HEIGHT + 2.4), layout="constrained"
+        )
         ax = fig.subplots(1, 1)
         draw_snapshot(ax, rec, fields=("u", "p"), n_wavelengths=n_wavelengths, fig=fig)
         ax.set_xlabel("$x$")
