@@ -220,6 +220,7 @@ def test_tiny_real_jobs(tmp_path: Path) -> None:
     assert int(spreading.morphology) == HARMONIC and float(spreading.front_change) > 0
     assert float(spreading.fingers) == 1 and float(spreading.L1_growth) > 1
     assert float(spreading.t_final) == 1.0 and int(spreading.run_status) == 0
+    assert int(spreading.midline_splits) == 0 and int(spreading.topology_events) >= 0
     assert float(ds.alpha_c[0]) == pytest.approx(-0.964, abs=1e-3)  # paper, Sec. 4
 
 
@@ -238,6 +239,7 @@ def fake_results(x: str, xs: list[float], fixed: dict[str, float]) -> xr.Dataset
             "morphology": (dims, codes),
             "fingers": (dims, fingers),
             "t_final": (dims, t_final),
+            "midline_splits": (dims, np.where(codes == 0, 1, 0)),
         },
         coords={x: xs, "beta": beta},
         attrs={**fixed, "k": 0.5, "t_end": 30.0, "amplitude": 0.05, "noise": 2e-3},

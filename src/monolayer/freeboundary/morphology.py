@@ -11,7 +11,8 @@ on the stored edges of a strip run (the ``timeseries.nc`` layout: ``L_mean`` and
 :class:`~monolayer.freeboundary.result.SimulationResult` through :func:`result_timeseries`.
 
 **Quantities.** On the half-cell :math:`0 \\le x \\le W = \\pi/k` the outer edge
-(:func:`~monolayer.freeboundary.spectrum.outer_edge`: holes and islands left out) has the
+(:func:`~monolayer.freeboundary.spectrum.outer_edge`: holes and islands left out; once the
+sheet has split at its midline, the pieces' edges joined along :math:`y = 0`) has the
 cosine amplitudes :math:`a_m` of :func:`~monolayer.freeboundary.spectrum.edge_spectrum`
 (its envelope where it overhangs), mode :math:`m` with wavenumber :math:`k_m = mk` and
 :math:`m` crests per wavelength :math:`2W`. The seeded edge
@@ -36,7 +37,7 @@ cosine amplitudes :math:`a_m` of :func:`~monolayer.freeboundary.spectrum.edge_sp
   :math:`\\max y - \\min y` of the outer edge.
 
 **Criteria**, applied to the last output time :math:`t_f` (and, for the shape, to the last
-output times whose outer edge spans the half-cell):
+output times that have an outer-edge profile):
 
 1. **retracting** (code 0) when :math:`\\Delta L(t_f) < -10^{-3} L_{mean}(0)`: the mean
    front has receded. The sign of :math:`\\Delta L` is the wetting state, and it does not
@@ -72,8 +73,8 @@ output times whose outer edge spans the half-cell):
    edge whose secondary lobes are not separated by cols deep enough to count.
 3. **harmonic** (code 1) otherwise: one finger per seeded wavelength and no overtaking
    harmonic (or a perturbation that has decayed on a spreading front).
-4. **unclassified** (code -1): the front has not receded and no output time has an outer
-   edge spanning the half-cell (e.g. the sheet split at its midline).
+4. **unclassified** (code -1): the front has not receded and no output time has an
+   outer-edge profile (a first curve that ends neither on a mirror nor on the midline).
 """
 
 from __future__ import annotations
@@ -140,8 +141,8 @@ class Morphology:
     t : float
         Last output time :math:`t_f` (the front change is taken there).
     t_shape : float
-        Time of the edge whose shape was classified (the last one spanning the half-cell;
-        NaN if none).
+        Time of the edge whose shape was classified (the last one with an outer-edge
+        profile; NaN if none).
     front_change : float
         :math:`\\Delta L = L_{mean}(t_f) - L_{mean}(0)`.
     fingers : float
@@ -185,7 +186,7 @@ class Morphology:
 
 def _spectra(dataset: xr.Dataset, k_band: float) -> tuple[float, list[Any], np.ndarray, np.ndarray]:
     """Width, outer edges, :math:`|a_m|` on ``(t, m)`` for :math:`k_m \\le k_{band}` (NaN
-    where the outer edge does not span the half-cell) and the reliefs."""
+    where there is no outer-edge profile) and the reliefs."""
     W = _check_strip(dataset)
     k = math.pi / W
     n_modes = max(1, int(math.floor(k_band / k * (1 + 1e-12))))
@@ -227,8 +228,8 @@ def harmonic_ratio_history(
     Returns
     -------
     xarray.DataArray
-        On ``t``; NaN where the outer edge does not span the half-cell, ``inf`` where the
-        seeded mode vanishes and a higher one does not.
+        On ``t``; NaN where there is no outer-edge profile, ``inf`` where the seeded mode
+        vanishes and a higher one does not.
     """
     _check_mode(seeded_mode)
     _, _, amp, _ = _spectra(dataset, k_band)
@@ -341,7 +342,7 @@ def classify(
     if dL < -front_tol * abs(float(L_mean[0])):
         return result(RETRACTING, f"the mean front receded by {-dL:.3g} by t = {t_f:.4g}")
     if not ok.size:
-        return result(UNCLASSIFIED, "no output time has an outer edge spanning the half-cell")
+        return result(UNCLASSIFIED, "no output time has an outer-edge profile")
     t_s = shape["t_shape"]
     if shape["relief_growth"] < 1.0:
         return result(

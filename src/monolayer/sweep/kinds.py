@@ -451,6 +451,10 @@ def _check_morphology(point: dict[str, Any]) -> None:
     load_config(_morphology_config(point))
 
 
+#: The topology event of a sheet cut through at its midline.
+_SPLIT = "sheet split at the midline"
+
+
 @register_kind(
     outputs={
         "morphology": "class: -1 unclassified, 0 retracting, 1 harmonic, 2 tip-splitting",
@@ -461,6 +465,8 @@ def _check_morphology(point: dict[str, Any]) -> None:
         "L_mean": "mean front position at t_final",
         "t_final": "time reached",
         "run_status": "-1 failed, 0 reached t_end, 1 stopped (L_max, contact, max_steps)",
+        "midline_splits": "times the sheet split at its midline (a sulcus reaching y = 0)",
+        "topology_events": "changes of topology (merges, holes, splits) during the run",
         "alpha_c": "linear-theory critical contractility alpha_c(Lambda, beta) at L_0 = 1",
     },
     check=_check_morphology,
@@ -530,6 +536,7 @@ def morphology(
     if result.status != 0 and early and code != RETRACTING:
         code = UNCLASSIFIED
     last = result.steps.isel(t=-1)
+    events = [dict(e) for e in sim.state.events]
     return {
         "morphology": int(code),
         "L1_growth": float(found.amplitude_growth),
@@ -539,5 +546,7 @@ def morphology(
         "L_mean": float(last["L_mean"]),
         "t_final": float(result.t),
         "run_status": int(result.status),
+        "midline_splits": sum(e.get("kind") == _SPLIT for e in events),
+        "topology_events": len(events),
         "alpha_c": _scalar(critical_alpha(Lambda, beta, 1.0)),
     }
