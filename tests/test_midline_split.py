@@ -175,3 +175,22 @@ def test_a_rupture_height_splits_the_sheet_where_it_is_that_thin() -> None:
     # the tissue below the rupture height at the tip is what goes
     lost = abs(signed_area(edge.tissue_polygon())) - new.piece_areas().sum()
     assert 0 < lost < 0.05 * (new.pieces[0].points[0, 0] - new.edge.points[-1, 0]) + 1e-3
+
+
+def test_pieces_whose_ends_meet_on_the_midline_join_there() -> None:
+    """Two pieces whose ends on y = 0 come within the contact distance: the gap closes at
+    the midline, one edge from x = 0 to pi/k is left, its notch clear of the midline."""
+    W = 4.0
+    # walls at 45 degrees to the midline, 0.02 apart there (a closing V-shaped gap)
+    s = np.linspace(0, 1, 151)
+    flat_a = np.column_stack([np.linspace(0, 0.5, 50)[:-1], np.full(49, 1.0)])
+    A = EdgeCurve(np.vstack([flat_a, np.column_stack([0.5 + s, 1 - s])]), W, ("left", "bottom"))
+    flat_b = np.column_stack([np.linspace(2.52, W, 50)[1:], np.full(49, 1.0)])
+    B = EdgeCurve(np.vstack([np.column_stack([1.52 + s, s]), flat_b]), W, ("bottom", "right"))
+    out = MergeOnContact()._pieces_touching(StripBoundary(A, pieces=(B,)), 1.0, 0.05, 0.01)
+    new, event = out
+    assert event.kind == "gap closed at the midline"
+    assert event.x == pytest.approx(1.51, abs=1e-9)
+    assert len(new.sheets) == 1 and new.edge.spans
+    assert np.min(new.edge.points[1:-1, 1]) > 0.02
+    assert strip_boundary_problem(new, 0.05) is None

@@ -30,9 +30,11 @@ contact left as a hole cut by the midline.
 
 Two closed holes that meet merge into one (:func:`merge_holes`).
 
+Where the ends of two pieces on the midline meet instead, the gap between them closes there
+and the pieces join (:func:`close_gap_at_midline`).
+
 Not handled (the run stops with a diagnosis): a hole and an island that touch; a hole cut by
-a mirror that meets another hole or reaches the edge; an island at a mirror line; the gap
-between two pieces closing at the midline itself.
+a mirror that meets another hole or reaches the edge; an island at a mirror line.
 """
 
 from __future__ import annotations
@@ -54,6 +56,7 @@ __all__ = [
     "TopologyEvent",
     "hole_mirrors",
     "merge_at_contact",
+    "close_gap_at_midline",
     "merge_holes",
     "rejoin_pieces",
     "split_at_midline",
@@ -518,6 +521,34 @@ def rejoin_pieces(
     return out, TopologyEvent(t, kind, float(mid[0]), float(mid[1]), detail)
 
 
+def close_gap_at_midline(
+    boundary: StripBoundary, first: int, t: float, clearance: float
+) -> tuple[StripBoundary, TopologyEvent] | str:
+    """The domain after the gap between sheets ``first`` and ``first + 1`` closed at the
+    midline: their ends on :math:`y = 0` met, the pieces join there, and the gap above is
+    left as a sulcus of the joined edge. The points of both edges within ``clearance`` of
+    the meeting point are dropped and the edge runs across between the last ones kept (the
+    tissue below becomes one), so the sulcus's tip stays clear of the midline."""
+    sheets = list(boundary.sheets)
+    A, B = sheets[first], sheets[first + 1]
+    if A.ends[1] != "bottom" or B.ends[0] != "bottom":
+        return "the pieces do not meet on the midline"
+    P, Q, W = A.points, B.points, A.width
+    where = 0.5 * (P[-1] + Q[0])
+    keep_a = np.linalg.norm(P - where, axis=1) >= clearance
+    keep_b = np.linalg.norm(Q - where, axis=1) >= clearance
+    last_a = len(P) - 1 - int(np.argmax(keep_a[::-1]))  # the last point of A kept
+    first_b = int(np.argmax(keep_b))
+    if not (keep_a[last_a] and keep_b[first_b]) or last_a < 2 or first_b > len(Q) - 3:
+        return "the pieces are too small to join at the midline"
+    bridge = 0.5 * (P[last_a] + Q[first_b])
+    joined = np.vstack([P[: last_a + 1], bridge[None, :], Q[first_b:]])
+    sheets[first : first + 2] = [EdgeCurve(joined, W, (A.ends[0], B.ends[1]))]
+    detail = {"distance": float(Q[0, 0] - P[-1, 0]), "area": 0.0}
+    event = TopologyEvent(t, "gap closed at the midline", float(where[0]), 0.0, detail)
+    return boundary.with_sheets(tuple(sheets)), event
+
+
 def _first_near(points: NDArray[np.float64], q: NDArray[np.float64], distance: float) -> int:
     """Index of the first of ``points`` closer than ``distance`` to ``q`` (``len`` if none)."""
     near = np.flatnonzero(np.linalg.norm(points - q, axis=1) < distance)
@@ -896,34 +927,32 @@ class MergeOnContact:
         self, boundary: StripBoundary, t: float, h: float, floor: float
     ) -> tuple[StripBoundary, TopologyEvent] | str | None:
         """Neighbouring pieces of the sheet whose edges meet across the gap between them
-        (the arc through the gap longer than ``arc_ratio`` times the distance: not the two
-        ends next to each other on the midline, which a split leaves about a sulcus tip's
-        width apart)."""
+        (the arc through the gap longer than ``arc_ratio`` times the distance) rejoin there;
+        where instead their ends on the midline come within the contact distance, the gap
+        closes at the midline (:func:`close_gap_at_midline`)."""
         sheets = boundary.sheets
         for n in range(len(sheets) - 1):
             A, B = sheets[n].points, sheets[n + 1].points
             spacing = float(np.median(np.linalg.norm(np.diff(np.vstack([A, B]), axis=0), axis=1)))
-            reach = self.merge_distance * spacing
+            # (at least 0.6 h_edge: the pieces are rejoined before they come closer than the
+            # 0.5 h_edge at which strip_boundary_problem refuses the domain)
+            reach = max(self.merge_distance * spacing, 0.6 * h)
             d, j = cKDTree(B).query(A, distance_upper_bound=reach)
             s_a = sheets[n].arclength()
             s_b = sheets[n + 1].arclength()
             i = np.flatnonzero(np.isfinite(d))
-            if not len(i):
-                continue
-            jj = j[i]
-            through_gap = (s_a[-1] - s_a[i]) + float(B[0, 0] - A[-1, 0]) + s_b[jj]
-            ok = through_gap > np.maximum(self.arc_ratio * d[i], 4.0 * spacing)
-            if np.any(ok):
-                m = int(np.argmin(np.where(ok, d[i], np.inf)))
-                return rejoin_pieces(
-                    boundary, n, int(i[m]), int(jj[m]), t, reach, floor, clearance=h
-                )
-            if float(B[0, 0] - A[-1, 0]) < 0.25 * reach:  # (the ends would cross)
-                return (
-                    f"the gap between {boundary.sheet_names[n]} and "
-                    f"{boundary.sheet_names[n + 1]} closed at the midline at t = {t:.6g} "
-                    "(not handled)"
-                )
+            if len(i):
+                jj = j[i]
+                through_gap = (s_a[-1] - s_a[i]) + float(B[0, 0] - A[-1, 0]) + s_b[jj]
+                ok = through_gap > np.maximum(self.arc_ratio * d[i], 4.0 * spacing)
+                if np.any(ok):
+                    m = int(np.argmin(np.where(ok, d[i], np.inf)))
+                    return rejoin_pieces(
+                        boundary, n, int(i[m]), int(jj[m]), t, reach, floor, clearance=h
+                    )
+            ends_on_midline = sheets[n].ends[1] == "bottom" and sheets[n + 1].ends[0] == "bottom"
+            if ends_on_midline and float(B[0, 0] - A[-1, 0]) < reach:
+                return close_gap_at_midline(boundary, n, t, clearance=h)
         return None
 
     def _sheet_contacts(
