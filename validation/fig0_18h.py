@@ -1,0 +1,104 @@
+"""What the Fig. 0 run (examples/fig0.toml) shows at 18 h, read from its output folder.
+
+Run the case first (``monolayer simulate examples/fig0.toml --out DIR``), then
+``python validation/fig0_18h.py DIR``: prints, and writes to
+``validation/results/fig0_18h.json``, the time reached and the status, the changes of
+topology by kind, the mean front against the flat front of the base flow, the fingers (a
+robust count per wavelength 2 pi/k, their lengths as the prominences of the crests of the
+edge profile, in um) and the edge speeds in um/h, at the output times of every 3 h.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from monolayer.baseflow import front_position
+from monolayer.freeboundary.diagnostics import periodic_prominences
+from monolayer.freeboundary.spectrum import (
+    FINGER_PROMINENCE,
+    finger_history,
+    linear_most_amplified,
+    mean_wavenumber,
+    outer_edge,
+    spectrum_history,
+)
+
+
+def finger_lengths(profile: np.ndarray, threshold: float) -> np.ndarray:
+    """Prominences of the crests of a profile's height above ``threshold`` (mirrored about
+    x = 0 to one period, as :func:`~monolayer.freeboundary.diagnostics.finger_count`)."""
+    y = profile[:, 1]
+    period = np.concatenate([y[::-1], y[1:-1]])
+    prom = periodic_prominences(period)
+    return np.sort(prom[prom > threshold])[::-1]
+
+
+def main(run_dir: str) -> dict:
+    ds = xr.open_dataset(Path(run_dir) / "timeseries.nc")
+    a = ds.attrs
+    ell, hours = float(a["length_scale_um"]), float(a["time_scale_h"])
+    W = np.pi / float(a["k"])
+    t = ds["t"].values
+    events = json.loads(a.get("topology_events", "[]"))
+    flat = front_position(
+        t, float(a["param_Lambda"]), float(a["param_beta"]), float(a["param_alpha"])
+    ).L0
+    fingers = finger_history(ds)
+    spectrum = spectrum_history(ds)
+    k_sm = linear_most_amplified(ds)
+    k_mean = mean_wavenumber(spectrum, k_max=3 * k_sm)
+    rows = []
+    speed = np.gradient(ds["L_mean"].values, t) * ell / hours  # um/h
+    for i in range(len(t)):
+        if i and (t[i] * hours) % 3.0 > 1e-6 and i != len(t) - 1:
+            continue
+        n = int(ds["edge_n"].values[i])
+        pts = np.column_stack([ds["edge_x"].values[i, :n], ds["edge_y"].values[i, :n]])
+        profile = outer_edge(pts, W)
+        relief = float(np.ptp(profile[:, 1])) if profile is not None else float("nan")
+        lengths = (
+            finger_lengths(profile, FINGER_PROMINENCE * relief) * ell
+            if profile is not None
+            else np.zeros(0)
+        )
+        rows.append(
+            {
+                "t": float(t[i]),
+                "hours": float(t[i] * hours),
+                "L_mean_um": float(ds["L_mean"].values[i] * ell),
+                "flat_front_um": float(flat[i] * ell),
+                "front_speed_um_h": float(speed[i]),
+                "fingers_per_2W": float(fingers.values[i]),
+                "mean_wavenumber": float(k_mean.values[i]),
+                "finger_length_um_median": float(np.median(lengths)) if lengths.size else None,
+                "finger_length_um_max": float(lengths.max()) if lengths.size else None,
+                "n_holes": float(ds["n_holes"].values[i]),
+                "n_pieces": float(ds["n_pieces"].values[i]) if "n_pieces" in ds else 1.0,
+                "speed_max_um_h": float(ds["speed_max"].values[i] * ell / hours),
+            }
+        )
+    out = {
+        "status": a.get("status_name"),
+        "message": a.get("message"),
+        "t_reached": float(t[-1]),
+        "hours_reached": float(t[-1] * hours),
+        "k_S_m": k_sm,
+        "events": dict(Counter(e["kind"] for e in events)),
+        "n_events": len(events),
+        "rows": rows,
+    }
+    return out
+
+
+if __name__ == "__main__":
+    result = main(sys.argv[1] if len(sys.argv) > 1 else "out_fig0")
+    text = json.dumps(result, indent=1)
+    print(text)
+    target = Path(__file__).parent / "results" / "fig0_18h.json"
+    target.write_text(text + "\n")
