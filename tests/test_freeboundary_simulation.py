@@ -318,7 +318,7 @@ def test_remesh_retries_when_netgen_fails_once(monkeypatch):
     real = disc.build_mesh
     calls = []
 
-    def flaky(edge, spec):
+    def flaky(edge, spec, **kwargs):
         calls.append(len(edge.points))
         if len(calls) == 1:
             raise RuntimeError("netgen did not mesh the whole domain (simulated)")
@@ -339,7 +339,7 @@ def test_remesh_gives_up_after_every_spacing_failed(monkeypatch):
     sim.run(0.1, output_times=[0.0, 0.1])
     old = sim._disc
 
-    def broken(edge, spec):
+    def broken(edge, spec, **kwargs):
         raise RuntimeError("netgen did not mesh the whole domain (simulated)")
 
     monkeypatch.setattr(disc, "build_mesh", broken)

@@ -95,7 +95,7 @@ def test_timeseries_file(run):
     assert ds.attrs["status"] == 0 and ds.attrs["message"] == result.message
     assert ds.attrs["success"] == 1 and ds.attrs["status_name"] == "reached_end"
     assert ds.attrs["param_alpha"] == -0.5 and ds.attrs["note"] == "test"
-    assert "monolayer_version" in ds.attrs and ds.attrs["stepper"] == "rk45"
+    assert "monolayer_version" in ds.attrs and ds.attrs["stepper"] == "abm4"
     np.testing.assert_array_equal(ds["last_edge_y"].values, result.edge.points[:, 1])
     # while running: the file grew output by output and said "running"
     assert seen and all(status == "running" for *_, status in seen)

@@ -64,3 +64,24 @@ def test_imex_bdf_resumes_bit_for_bit_and_follows_linear_theory_with_tension():
     ratio = full.timeseries.L1_cos.values / full.timeseries.L1_cos.values[0]
     linear = perturbation_amplitude([1.0], np.array(TIMES), 1.0, 0.1, 0.0, 0.05).amplitude[:, 0]
     np.testing.assert_allclose(ratio, linear, rtol=1e-3)
+
+
+def test_rate_transfer_carries_edge_rates_to_a_new_mesh_of_the_edge():
+    """A remesh keeps a multistep history: the rate of the old nodes, carried to the new
+    ones by their position along the edge, is the new mesh's own F(0) to the spatial
+    error (measured 3e-4 of max |F| at h_edge = 0.1); the state round trip is exact."""
+    from monolayer.freeboundary.discretisation import Discretisation
+    from monolayer.freeboundary.edge import EdgeCurve
+    from monolayer.freeboundary.motion import rate_transfer
+
+    spec = MeshSpec(0.1, 0.2)
+    old = Discretisation(EdgeCurve.cosine(1.0, 0.1), P, spec)
+    f0 = old.rhs(np.zeros(old.size))
+    motion = old.motion
+    np.testing.assert_allclose(motion.state_from_samples(motion.sample_values(f0)), f0, atol=1e-14)
+    y = 0.3 * f0
+    f_old = old.rhs(y)
+    new = Discretisation(old.edge_curve(), P, spec)
+    f_new = new.rhs(np.zeros(new.size))
+    carried = rate_transfer(old.motion, new.motion)(f_old)
+    assert np.max(np.abs(carried - f_new)) < 1e-3 * np.max(np.abs(f_new))

@@ -25,6 +25,7 @@ from monolayer.freeboundary.curves import Boundary
 from monolayer.freeboundary.discretisation import Discretisation, InvalidMeshError
 from monolayer.freeboundary.edge import EdgeCurve
 from monolayer.freeboundary.geometry import Strip
+from monolayer.freeboundary.motion import rate_transfer
 from monolayer.freeboundary.remeshing import edge_problem, rebuild, remesh_reason
 from monolayer.freeboundary.result import (
     DIAGNOSTICS,
@@ -372,6 +373,10 @@ class MeshedRun:
             raise
         self._accumulate_timings(old)
         self._install(built)
+        remap = getattr(self.stepper, "remap", None)  # a multistep history goes on if it can
+        if callable(remap):
+            same_edge = curve is None and self.tangential == "lagrangian" and not self.shaped
+            remap(rate_transfer(old.motion, self._disc.motion) if same_edge else None)
         st = self.state
         st.remeshes += 1
         st.evaluations += 1

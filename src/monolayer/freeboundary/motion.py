@@ -25,13 +25,15 @@ near the edge. The displaced mesh is used through ``mesh.SetDeformation`` (isopa
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from numpy.typing import NDArray
 
 from monolayer.freeboundary.equations import bitarray_to_numpy
 from monolayer.freeboundary.layout import STRIP_LAYOUT, BoundaryLayout
 
-__all__ = ["ALEMotion"]
+__all__ = ["ALEMotion", "rate_transfer"]
 
 
 class ALEMotion:
@@ -123,6 +125,50 @@ class ALEMotion:
             along = rate[ix] * tx + rate[iy] * ty
             rate[ix], rate[iy] = along * tx, along * ty
         return rate
+
+    # --- state <-> values at the edge's sample points ---------------------------------------
+    def sample_values(self, state: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The edge field of a state vector (a displacement or a rate) at the ordered sample
+        points of the first free edge (vertices and midpoints), ``(M, 2)``."""
+        arr = self.rate_gf.vec.FV().NumPy()
+        arr[:] = 0.0
+        arr[self.state_index] = state
+        return np.asarray(self.edge_values(self.rate_gf), dtype=float).reshape(-1, 2)
+
+    def state_from_samples(self, values: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Inverse of :meth:`sample_values`: the state whose P2 edge field takes ``values``
+        (``(M, 2)``) at the sample points (vertex values; an edge's bubble coefficient from
+        its midpoint). Only for a mesh whose state is its first free edge's."""
+        vertex, bubble, phi = self._sample_dofs()
+        out = np.zeros(self.size)
+        at_v = vertex >= 0
+        out[vertex[at_v]] = values[at_v]
+        mid = np.zeros_like(values)
+        mid[1:-1:2] = values[1:-1:2] - 0.5 * (values[0:-2:2] + values[2::2])
+        at_e = bubble >= 0
+        out[bubble[at_e]] = mid[at_e] / phi[at_e]
+        return out
+
+    def _sample_dofs(self) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
+        """For each sample point and component, the state entry of its vertex (vertices) or
+        edge-bubble (midpoints) coefficient (-1: none), and the bubble's midpoint value."""
+        cached = getattr(self, "_sample_map", None)
+        if cached is not None:
+            return cached
+        local = self.state_index % self._ncomp
+        is_vertex = local < len(self._xref)
+        code = np.arange(1, self.size + 1, dtype=float)
+        v = np.rint(self.sample_values(np.where(is_vertex, code, 0.0))).astype(np.int64) - 1
+        ones = self.sample_values(np.where(is_vertex, 0.0, 1.0))
+        coded = self.sample_values(np.where(is_vertex, 0.0, code))
+        odd = np.zeros(len(v), dtype=bool)
+        odd[1::2] = True
+        vertex = np.where(odd[:, None], -1, v)
+        has_bubble = odd[:, None] & (np.abs(ones) > 1e-12)
+        phi = np.where(has_bubble, ones, 1.0)
+        bubble = np.where(has_bubble, np.rint(coded / phi).astype(np.int64) - 1, -1)
+        self._sample_map = (vertex, bubble, phi)
+        return self._sample_map
 
     # --- edge sampling -----------------------------------------------------------------------
     def _chain(self, name: str) -> NDArray[np.int64]:
@@ -257,3 +303,46 @@ class ALEMotion:
 def _turn(a: tuple[float, float], b: NDArray[np.float64]) -> float:
     """Sign of the turn from point ``a`` to point ``b`` about the origin (> 0 counterclockwise)."""
     return float(a[0] * b[1] - a[1] * b[0])
+
+
+def rate_transfer(
+    old: ALEMotion, new: ALEMotion
+) -> Callable[[NDArray[np.float64]], NDArray[np.float64]] | None:
+    """Carry edge rates (state vectors) from the nodes of ``old`` to those of ``new``, a mesh
+    of the same edge, by the nodes' current position along it; ``None`` unless both meshes
+    have one free edge (the strip without holes).
+
+    With material (Lagrangian) nodes a node's past velocity is that of the material point now
+    at its place, so a multistep history goes on across a remesh: each component of the
+    rate is sampled at the old edge's vertices and midpoints, interpolated by a cubic spline
+    in the arclength of the old sample polyline (the new points projected onto it), and
+    turned into the new P2 edge coefficients.
+    """
+    if len(old.layout.free) != 1 or len(new.layout.free) != 1 or old.layout.polar:
+        return None
+    from scipy.interpolate import CubicSpline
+    from scipy.spatial import cKDTree
+
+    p_old, p_new = old.edge_points(), new.edge_points()
+    seg = np.diff(p_old, axis=0)
+    length = np.linalg.norm(seg, axis=1)
+    s_old = np.concatenate([[0.0], np.cumsum(length)])
+    # the new points' arclength: projected onto the nearer of the two old segments at the
+    # nearest old point
+    near = cKDTree(p_old).query(p_new)[1]
+    best = np.full(len(p_new), np.inf)
+    s_new = np.zeros(len(p_new))
+    for i in (near - 1, near):
+        i = np.clip(i, 0, len(seg) - 1)
+        t = np.einsum("ij,ij->i", p_new - p_old[i], seg[i]) / length[i] ** 2
+        t = np.clip(t, 0.0, 1.0)
+        dist = np.linalg.norm(p_old[i] + t[:, None] * seg[i] - p_new, axis=1)
+        better = dist < best
+        best[better] = dist[better]
+        s_new[better] = (s_old[i] + t * length[i])[better]
+
+    def transfer(rate: NDArray[np.float64]) -> NDArray[np.float64]:
+        spline = CubicSpline(s_old, old.sample_values(rate), axis=0)
+        return new.state_from_samples(spline(s_new))
+
+    return transfer

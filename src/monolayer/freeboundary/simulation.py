@@ -304,6 +304,7 @@ class Simulation(MeshedRun):
         self._outs: AtOutputTimes | None = None  # the run's own output times
         self._progress: Callable[[float, float], Any] | None = None
         self._wall0 = 0.0
+        self._retrying = False  # the last attempt was rejected
 
     @classmethod
     def from_config(
@@ -526,8 +527,18 @@ class Simulation(MeshedRun):
         if self.dt_max is not None:
             dt_try = min(dt_try, self.dt_max)
         clipped = dt_try < st.dt
-        if t_target - st.t - dt_try < 1e-3 * dt_try:  # near the target, avoid a sliver step
-            dt_try = t_target - st.t
+        remaining = t_target - st.t
+        if remaining - dt_try < 1e-3 * dt_try:  # near the target, avoid a sliver step
+            dt_try = remaining
+        elif getattr(self.stepper, "smooth_landing", False) and remaining < 2.0 * dt_try:
+            # a multistep method: no step of a fraction of the last before a target (its
+            # formulas are those of the actual steps; the next step would grow by the
+            # inverse fraction): stretch the step by up to 25 % (not right after a rejected
+            # step), else take two equal ones
+            stretch = remaining <= 1.25 * dt_try and not self._retrying
+            stretch = stretch and (self.dt_max is None or remaining <= self.dt_max)
+            dt_try = remaining if stretch else 0.5 * remaining
+            clipped = dt_try < st.dt
         return dt_try, clipped, t_target
 
     def _reject(self, out: StepOutcome, y_old: NDArray[np.float64]) -> tuple[int, str] | None:
@@ -535,6 +546,7 @@ class Simulation(MeshedRun):
         st = self.state
         st.rejected += 1
         st.dt = out.dt_next
+        self._retrying = True
         self._disc.set_state(y_old, check=False)  # the mesh is at the last stage: move it back
         if not np.isfinite(out.error) and self._disc.min_quality() < 2 * self.remesh_quality:
             try:
@@ -555,6 +567,7 @@ class Simulation(MeshedRun):
     ) -> tuple[int, str] | None:
         """Take the step: record, check stops, fire callbacks and writers, remesh if needed."""
         st = self.state
+        self._retrying = False
         st.t = st.t + dt_try if t_target - st.t - dt_try > 1e-12 else t_target
         st.y = out.y
         if out.f_new is None:

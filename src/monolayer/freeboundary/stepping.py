@@ -300,14 +300,16 @@ class AdamsPECE:
     :math:`C_c/(C_p - C_c)\,(y^c - y^p)`, with :math:`C_{p,c} = \int_0^1 \prod_j (s - s_j)\,ds`
     over the scaled nodes of each formula (19/270 for equal steps).
 
-    Until three steps are on record (at the start and after every remesh, which changes the
-    unknowns) a step of the ``starter`` (default Bogacki-Shampine ``rk23``, three evaluations;
-    order 3, which does not lower the global order) is taken instead: on Fig. 4(e), with five
-    starts, 122 evaluations against 163 with a Dormand-Prince start. The history is valid
-    only for a step from the state the last accepted step produced (any other ``y`` starts
-    afresh). A step rejected by the error estimate is rejected before its second evaluation.
-    Step sizes grow at most twofold a step (variable-step multistep stability). The history
-    is part of the run state (:meth:`state`, :meth:`set_state`), so checkpoints resume it
+    Until three steps are on record (at the start, and after a remesh whose history could
+    not be carried over: :meth:`remap`) a step of the ``starter`` (default Bogacki-Shampine
+    ``rk23``, three evaluations; order 3, which does not lower the global order) is taken
+    instead. The history is valid only for a step from the state the last accepted step
+    produced (any other ``y`` starts afresh); a remesh carries it to the new unknowns
+    (:meth:`remap`: on Fig. 4(e), 107 evaluations with four remeshes against 122 with a
+    start after each). A step rejected by the error estimate is rejected before its second
+    evaluation. Step sizes grow at most twofold a step (variable-step multistep stability;
+    the one-step start as its controller says). The history is part of the run state
+    (:meth:`state`, :meth:`set_state`), so checkpoints resume it
     exactly.
     """
 
@@ -319,6 +321,8 @@ class AdamsPECE:
         self.safety = 0.9
         self.min_factor = 0.2
         self.max_factor = 2.0
+        #: The run loop avoids steps of a fraction of the last before a landing time.
+        self.smooth_landing = True
         self._norm = "max"
         self.starter = STEPPERS[starter]()
         self.error_order = self.starter.error_order  # of the first step (its initial size)
@@ -353,6 +357,16 @@ class AdamsPECE:
             self._h, self._f, self._y_last = self._undo
             self._undo = None
 
+    def remap(self, transfer: Callable[[Array], Array] | None) -> None:
+        """Carry the history to the unknowns of a new mesh of the same edge: ``transfer``
+        maps an edge rate of the old nodes to the new ones (``None``: forget the history)."""
+        if transfer is None or not self._f:
+            self.reset()
+            return
+        self._f = [transfer(f) for f in self._f]
+        self._y_last = np.zeros(len(self._f[0]))  # the new mesh starts at zero displacement
+        self._undo = None
+
     def state(self) -> dict[str, Array]:
         """The history as arrays (for a checkpoint)."""
         n = len(self._f[0]) if self._f else 0
@@ -380,7 +394,10 @@ class AdamsPECE:
             out = self.starter.step(fun, y, f0, dt, rtol, atol, scale)
             if out.accepted:
                 self._push(dt, f0, out.y)
-            out.dt_next = min(out.dt_next, self.max_factor * dt)
+            # the one-step start grows as fast as its controller says, but into the first
+            # multistep step by at most max_factor
+            if len(self._h) >= 2:
+                out.dt_next = min(out.dt_next, self.max_factor * dt)
             return out
         nodes_p = -np.cumsum([0.0, *self._h]) / dt  # 0, -h1/dt, -(h1+h2)/dt, ...
         nodes_c = np.concatenate([[1.0], nodes_p[:3]])
@@ -470,6 +487,7 @@ class IMEXBDF:
         self.safety = 0.9
         self.min_factor = 0.2
         self.max_factor = 5.0
+        self.smooth_landing = True
         self._norm = "max"
         #: Whether the tension is taken implicitly (set by the simulation: ``Ca > 0``).
         self.implicit = False
@@ -506,6 +524,19 @@ class IMEXBDF:
         if self._undo is not None:
             self._h, self._y, self._f, self._y_last = self._undo
             self._undo = None
+
+    def remap(self, transfer: Callable[[Array], Array] | None) -> None:
+        """Carry the history to the unknowns of a new mesh of the same edge (``transfer``
+        maps an edge field of the old nodes to the new ones; ``None``: forget it). The past
+        states become the displacements of the new nodes from their present positions."""
+        if transfer is None or not self._f or self._y_last is None:
+            self.reset()
+            return
+        y_n = self._y_last
+        self._y = [transfer(y - y_n) for y in self._y]
+        self._f = [transfer(f) for f in self._f]
+        self._y_last = np.zeros(len(self._f[0]))
+        self._undo = None
 
     def state(self) -> dict[str, Array]:
         """The history as arrays (for a checkpoint)."""
