@@ -79,7 +79,7 @@ def main() -> None:
     out = ROOT / "validation" / "results" / "morphology_examples.json"
     out.write_text(json.dumps(records, indent=2) + "\n")
     picture = {
-        f"{name}: α = {RUNS[name]['alpha']:g}, β = {RUNS[name]['beta']:g}": datasets[name]
+        f"Λ = 2, α = {RUNS[name]['alpha']:g}, β = {RUNS[name]['beta']:g}": datasets[name]
         for name in PICTURE
     }
     plot_morphology_runs(picture, ROOT / "docs" / "img" / "morphology_examples.png")

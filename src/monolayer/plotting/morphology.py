@@ -94,7 +94,7 @@ def plot_morphology(
     :math:`\\Lambda`), coloured by its class (blue retracting, green harmonic,
     orange tip-splitting, grey unclassified, white no result), with the finger count per
     seeded wavelength :math:`2\\pi/k` written in it (for the spreading classes), "split"
-    where the sheet split at its midline (``midline_splits`` > 0), and the time
+    where a spreading sheet was cut through at a trough (``midline_splits`` > 0), and the time
     reached where the run stopped before ``t_end`` (``L_max``, a contact). The
     linear-theory transition :math:`\\alpha = \\alpha_c(\\Lambda, \\beta)` is overlaid: on
     an :math:`(\\alpha, \\beta)` diagram the curve :math:`\\alpha_c(\\Lambda, \\beta)` at
@@ -165,7 +165,8 @@ def plot_morphology(
                 spreading = codes[i, j] > 0
                 if spreading and fingers is not None and np.isfinite(fingers[i, j]):
                     lines.append(f"{fingers[i, j]:g}")
-                if splits is not None and np.isfinite(splits[i, j]) and splits[i, j] > 0:
+                torn = splits is not None and np.isfinite(splits[i, j]) and splits[i, j] > 0
+                if spreading and torn:  # a retracting sheet splits as a rule
                     lines.append("split")
                 if spreading and t_fin is not None and t_end and np.isfinite(t_fin[i, j]):
                     if t_fin[i, j] < t_end * (1 - 1e-9):
