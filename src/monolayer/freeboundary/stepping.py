@@ -29,7 +29,7 @@ For strong surface tension, where explicit methods are held to the capillary ste
 a step, variable step, orders 2 and 3 observed under step halving) and the semi-implicit
 one-step ``"si-euler"`` (first order) and ``"si-extrap2"`` (second order) take it at the
 new position. At the paper's ``Ca <= 0.05`` tension is not stiff on the default meshes
-(``abm4`` takes 64 steps on Fig. 4(e) at ``Ca = 0.05`` against 49 at ``Ca = 0``). Compared
+(``abm4`` takes 64 steps on Fig. 4(e) at ``Ca = 0.05`` against 48 at ``Ca = 0``). Compared
 with the paper's BDF 2-5, the explicit methods need no Jacobian of the free-boundary map
 (which would cost one mesh derivative per Newton step); the IMEX steppers need only the
 Jacobian of the tension term at frozen geometry, which is one more velocity solve.
