@@ -588,9 +588,19 @@ class Simulation(MeshedRun):
         for func, schedule in self.callbacks.values():
             if schedule(self):
                 func(self)
+        # an interrupt (Ctrl-C, SIGTERM) during a writer: that writer finishes the outputs of
+        # this accepted state (the checkpoint already holds it: a resume starts after it and
+        # would never write them), the others follow, then the run stops
+        interrupted: KeyboardInterrupt | None = None
         for writer, schedule in self.writers.values():
             if schedule(self):
-                writer.write(self)
+                try:
+                    writer.write(self)
+                except KeyboardInterrupt as exc:
+                    interrupted = exc
+                    writer.write(self)
+        if interrupted is not None:
+            raise interrupted
         if stop:
             return RunStatus.STOPPED, stop
         return self._remesh_if_needed()

@@ -160,6 +160,14 @@ class FieldsOutput:
     def __init__(self, directory: str | Path, name: str = FIELDS, **kwargs: Any) -> None:
         self.pvd = PVDWriter(directory, name, **kwargs)
         self.last_t: float | None = None
+        #: the fields of the resumed state are due (an output time the run was stopped at
+        #: before writing them)
+        self.pending = False
+
+    def initialize(self, sim: Any) -> None:
+        if self.pending:
+            self.pending = False
+            self.write(sim)
 
     @staticmethod
     def snapshot(sim: Any) -> Any:
@@ -169,6 +177,10 @@ class FieldsOutput:
 
     def write(self, sim: Any) -> None:
         if self.last_t is not None and not sim.t > self.last_t:
+            return
+        entries = self.pvd.entries
+        if entries and not sim.t > entries[-1][0]:  # (written, then interrupted: done)
+            self.last_t = float(entries[-1][0])
             return
         self.pvd.write(self.snapshot(sim))
         self.last_t = float(sim.t)
@@ -355,7 +367,14 @@ def attach_outputs(
     if fields:
         fw = FieldsOutput(out, fields_name, resume_time=t_resume, attrs=attrs)
         if t_resume is not None:
-            fw.last_t = t_resume if fw.pvd.entries else None
+            entries = fw.pvd.entries
+            tol = 1e-12 * max(1.0, abs(t_resume))
+            written = bool(entries) and abs(entries[-1][0] - t_resume) <= tol
+            on_time = times.matches(t_resume)
+            # an interrupt between the checkpoint of an output time and its fields: they
+            # are written when the resumed run starts (FieldsOutput.initialize)
+            fw.pending = on_time and not written
+            fw.last_t = entries[-1][0] if entries else None
         sim.add_writer("fields", fw, times)
 
     def before_save() -> None:
