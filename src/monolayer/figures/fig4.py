@@ -24,6 +24,7 @@ from monolayer.figures.context import Context
 from monolayer.figures.harmonics import (
     HarmonicSummary,
     crest_prominences,
+    half_relief,
     harmonic_summary,
     linear_departure,
 )
@@ -34,6 +35,7 @@ from monolayer.figures.panels import (
     overlay_amplitude,
     panel_label,
     shared_colorbar,
+    status_text,
 )
 from monolayer.figures.runner import RunRecord
 
@@ -95,18 +97,18 @@ def _run(ctx: Context, lam: float, k: float, t_end: float, amplitude: float) -> 
 
 
 def _snapshot_title(letter: str, rec: RunRecord, t_paper: float, extra: str = "") -> str:
-    shown = rec.t_last if rec.usable else float("nan")
+    shown = f"{rec.t_last:.5g}" if rec.usable else "-"
     events = "" if rec.events is None else f", {len(rec.events)} changes of topology"
     return (
         rf"$\bf({letter})$  $\Lambda = {rec.spec.Lambda:g}$, $\beta = {rec.spec.beta:g}$, "
         rf"$k = {rec.spec.k:g}$, $L_{{1,0}} = {rec.spec.amplitude:g}${extra}" + "\n"
-        rf"$t = {shown:.5g}$ (paper: $t = {t_paper:.5g}$){events}"
+        rf"$t = {shown}$ (paper: $t = {t_paper:.5g}$; {status_text(rec)}){events}"
     )
 
 
 def _amplitudes(ax, c: dict, lam: float) -> None:
-    """(c, d): linear curves, the snapshot run and the k = 0.1 run (mirror-height L1 filled,
-    the cosine amplitude |a_1| open)."""
+    """(c, d): linear curves, the snapshot run (|a_1|) and the k = 0.1 run (its amplitude
+    half_relief filled, the cosine amplitude |a_1| open)."""
     for j, k in enumerate(c["k"]):
         ax.plot(c["t"], c["amp"][:, j], color=f"C{j}", label=f"$k = {k:g}$")
     snap, plateau = c["runs"]["snapshot"], c["runs"]["plateau"]
@@ -114,14 +116,14 @@ def _amplitudes(ax, c: dict, lam: float) -> None:
     overlay_amplitude(ax, snap, f"C{j}")
     j0 = int(np.argmin(np.abs(c["k"] - K_PLATEAU)))
     if plateau.usable:
-        a = plateau.L1 / plateau.spec.amplitude
+        a = half_relief(plateau) / plateau.spec.amplitude
         ok = np.isfinite(a) & (a > 0)
         ax.plot(plateau.t[ok], a[ok], "o", color=f"C{j0}", ms=4, mec="k", mew=0.4, zorder=5)
         ac = np.abs(plateau.L1_cos) / plateau.spec.amplitude
         ok = np.isfinite(ac) & (ac > 0)
         ax.plot(plateau.t[ok], ac[ok], "s", mfc="none", color=f"C{j0}", ms=3.5, mew=0.8)
-    ax.plot([], [], "ko", ms=4, label=r"runs: $L_1$ (mirror heights)")
-    ax.plot([], [], "ks", mfc="none", ms=3.5, label=r"$k = 0.1$: $|a_1|$ (cosine)")
+    ax.plot([], [], "ko", ms=4, label=r"runs: $|a_1|$; $k = 0.1$: $\frac{1}{2}(\max y - \min y)$")
+    ax.plot([], [], "ks", mfc="none", ms=3.5, label=r"$k = 0.1$: $|a_1|$ (seeded mode)")
     nonlinear_notes(ax, [snap, plateau])
     ax.set_yscale("log")
     ax.set_xlabel("$t$")
@@ -235,7 +237,8 @@ def summary(d: dict) -> list[str]:
             m, harm = last.get("m", 0), _fmt(last.get("harmonic", np.nan))
             lines.append(
                 f"Λ = {lam:g}, k = {rec.spec.k:g}, L₁,₀ = {rec.spec.amplitude:g} ({name}): "
-                f"{rec.status} at t = {rec.t_last:.5g}; {events}; final L1 = {rec.L1[-1]:.4g}, "
+                f"{status_text(rec)} at t = {rec.t_last:.5g}; {events}; "
+                f"final L1 = {rec.L1[-1]:.4g}, "
                 f"|a1| = {_fmt(last.get('a1', np.nan))}, L_mean = {rec.L_mean[-1]:.4g}; "
                 f"largest harmonic |a_{m:.0f}| = {harm}"
                 f" ({_fmt(last.get('ratio', np.nan))} of |a1|); "
@@ -251,18 +254,20 @@ def summary(d: dict) -> list[str]:
 
 
 def _plateau_line(lam: float, rec: RunRecord, c: dict) -> str:
-    """Growth of the k = 0.1 run against linear theory: where the two part (10 %), and the
-    mean growth rate of L1 (mirror heights) after that, against omega_S(0.1)."""
+    """Growth of the k = 0.1 run's amplitude (half its relief) against linear theory: where
+    the two part (10 %), and its mean growth rate after that, against omega_S(0.1)."""
     dep = linear_departure(rec)
-    text = (
-        f"Λ = {lam:g}, k = 0.1: L1/L1,lin = {dep.ratio:.4g} at t = {dep.t_last:.4g}" if dep else ""
-    )
     if dep is None:
         return f"Λ = {lam:g}, k = 0.1: no comparison"
+    text = (
+        f"Λ = {lam:g}, k = 0.1: amplitude ½(max y − min y) = {dep.ratio:.4g} × linear theory "
+        f"at t = {dep.t_last:.4g}"
+    )
     if np.isfinite(dep.t):
         text += (
-            f"; the run leaves linear theory (by 10 %) at t = {dep.t:.4g}, then L1 grows at "
-            f"{dep.rate:.3g} on average to the end, against ω_S(0.1) = {c['omega_S']:.3g}"
+            f"; it leaves linear theory (by 10 %) at t = {dep.t:.4g}, then grows at "
+            f"{dep.rate:.3g} on average to the end (at most {dep.max_rate:.3g} between outputs), "
+            f"against ω_S(0.1) = {c['omega_S']:.3g}"
         )
     else:
         text += "; within 10 % of linear theory throughout"

@@ -19,7 +19,13 @@ from matplotlib.figure import Figure
 
 import monolayer as ml
 from monolayer.figures.context import Context
-from monolayer.figures.harmonics import HarmonicSummary, catch_up, harmonic_summary, mode_gains
+from monolayer.figures.harmonics import (
+    HarmonicSummary,
+    catch_up,
+    half_relief,
+    harmonic_summary,
+    mode_gains,
+)
 from monolayer.figures.panels import (
     draw_mode_history,
     draw_snapshot,
@@ -29,6 +35,7 @@ from monolayer.figures.panels import (
     overlay_amplitude,
     panel_label,
     shared_colorbar,
+    status_text,
 )
 from monolayer.figures.runner import RunRecord
 
@@ -74,7 +81,13 @@ def compute(ctx: Context) -> dict:
         else:
             spec = ctx.spec(LAMBDA, BETA, alpha, K, t_end=T_END, t_end_quick=6.0, snapshots=True)
             rec = ctx.run(replace(spec, contact="merge"))
-        cases[name] = {"alpha": alpha, "L0": front.L0, "amp": amp.amplitude[:, 0], "run": rec}
+        cases[name] = {
+            "alpha": alpha,
+            "L0": front.L0,
+            "amp": amp.amplitude[:, 0],
+            "run": rec,
+            "harmonics": harmonic_summary(rec),
+        }
     profiles = {}
     for alpha in (-0.9, -1.0):
         fr = ml.front_position(np.asarray(TIMES_AB), LAMBDA, BETA, alpha)
@@ -85,7 +98,7 @@ def compute(ctx: Context) -> dict:
                 prof[tb] = (y, ml.base_flow(y, L0, LAMBDA, BETA, alpha)[1])
         profiles[alpha] = prof
     exp = cases["expanding"]["run"]
-    h = harmonic_summary(exp)
+    h = cases["expanding"]["harmonics"]
     return {
         "t": t,
         "cases": cases,
@@ -132,12 +145,13 @@ def plot(d: dict) -> Figure:
     colors = {"expanding": "C0", "critical": "C2", "contracting": "C3"}
     for name, c in d["cases"].items():
         lab = rf"$\alpha = {c['alpha']:.4g}$ ({name})"
-        axc.plot(d["t"], c["L0"], color=colors[name], label=lab)
-        axd.plot(d["t"], c["amp"], color=colors[name], label=lab)
+        upto = d["t"] <= (T_EXPANDING if name == "expanding" else T_END) + 1e-9
+        axc.plot(d["t"][upto], c["L0"][upto], color=colors[name], label=lab)
+        axd.plot(d["t"][upto], c["amp"][upto], color=colors[name], label=lab)
         rec = c["run"]
         if rec.usable:
             axc.plot(rec.t, rec.L_mean, "o", mfc="none", color=colors[name], ms=3.5)
-            a = rec.L1 / rec.spec.amplitude
+            a = half_relief(rec) / rec.spec.amplitude
             ok = np.isfinite(a) & (a > 0)
             axd.plot(rec.t[ok], a[ok], "o", color=colors[name], ms=3.5, mec="k", mew=0.4)
         if name == "expanding":
@@ -148,7 +162,7 @@ def plot(d: dict) -> Figure:
     axc.set_ylabel("$L_0$")
     axc.set_yscale("log")
     axc.legend(fontsize=6.5)
-    axd.plot([], [], "ko", ms=3.5, label=r"runs: $L_1$ (mirror heights)")
+    axd.plot([], [], "ko", ms=3.5, label=r"runs: $\frac{1}{2}(\max y - \min y)$")
     axd.plot([], [], "ks", mfc="none", ms=3, label=r"expanding: $|a_1|$")
     axd.set_yscale("log")
     axd.set_xlabel("$t$")
@@ -163,10 +177,12 @@ def plot(d: dict) -> Figure:
         ax = axes_mid[col]
         rec = c["run"]
         draw_snapshot(ax, rec, fields=("u",), n_wavelengths=1, norms={"u": norm})
-        shown = rec.t_last if rec.usable else float("nan")
+        shown = f"{rec.t_last:.4g}" if rec.usable else "-"
+        h = c["harmonics"]
+        fingers = rf", {h.last()['fingers']:.0f} finger(s) per $2\pi/k$" if h else ""
         ax.set_title(
             rf"{name}, $\Lambda = \beta = 1$, $\alpha = {c['alpha']:.4g}$, $k = 0.1$, "
-            rf"$t = {shown:.4g}$",
+            rf"$t = {shown}$ ({status_text(rec)}){fingers}",
             fontsize=9,
         )
         ax.set_xlabel("$x$")
@@ -207,10 +223,13 @@ def summary(d: dict) -> list[str]:
         L0 = float(np.interp(rec.t[-1], d["t"], c["L0"]))
         lin = float(np.interp(rec.t[-1], d["t"], c["amp"])) * rec.spec.amplitude
         events = "?" if rec.events is None else str(len(rec.events))
+        h = c["harmonics"]
+        a1 = h.last().get("a1", np.nan) if h is not None else abs(rec.L1_cos[-1])
+        amp = half_relief(rec)[-1]
         lines.append(
-            f"{name} (α = {c['alpha']:.5g}): {rec.status} at t = {rec.t_last:.4g}; "
-            f"{events} changes of topology; L_mean = {rec.L_mean[-1]:.4g} (flat front "
-            f"{L0:.4g}); L1 = {rec.L1[-1]:.4g}, |a1| = {abs(rec.L1_cos[-1]):.4g} "
+            f"{name} (α = {c['alpha']:.5g}): {status_text(rec)} at t = {rec.t_last:.4g}; "
+            f"{events} changes of topology; L_mean = {rec.L_mean[-1]:.4g} "
+            f"(flat front {L0:.4g}); ½(max y − min y) = {amp:.4g}, |a1| = {a1:.4g} "
             f"(linear {lin:.4g})"
         )
     h, cu = d["harmonics"], d["catch_up"]

@@ -20,7 +20,13 @@ import monolayer as ml
 from monolayer.figures import fig5
 from monolayer.figures.context import Context
 from monolayer.figures.harmonics import catch_up, harmonic_summary, mode_gains
-from monolayer.figures.panels import draw_snapshot, field_norm, panel_label, shared_colorbar
+from monolayer.figures.panels import (
+    draw_snapshot,
+    field_norm,
+    panel_label,
+    shared_colorbar,
+    status_text,
+)
 
 TITLE = "Snapshots in the (Λ, β) plane, k = 0.1"
 K = 0.1
@@ -31,7 +37,7 @@ BETAS = (0.0, 0.1, 1.0)
 T_END = {
     (8.0, 0.0): 60.0,
     (8.0, 0.1): 130.0,
-    (8.0, 1.0): 80.0,
+    (8.0, 1.0): 150.0,
     (1.0, 0.0): 20.0,
     (1.0, 0.1): 40.0,
     (1.0, 1.0): fig5.T_EXPANDING,
@@ -90,7 +96,8 @@ def plot(d: dict) -> Figure:
             fingers = f", {h.last()['fingers']:.0f} finger(s) per $2\\pi/k$" if h else ""
             ax.set_title(
                 rf"$\Lambda = {lam:g}$, $\beta = {b:g}$, $\alpha = {item['alpha']:g}$"
-                rf" ($\alpha_c = {item['alpha_c']:.3f}$), $t = {shown}$ ({rec.status}){fingers}",
+                rf" ($\alpha_c = {item['alpha_c']:.3f}$), $t = {shown}$ ({status_text(rec)})"
+                + fingers,
                 fontsize=8,
             )
             ax.set_xlabel("$x$")
@@ -158,7 +165,8 @@ def summary(d: dict) -> list[str]:
         )
         events = "?" if rec.events is None else str(len(rec.events))
         text = (
-            f"Λ = {lam:g}, β = {b:g}, α = {s.alpha:g}: {rec.status} at t = {rec.t_last:.4g}, "
+            f"Λ = {lam:g}, β = {b:g}, α = {s.alpha:g}: {status_text(rec)} at "
+            f"t = {rec.t_last:.4g}, "
             f"{events} changes of topology; L_mean = {rec.L_mean[-1]:.4g} (flat front {L0:.4g}), "
             f"L1/L1,0 = {rec.L1[-1] / s.amplitude:.4g} (linear {lin:.4g})"
         )

@@ -31,6 +31,7 @@ __all__ = [
     "HarmonicSummary",
     "catch_up",
     "crest_prominences",
+    "half_relief",
     "harmonic_summary",
     "linear_departure",
     "mode_gains",
@@ -324,27 +325,53 @@ def mode_gains(
 
 @dataclass(frozen=True)
 class Departure:
-    """Where a run's :math:`L_1` (mirror heights) leaves the linear theory, and how fast it
-    grows after that (see :func:`linear_departure`)."""
+    """Where a run's amplitude (:func:`half_relief`) leaves the linear theory, and how fast
+    it grows after that (see :func:`linear_departure`)."""
 
     t: float  #: first output time with :math:`|L_1/L_1^{lin} - 1| >` ``tolerance`` (NaN: never)
-    rate: float  #: mean :math:`d\\ln L_1/dt` from there to the end
-    ratio: float  #: :math:`L_1/L_1^{lin}` at the last output time
+    rate: float  #: mean growth rate of the amplitude from there to the end
+    ratio: float  #: amplitude over :math:`L_{1,0} A(k, t)` at the last output time
     t_last: float
+    #: largest rate between consecutive outputs from there (a last, shorter step left out)
+    max_rate: float = float("nan")
+
+
+def half_relief(rec: RunRecord) -> NDArray[np.float64]:
+    """:math:`\\tfrac12(\\max y - \\min y)` of the outer edge at each output time ``rec.t``
+    (NaN where no edge spanning the cell is stored): the amplitude of the edge whatever its
+    shape. For :math:`L = L_0 - L_1\\cos kx` it is :math:`L_1`; unlike :math:`L_1` from the
+    mirror heights, :math:`\\tfrac12(h(\\pi/k) - h(0))`, it sees the even harmonics too."""
+    from monolayer.freeboundary.spectrum import outer_edge
+
+    width = np.pi / rec.spec.k
+    out = np.full(rec.t.size, np.nan)
+    times = np.asarray(sorted(rec.edges), float)
+    for i, t in enumerate(rec.t):
+        if not times.size:
+            break
+        j = int(np.argmin(np.abs(times - t)))
+        if abs(times[j] - t) > 1e-9 * max(1.0, abs(t)):
+            continue
+        e = outer_edge(rec.edges[float(times[j])], width)
+        if e is not None:
+            out[i] = 0.5 * float(e[:, 1].max() - e[:, 1].min())
+    return out
 
 
 def linear_departure(rec: RunRecord, tolerance: float = 0.1) -> Departure | None:
-    """Compare the run's :math:`L_1(t)` (mirror heights) with
-    :math:`L_{1,0}\\,A(k, t)` of :func:`monolayer.perturbation_amplitude` at its output
-    times; ``None`` for a run without a seeded mode or data."""
+    """Compare the run's amplitude :func:`half_relief` with :math:`L_{1,0}\\,A(k, t)` of
+    :func:`monolayer.perturbation_amplitude` at its output times: where they first differ
+    by more than ``tolerance`` (relative) and the mean growth rate of the run's amplitude
+    from there to its last time; ``None`` for a run without a seeded mode or data."""
     import monolayer as ml
 
     s = rec.spec
     if not rec.usable or s.amplitude == 0:
         return None
+    amp = half_relief(rec)
     lin = ml.perturbation_amplitude([s.k], rec.t, s.Lambda, s.beta, s.alpha, s.Ca).amplitude[:, 0]
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = rec.L1 / (s.amplitude * lin)
+        ratio = amp / (s.amplitude * lin)
     ok = np.isfinite(ratio)
     if not ok.any():
         return None
@@ -353,10 +380,16 @@ def linear_departure(rec: RunRecord, tolerance: float = 0.1) -> Departure | None
     if not off.size:
         return Departure(float("nan"), float("nan"), float(ratio[last]), float(rec.t[last]))
     i = int(off[0])
-    rate = float("nan")
-    if last > i and rec.L1[i] > 0 and rec.L1[last] > 0:
-        rate = float(np.log(rec.L1[last] / rec.L1[i]) / (rec.t[last] - rec.t[i]))
-    return Departure(float(rec.t[i]), rate, float(ratio[last]), float(rec.t[last]))
+    rate = max_rate = float("nan")
+    if last > i and amp[i] > 0 and amp[last] > 0:
+        rate = float(np.log(amp[last] / amp[i]) / (rec.t[last] - rec.t[i]))
+        seg, dt = amp[i : last + 1], np.diff(rec.t[i : last + 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rates = np.diff(np.log(seg)) / dt
+        full = np.isfinite(rates) & (dt >= 0.5 * np.median(dt))  # not a last partial step
+        if full.any():
+            max_rate = float(np.max(rates[full]))
+    return Departure(float(rec.t[i]), rate, float(ratio[last]), float(rec.t[last]), max_rate)
 
 
 def crest_prominences(rec: RunRecord, n: int = 4) -> NDArray[np.float64]:

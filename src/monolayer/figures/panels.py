@@ -44,6 +44,7 @@ __all__ = [
     "field_norm",
     "note",
     "shared_colorbar",
+    "status_text",
     "overlay_amplitude",
     "panel_label",
     "unavailable_reason",
@@ -135,6 +136,28 @@ def nonlinear_notes(
             )
     if lines:
         note(ax, "; ".join(dict.fromkeys(lines)), loc=loc, width=60)
+
+
+def status_text(rec: RunRecord) -> str:
+    """How a run ended, in a few words: "reached the end", "stopped: wall-time limit",
+    "failed: remesh", ... (for titles)."""
+    if not rec.usable:
+        return "no data"
+    if rec.status == "reached_end":
+        return "reached the end"
+    msg = rec.message.lower()
+    why = (
+        "wall-time limit"
+        if "wall_time_limit" in msg or "wall-time" in msg
+        else "remesh failed"
+        if "mesh" in msg
+        else "singular edge"
+        if "singular" in msg
+        else "contact"
+        if "contact" in msg
+        else ""
+    )
+    return f"{rec.status}: {why}" if why else rec.status
 
 
 def _copies(n_wavelengths: int) -> range:

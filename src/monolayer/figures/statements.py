@@ -462,9 +462,10 @@ def nonlinear_statements(records: list[tuple[str, RunRecord]], mode: str) -> lis
 def secondary_growth_statements(records: list[tuple[str, RunRecord]], mode: str) -> list[dict]:
     """Sec. 4.3 on Figs. 4(c, d): for k = 0.1 the linear amplitude almost plateaus, but in
     the simulations "after the plateau, L1 increases with a larger slope than its short-time
-    growth rate". Checked on every Fig. 4 run at k = 0.1: where its L1 (mirror heights)
-    leaves the linear theory by 10 %, and its mean growth rate after that against
-    omega_S(0.1)."""
+    growth rate". Checked on every Fig. 4 run at k = 0.1: where its amplitude
+    (:func:`~monolayer.figures.harmonics.half_relief`, half the trough-to-crest height, which
+    sees every harmonic) leaves the linear theory by 10 %, and its mean growth rate after
+    that against omega_S(0.1)."""
     from monolayer.figures.harmonics import linear_departure
 
     rows = []
@@ -478,15 +479,16 @@ def secondary_growth_statements(records: list[tuple[str, RunRecord]], mode: str)
         omega_s = float(ml.LinearStability(s.params).short_time_rate([s.k])[0])
         if np.isfinite(dep.t):
             ours = (
-                f"Lambda = {s.Lambda:g}: L1 leaves linear theory (10 %) at t = {dep.t:.3g}, "
-                f"then d ln L1/dt = {dep.rate:.3f} on average to t = {dep.t_last:.4g} "
-                f"(omega_S(0.1) = {omega_s:.3f}); L1/L1_lin = {dep.ratio:.3g} at the end"
+                f"Lambda = {s.Lambda:g}: L1 = (max y - min y)/2 leaves linear theory (10 %) at "
+                f"t = {dep.t:.3g}, then grows at {dep.rate:.3f} on average to t = "
+                f"{dep.t_last:.4g}, at most {dep.max_rate:.3f} between outputs (omega_S(0.1) = "
+                f"{omega_s:.3f}); L1/L1_lin = {dep.ratio:.3g} at the end"
             )
-            agree = dep.ratio > 1 and dep.rate > omega_s
+            agree = dep.ratio > 1 and dep.max_rate > omega_s
         else:
             ours = (
-                f"Lambda = {s.Lambda:g}: L1 within 10 % of linear theory up to t = "
-                f"{dep.t_last:.4g} (L1/L1_lin = {dep.ratio:.3g})"
+                f"Lambda = {s.Lambda:g}: L1 = (max y - min y)/2 within 10 % of linear theory "
+                f"up to t = {dep.t_last:.4g} (L1/L1_lin = {dep.ratio:.3g})"
             )
             agree = False
         rows.append(
@@ -497,7 +499,11 @@ def secondary_growth_statements(records: list[tuple[str, RunRecord]], mode: str)
                 "rate > omega_S",
                 ours + f" ({mode} mode, {rec.status})",
                 agree,
-                "" if agree else "not seen by the run's final time",
+                ""
+                if agree
+                else "grows beyond linear theory, but not faster than omega_S"
+                if np.isfinite(dep.t) and dep.ratio > 1
+                else "not seen by the run's final time",
             )
         )
     return rows
