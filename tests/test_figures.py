@@ -429,8 +429,9 @@ def test_gallery_keeps_the_sections_of_figures_not_made(tmp_path: Path) -> None:
         "## Fig. 4: Four\n\n![fig4](img/fig4.png)\n\nold four\n\n"
         "## The paper's statements next to ours\n\n| old |\n"
     )
-    kept, header = previous_sections(before)
-    assert set(kept) == {"fig0", "fig4"} and header[0].startswith("* command:")
+    kept, origin = previous_sections(before)
+    assert set(kept) == {"fig0", "fig4"}
+    assert origin["fig0"] == "`monolayer figures --old`, made 2026-01-01, full mode"
     rep = FigureReport(
         "fig4", [], 1.0, measured=["fingers: 3"], movies=[tmp_path / "movies" / "run.mp4"]
     )
@@ -441,8 +442,16 @@ def test_gallery_keeps_the_sections_of_figures_not_made(tmp_path: Path) -> None:
     )  # fmt: skip
     assert "old zero, t_last=62.64" in text and "old four" not in text
     assert text.index("## Fig. 0") < text.index("## Fig. 4") < text.index("| new |")
-    assert "kept from the page written before (fig0)" in text and "--old" in text
+    assert "* kept (fig0) from `monolayer figures --old`, made 2026-01-01" in text
     assert "* fingers: 3" in text and "](movies/run.mp4)" in text
+    # a page written from that one keeps fig0's origin, and names this call for fig4
+    again = gallery_markdown(
+        [], "| newer |", page=page, image_dir=tmp_path, mode="full", command="cmd2",
+        previous=text,
+    )  # fmt: skip
+    origin2 = previous_sections(again)[1]
+    assert origin2["fig0"].startswith("`monolayer figures --old`")
+    assert "* kept (fig4) from `cmd`, made " in again and "old zero" in again
 
 
 def test_merged_statement_rows_keep_other_figures() -> None:

@@ -61,7 +61,7 @@ class FigureReport:
             if r.status == "unavailable":
                 where = "not run"
             out.append(
-                f"{r.spec.label()}: {r.status} (t_last={r.t_last:.4g}, {where}, "
+                f"{r.spec.label()}: {r.status} (t_last={r.t_last:.6g}, {where}, "
                 f"{r.wall_time:.1f} s) {r.message}"
             )
         return out

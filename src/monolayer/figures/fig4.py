@@ -27,6 +27,7 @@ from monolayer.figures.harmonics import (
     half_relief,
     harmonic_summary,
     linear_departure,
+    linear_selection,
 )
 from monolayer.figures.panels import (
     draw_snapshot,
@@ -97,7 +98,7 @@ def _run(ctx: Context, lam: float, k: float, t_end: float, amplitude: float) -> 
 
 
 def _snapshot_title(letter: str, rec: RunRecord, t_paper: float, extra: str = "") -> str:
-    shown = f"{rec.t_last:.5g}" if rec.usable else "-"
+    shown = f"{rec.t_last:.6g}" if rec.usable else "-"
     events = "" if rec.events is None else f", {len(rec.events)} changes of topology"
     return (
         rf"$\bf({letter})$  $\Lambda = {rec.spec.Lambda:g}$, $\beta = {rec.spec.beta:g}$, "
@@ -237,7 +238,7 @@ def summary(d: dict) -> list[str]:
             m, harm = last.get("m", 0), _fmt(last.get("harmonic", np.nan))
             lines.append(
                 f"Λ = {lam:g}, k = {rec.spec.k:g}, L₁,₀ = {rec.spec.amplitude:g} ({name}): "
-                f"{status_text(rec)} at t = {rec.t_last:.5g}; {events}; "
+                f"{status_text(rec)} at t = {rec.t_last:.6g}; {events}; "
                 f"final L1 = {rec.L1[-1]:.4g}, "
                 f"|a1| = {_fmt(last.get('a1', np.nan))}, L_mean = {rec.L_mean[-1]:.4g}; "
                 f"largest harmonic |a_{m:.0f}| = {harm}"
@@ -261,7 +262,12 @@ def _plateau_line(lam: float, rec: RunRecord, c: dict) -> str:
         return f"Λ = {lam:g}, k = 0.1: no comparison"
     text = (
         f"Λ = {lam:g}, k = 0.1: amplitude ½(max y − min y) = {dep.ratio:.4g} × linear theory "
-        f"at t = {dep.t_last:.4g}"
+        f"at t = {dep.t_last:.6g}"
+    )
+    k_sel, gain = linear_selection(rec, dep.t_last)
+    text += (
+        f"; linear theory amplifies k = {k_sel:.3g} most by then, {gain:.3g} times more "
+        "than k = 0.1"
     )
     if np.isfinite(dep.t):
         text += (

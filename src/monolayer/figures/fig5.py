@@ -24,6 +24,7 @@ from monolayer.figures.harmonics import (
     catch_up,
     half_relief,
     harmonic_summary,
+    linear_selection,
     mode_gains,
 )
 from monolayer.figures.panels import (
@@ -177,7 +178,7 @@ def plot(d: dict) -> Figure:
         ax = axes_mid[col]
         rec = c["run"]
         draw_snapshot(ax, rec, fields=("u",), n_wavelengths=1, norms={"u": norm})
-        shown = f"{rec.t_last:.4g}" if rec.usable else "-"
+        shown = f"{rec.t_last:.6g}" if rec.usable else "-"
         h = c["harmonics"]
         fingers = rf", {h.last()['fingers']:.0f} finger(s) per $2\pi/k$" if h else ""
         ax.set_title(
@@ -227,7 +228,7 @@ def summary(d: dict) -> list[str]:
         a1 = h.last().get("a1", np.nan) if h is not None else abs(rec.L1_cos[-1])
         amp = half_relief(rec)[-1]
         lines.append(
-            f"{name} (α = {c['alpha']:.5g}): {status_text(rec)} at t = {rec.t_last:.4g}; "
+            f"{name} (α = {c['alpha']:.5g}): {status_text(rec)} at t = {rec.t_last:.6g}; "
             f"{events} changes of topology; L_mean = {rec.L_mean[-1]:.4g} "
             f"(flat front {L0:.4g}); ½(max y − min y) = {amp:.4g}, |a1| = {a1:.4g} "
             f"(linear {lin:.4g})"
@@ -237,11 +238,13 @@ def summary(d: dict) -> list[str]:
         last = h.last()
         i = int(np.flatnonzero(np.isclose(h.t, last["t"]))[0])
         m = int(last["m"])
+        k_sel, gain = linear_selection(d["cases"]["expanding"]["run"], last["t"])
         lines.append(
-            f"expanding, t = {last['t']:.4g}: |a1| = {last['a1']:.3g}; largest harmonic "
+            f"expanding, t = {last['t']:.6g}: |a1| = {last['a1']:.3g}; largest harmonic "
             f"|a_{m}| = {h.amplitudes[i, m]:.3g} (k = {h.wavenumbers[m]:.3g}; "
-            f"{last['ratio']:.3g} of |a1|); fingers per 2π/k: {last['fingers']:.0f} "
-            f"(k_S,m = {h.k_sm:.3g})"
+            f"{last['ratio']:.3g} of |a1|); fingers per 2π/k: {last['fingers']:.0f}; linear "
+            f"theory amplifies k = {k_sel:.3g} most by then, {gain:.3g} times more than "
+            f"k = 0.1 (k_S,m = {h.k_sm:.3g} at t = 0)"
         )
         g = d["gains"]
         if g:
@@ -250,13 +253,13 @@ def summary(d: dict) -> list[str]:
                 for mm, (meas, lin) in g["modes"].items()
             ]
             lines.append(
-                f"expanding, growth of the harmonics from t = {g['t0']:.4g} to {g['t1']:.4g}: "
+                f"expanding, growth of the harmonics from t = {g['t0']:.4g} to {g['t1']:.6g}: "
                 + "; ".join(parts)
             )
         if cu is not None:
             when = f"at t = {cu.t:.4g}" if np.isfinite(cu.t) else f"not by t = {cu.t_max:g}"
             lines.append(
-                f"expanding: projected at the linear rates from t = {cu.t_last:.4g}, the "
+                f"expanding: projected at the linear rates from t = {cu.t_last:.6g}, the "
                 f"first harmonic to reach |a1| is m = {cu.m} (k = {h.wavenumbers[cu.m]:.3g}), "
                 f"{when}"
             )

@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 import monolayer as ml
 from monolayer.figures import fig5
 from monolayer.figures.context import Context
-from monolayer.figures.harmonics import catch_up, harmonic_summary, mode_gains
+from monolayer.figures.harmonics import catch_up, harmonic_summary, linear_selection, mode_gains
 from monolayer.figures.panels import (
     draw_snapshot,
     field_norm,
@@ -91,7 +91,7 @@ def plot(d: dict) -> Figure:
             item = d["runs"][(lam, b)]
             rec = item["run"]
             draw_snapshot(ax, rec, fields=("u",), n_wavelengths=1, norms={"u": norm})
-            shown = f"{rec.t_last:.4g}" if rec.usable else "-"
+            shown = f"{rec.t_last:.6g}" if rec.usable else "-"
             h = item["harmonics"]
             fingers = f", {h.last()['fingers']:.0f} finger(s) per $2\\pi/k$" if h else ""
             ax.set_title(
@@ -123,7 +123,7 @@ def plot(d: dict) -> Figure:
                 styles[b],
                 color=color,
                 lw=0.9,
-                label=lab + f", t = {last['t']:.3g}",
+                label=lab + f", t = {last['t']:.6g}",
             )
     axg.axhline(1.0, color="k", lw=0.5)
     axg.set_yscale("log")
@@ -166,15 +166,18 @@ def summary(d: dict) -> list[str]:
         events = "?" if rec.events is None else str(len(rec.events))
         text = (
             f"Λ = {lam:g}, β = {b:g}, α = {s.alpha:g}: {status_text(rec)} at "
-            f"t = {rec.t_last:.4g}, "
+            f"t = {rec.t_last:.6g}, "
             f"{events} changes of topology; L_mean = {rec.L_mean[-1]:.4g} (flat front {L0:.4g}), "
             f"L1/L1,0 = {rec.L1[-1] / s.amplitude:.4g} (linear {lin:.4g})"
         )
         if h is not None and np.isfinite(h.last().get("t", np.nan)):
             last = h.last()
+            k_sel, gain = linear_selection(rec, last["t"])
             text += (
-                f"; largest harmonic |a_{last['m']:.0f}|/|a1| = {last['ratio']:.3g}, "
-                f"{last['fingers']:.0f} finger(s) per 2π/k (k_S,m = {h.k_sm:.3g})"
+                f"; largest harmonic |a_{last['m']:.0f}|/|a1| = {last['ratio']:.3g} "
+                f"(k = {h.wavenumbers[int(last['m'])]:.3g}), {last['fingers']:.0f} finger(s) "
+                f"per 2π/k; linear theory amplifies k = {k_sel:.3g} most by then, "
+                f"{gain:.3g} times more than k = 0.1 (k_S,m = {h.k_sm:.3g} at t = 0)"
             )
             if item["gains"]:
                 text += "; growth over the second half: " + ", ".join(

@@ -33,17 +33,28 @@ def _caption(module: Any) -> str:
     return body.replace("``", "`")
 
 
-def previous_sections(text: str) -> tuple[dict[str, str], list[str]]:
+def previous_sections(text: str) -> tuple[dict[str, str], dict[str, str]]:
     """The figure sections of a gallery page written before (by figure name, from the image
-    link under each ``## `` heading) and its header lines (command, made)."""
+    link under each ``## `` heading) and, by figure name, the call that made each: the
+    page's own command and date, or, for a section that page had kept itself, the call its
+    ``* kept (...) from ...`` line names."""
     sections: dict[str, str] = {}
     parts = re.split(r"(?m)^(?=## )", text)
-    header = [ln for ln in parts[0].splitlines() if ln.startswith(("* command:", "* made:"))]
+    head = parts[0].splitlines()
+    command = next((ln[len("* command: ") :] for ln in head if ln.startswith("* command: ")), "?")
+    when = next((ln[len("* made: ") :] for ln in head if ln.startswith("* made: ")), "?")
+    own = f"{command}, made {when}"
+    origin: dict[str, str] = {}
+    for ln in head:
+        m = re.match(r"\* kept \(([\w, ]+)\) from (.*)$", ln)
+        if m:
+            for name in m.group(1).split(","):
+                origin[name.strip()] = m.group(2)
     for part in parts[1:]:
         m = re.search(r"!\[(\w+)\]\(", part)
         if m:
             sections[m.group(1)] = part.rstrip() + "\n"
-    return sections, header
+    return sections, {name: origin.get(name, own) for name in sections}
 
 
 def gallery_markdown(
@@ -74,14 +85,16 @@ def gallery_markdown(
     previous : str, optional
         The page as written before (a call with ``--only``): the sections of the figures not
         made by this call are kept from it, in the order of
-        :data:`~monolayer.figures.FIGURES`, and the header says which and from which call.
+        :data:`~monolayer.figures.FIGURES`, and the header says which and which call made
+        them (``* kept (fig0, fig1) from `command`, made date``).
     """
     from monolayer._version import __version__
     from monolayer.figures import FIGURES
+    from monolayer.figures.runner import solver_fingerprint
 
     rel = Path(os.path.relpath(Path(image_dir), Path(page).parent))
     made = {rep.name for rep in reports}
-    kept, old_header = previous_sections(previous) if previous else ({}, [])
+    kept, origin = previous_sections(previous) if previous else ({}, {})
     kept = {name: text for name, text in kept.items() if name not in made}
     out = [
         "# Gallery: every figure of the paper, regenerated",
@@ -92,12 +105,15 @@ def gallery_markdown(
         f"* made: {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, monolayer "
         f"{__version__}, {mode} mode",
         "* linear-theory panels: `monolayer.baseflow`, `monolayer.linear`; nonlinear panels: "
-        "`monolayer.freeboundary.Simulation` (runs cached by their inputs)",
+        "`monolayer.freeboundary.Simulation` (runs cached by their inputs; solver source "
+        f"fingerprint `{solver_fingerprint()}`)",
     ]
-    if kept:
-        names = ", ".join(n for n in FIGURES if n in kept)
-        out += [f"* kept from the page written before ({names}), which had:"]
-        out += [f"  {line}" for line in old_header]
+    groups: dict[str, list[str]] = {}
+    for name in FIGURES:
+        if name in kept:
+            groups.setdefault(origin[name], []).append(name)
+    for source, names in groups.items():  # the other figures, as an earlier call made them
+        out.append(f"* kept ({', '.join(names)}) from {source}")
     out.append("")
     by_name = {rep.name: rep for rep in reports}
     for name in FIGURES:

@@ -34,6 +34,7 @@ __all__ = [
     "half_relief",
     "harmonic_summary",
     "linear_departure",
+    "linear_selection",
     "mode_gains",
     "record_dataset",
 ]
@@ -413,3 +414,25 @@ def crest_prominences(rec: RunRecord, n: int = 4) -> NDArray[np.float64]:
         return np.zeros(0)
     prom = np.sort(periodic_prominences(period))[::-1][:n]
     return prom / relief
+
+
+def linear_selection(rec: RunRecord, t: float, k_max: float = 8.0) -> tuple[float, float]:
+    """The wavenumber the linear theory amplifies most from 0 to ``t``,
+    :math:`\\arg\\max_k A(k, t)` on :math:`0.02 \\le k \\le` ``k_max`` (400 points), and that
+    largest gain over the seeded mode's, :math:`\\max_k A(k, t)/A(k_{seed}, t)`: where a
+    harmonic seeded at the level of the seeded mode's harmonics would be after ``t`` (NaN if
+    the flat front leaves the base flow's range before ``t``)."""
+    import monolayer as ml
+
+    s = rec.spec
+    ks = np.linspace(0.02, k_max, 400)
+    try:
+        amp = ml.perturbation_amplitude(
+            np.concatenate([[s.k], ks]), np.array([0.0, t]), s.Lambda, s.beta, s.alpha, s.Ca
+        ).amplitude[-1]
+    except Exception:  # noqa: BLE001
+        return float("nan"), float("nan")
+    if not np.isfinite(amp[1:]).any():
+        return float("nan"), float("nan")
+    j = int(np.nanargmax(amp[1:]))
+    return float(ks[j]), float(amp[1 + j] / amp[0])

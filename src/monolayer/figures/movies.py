@@ -54,7 +54,7 @@ def _title(rec: RunRecord, t: float) -> str:
         f"{SYMBOLS[n]} = {getattr(s, n):.4g}" for n in ("Lambda", "beta", "alpha", "k")
     )
     seed = f"L₁,₀ = {s.amplitude:g}" if not s.random_modes else f"random modes 1..{s.random_modes}"
-    return f"{params}, {seed}:  t = {t:.4g} (run {rec.status} at t = {rec.t_last:.4g})"
+    return f"{params}, {seed}:  t = {t:.4g} (run {rec.status} at t = {rec.t_last:.6g})"
 
 
 #: Width of a frame and the height range of each of its two panels (inches).

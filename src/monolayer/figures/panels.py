@@ -131,7 +131,7 @@ def nonlinear_notes(
             lines.append(f"{who}: nonlinear run unavailable: {unavailable_reason(rec)}")
         elif rec.status in ("failed", "stopped"):
             lines.append(
-                f"{who}: run {rec.status} at t = {rec.t_last:.4g} of "
+                f"{who}: run {rec.status} at t = {rec.t_last:.6g} of "
                 f"{rec.spec.t_end:.4g} ({unavailable_reason(rec)})"
             )
     if lines:
@@ -487,7 +487,7 @@ def draw_spectra(ax: Axes, h: HarmonicSummary, n_times: int = 5) -> None:
             ms=2.5,
             lw=0.8,
             color=cm(j / max(1, len(pick) - 1)),
-            label=f"t = {hs.t[i]:.3g}",
+            label=f"t = {hs.t[i]:.6g}",
         )
     if np.isfinite(hs.k_sm):
         ax.axvline(hs.k_sm, color="k", ls="--", lw=0.7, label=r"$k_{S,m}$")

@@ -426,9 +426,13 @@ def nonlinear_statements(records: list[tuple[str, RunRecord]], mode: str) -> lis
     """Linear theory against each usable free-boundary run, in the linear regime.
 
     ``records`` pairs each run with the figure it belongs to (``("fig4", rec)``). The
-    comparison is over output times with :math:`L_1 < 0.1` (small amplitude); the linear
-    value comes from :func:`monolayer.perturbation_amplitude` at the run's times.
+    comparison is over the output times before the edge's amplitude first reaches 0.1
+    (small amplitude: :math:`|L_1|` and half the edge's relief, which sees the harmonics
+    too, both below 0.1); the linear value comes from :func:`monolayer.perturbation_amplitude`
+    at the run's times.
     """
+    from monolayer.figures.harmonics import half_relief
+
     rows = []
     seen = set()
     for fig, rec in records:
@@ -441,7 +445,8 @@ def nonlinear_statements(records: list[tuple[str, RunRecord]], mode: str) -> lis
             :, 0
         ]
         nl = rec.amplitude_ratio()
-        small = np.isfinite(nl) & np.isfinite(lin) & (np.abs(nl * s.amplitude) < 0.1)
+        size = np.fmax(np.abs(nl * s.amplitude), half_relief(rec))
+        small = np.cumprod(np.isfinite(nl) & np.isfinite(lin) & (size < 0.1)).astype(bool)
         if small.sum() < 2:
             continue
         dev = float(np.max(np.abs(nl[small] / lin[small] - 1)))
@@ -481,14 +486,14 @@ def secondary_growth_statements(records: list[tuple[str, RunRecord]], mode: str)
             ours = (
                 f"Lambda = {s.Lambda:g}: L1 = (max y - min y)/2 leaves linear theory (10 %) at "
                 f"t = {dep.t:.3g}, then grows at {dep.rate:.3f} on average to t = "
-                f"{dep.t_last:.4g}, at most {dep.max_rate:.3f} between outputs (omega_S(0.1) = "
+                f"{dep.t_last:.6g}, at most {dep.max_rate:.3f} between outputs (omega_S(0.1) = "
                 f"{omega_s:.3f}); L1/L1_lin = {dep.ratio:.3g} at the end"
             )
             agree = dep.ratio > 1 and dep.max_rate > omega_s
         else:
             ours = (
                 f"Lambda = {s.Lambda:g}: L1 = (max y - min y)/2 within 10 % of linear theory "
-                f"up to t = {dep.t_last:.4g} (L1/L1_lin = {dep.ratio:.3g})"
+                f"up to t = {dep.t_last:.6g} (L1/L1_lin = {dep.ratio:.3g})"
             )
             agree = False
         rows.append(
