@@ -132,7 +132,7 @@ def nonlinear_notes(
         elif rec.status in ("failed", "stopped"):
             lines.append(
                 f"{who}: run {rec.status} at t = {rec.t_last:.6g} of "
-                f"{rec.spec.t_end:.4g} ({unavailable_reason(rec)})"
+                f"{rec.spec.t_end:.6g} ({unavailable_reason(rec)})"
             )
     if lines:
         note(ax, "; ".join(dict.fromkeys(lines)), loc=loc, width=60)
