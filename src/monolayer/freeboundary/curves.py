@@ -144,6 +144,19 @@ class BoundaryCurve:
         p = self.points
         return np.vstack([p, p[:1]]) if self.closed else p
 
+    def polygon(self) -> NDArray[np.float64]:
+        """The polygon of the region the curve bounds with its mirror lines: the points,
+        and the lines' crossing when the two lines differ (a curve round a corner, e.g. a
+        hole cut by both :math:`x = 0` and :math:`y = 0`, or a wedge's sector); a closed
+        curve, or one whose ends lie on the same line, closes along its chord."""
+        if self.mirrors is None:
+            return self.points
+        (n0, c0), (n1, c1) = (mirror_line(m, end) for end, m in enumerate(self.mirrors))
+        if abs(float(n0[0] * n1[1] - n0[1] * n1[0])) < 1e-12:  # (parallel: one line)
+            return self.points
+        corner = np.linalg.solve(np.array([n0, n1]), np.array([c0, c1]))
+        return np.vstack([self.points, corner[None, :]])
+
     def segments(self) -> NDArray[np.float64]:
         """Segment lengths (including the closing one)."""
         return np.linalg.norm(np.diff(self.loop(), axis=0), axis=1)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 
@@ -158,6 +158,10 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
     curves: dict[str, NDArray[np.float64]] = {}
     faces = []
     sheet_points = []
+    hole_polygons: dict[str, NDArray[np.float64]] = {}
+    hole_curves: dict[str, BoundaryCurve] = {}
+    closed_holes: set[str] = set()
+    occ_ok = True
     for number, sheet in enumerate((edge, *pieces)):
         pts = sheet.points
         if np.max(np.linalg.norm(np.diff(pts, axis=0), axis=1)) > spec.h_edge:
@@ -170,11 +174,20 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
         if np.max(hole.segments()) > spec.h_edge:
             hole = hole.resampled(spacing=0.5 * spec.h_edge)
         curves[f"hole{number}"] = hole.points
+        hole_polygons[f"hole{number}"] = hole.polygon()
+        hole_curves[f"hole{number}"] = hole
         if hole.closed:
+            closed_holes.add(f"hole{number}")
             cutout = Face(Wire([occ_spline(hole)]))
-        else:
-            a, b = occ_points(hole.points[[0, -1]])
-            cutout = Face(Wire([occ_spline(hole), _segment(b, a)]))
+        else:  # closed along its mirror line (through the corner for a corner hole)
+            path = occ_points(hole.polygon()[len(hole.points) - 1 :])
+            path.append(occ_points(hole.points[:1])[0])
+            closing = [_segment(a, b) for a, b in zip(path[:-1], path[1:], strict=True)]
+            spline = _spline_in_wedge(hole)
+            if spline is None:  # (the OCC edge would leave the wedge: mesh the polygon)
+                occ_ok = False
+                spline = occ_spline(hole)
+            cutout = Face(Wire([spline, *closing]))
         owner = _owner(sheet_points, hole.points[len(hole.points) // 2])
         faces[owner] = faces[owner] - cutout
     tol = 1e-9 * max(1.0, W)
@@ -216,14 +229,15 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
     for name, hole_points in curves.items():
         if name.startswith(("hole", "island")):
             sign = 1.0 if name.startswith("island") else -1.0
-            expected += sign * abs(signed_area(hole_points))
-    polygon_ok = not any(not h.closed for h in holes)
-    loops = [curves[k] for k in curves if k.startswith(("hole", "island"))]
-    if polygon_first and polygon_ok:
-        mesh = _polygon_mesh(sheet_points, loops, spec, mean_height)
+            expected += sign * abs(signed_area(hole_polygons.get(name, hole_points)))
+    loops = {k: curves[k] for k in curves if k.startswith("island") or k in closed_holes}
+    centres = {k: _flux_centre(c) for k, c in hole_curves.items()}
+    cut_holes = {k: c for k, c in hole_curves.items() if k not in closed_holes}
+    if polygon_first or not occ_ok:
+        mesh = _polygon_mesh(sheet_points, loops, spec, mean_height, cut_holes)
         area = float(ngs.Integrate(ngs.CoefficientFunction(1.0), mesh)) if mesh.ne else 0.0
         if mesh.ne and abs(area - expected) <= 1e-3 * expected:
-            return _finish(mesh, curves, sheet_points, spec, "polygon", holes, islands)
+            return _finish(mesh, curves, sheet_points, spec, "polygon", holes, islands, centres)
     # netgen reports "Problem in Surface mesh generation / NOT ALL FACES HAVE BEEN MESHED" on
     # stdout only and returns a partial mesh; the field solve on it then gives NaN velocities
     # (seen as "remeshing failed ...: non-finite edge velocity"). Say what happened instead.
@@ -237,11 +251,11 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
         if mesh.ne and abs(area - expected) <= 1e-3 * expected:
             break
     mesher = "occ"
-    if not (mesh.ne and abs(area - expected) <= 1e-3 * expected) and polygon_ok:
+    if not (mesh.ne and abs(area - expected) <= 1e-3 * expected):
         # the last resort: netgen's own 2D mesher on the polygon through the points (the
         # Fig. 0 run at t = 86: OCC meshing covered twice the area at every grading, the
         # polygon meshed in 0.4 s); straight boundary segments h_edge/2 long or shorter
-        mesh = _polygon_mesh(sheet_points, loops, spec, mean_height)
+        mesh = _polygon_mesh(sheet_points, loops, spec, mean_height, cut_holes)
         area = float(ngs.Integrate(ngs.CoefficientFunction(1.0), mesh)) if mesh.ne else 0.0
         mesher = "polygon"
     if not (mesh.ne and abs(area - expected) <= 1e-3 * expected):
@@ -252,7 +266,7 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
             + (f"; netgen: {told[:200]}" if told else "")
         )
     if mesher == "polygon":
-        return _finish(mesh, curves, sheet_points, spec, "polygon", holes, islands)
+        return _finish(mesh, curves, sheet_points, spec, "polygon", holes, islands, centres)
     names = set(mesh.GetBoundaries())
     mirrors = {"bottom", "left", "right"}
     if not (names - mirrors == set(curves) and names & mirrors):
@@ -262,7 +276,7 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
         if wrong:
             raise RuntimeError(f"the mesh's normal on {wrong} points into the tissue")
     if holes or islands:
-        wrong = _wrong_normals(mesh, curves)
+        wrong = _wrong_normals(mesh, curves, centres)
         if wrong:
             # OCC orients a cut-out's boundary as it likes: build again with those curves
             # traversed the other way (the normal follows the segments' orientation)
@@ -278,7 +292,7 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
     return mesh
 
 
-def _finish(mesh, curves, sheets, spec, mesher, holes, islands):  # noqa: ANN001, ANN202, PLR0913
+def _finish(mesh, curves, sheets, spec, mesher, holes, islands, centres=None):  # noqa: ANN001, ANN202, PLR0913
     """Checks of a polygon mesh (names, outward normals: the polygons are oriented by
     construction), curved to the order (a no-op on straight segments)."""
     names = set(mesh.GetBoundaries())
@@ -286,7 +300,7 @@ def _finish(mesh, curves, sheets, spec, mesher, holes, islands):  # noqa: ANN001
     if not (names - mirrors == set(curves) and names & mirrors):
         raise RuntimeError(f"meshing lost boundary names: {sorted(names)}")
     wrong = _wrong_sheet_normals(mesh, curves, sheets) if len(sheets) > 1 else []
-    wrong += _wrong_normals(mesh, curves) if (holes or islands) else []
+    wrong += _wrong_normals(mesh, curves, centres) if (holes or islands) else []
     if wrong:
         raise RuntimeError(f"the polygon mesh's normal on {wrong} points into the tissue")
     mesh.Curve(int(spec.order))
@@ -357,19 +371,28 @@ def _reverse(curve: BoundaryCurve) -> BoundaryCurve:
 
 def _polygon_mesh(
     sheets: Sequence[EdgeCurve],
-    holes: Sequence[NDArray[np.float64]],
+    loops: Mapping[str, NDArray[np.float64]] | Sequence[NDArray[np.float64]],
     spec: MeshSpec,
     mean_height: float,
+    cut_holes: Mapping[str, BoundaryCurve] | None = None,
 ):  # noqa: ANN202 - an ngsolve.Mesh
-    """The tissue below the polylines ``sheets`` (minus the closed ``holes``, clockwise;
-    plus the islands among them, counterclockwise) by :mod:`netgen.geom2d`: straight
-    boundary segments, the same names as :func:`build_mesh`."""
+    """The tissue below the polylines ``sheets`` (minus the closed holes among ``loops``,
+    clockwise; plus the islands, counterclockwise; minus ``cut_holes``, holes cut by mirror
+    lines, spliced into the polygon of the sheet they lie in) by :mod:`netgen.geom2d`:
+    straight boundary segments, the same names as :func:`build_mesh`. ``loops`` maps
+    boundary names to points (a plain sequence is numbered ``hole1``, ``island1``, ...
+    by orientation)."""
     import ngsolve as ngs
     from netgen.geom2d import SplineGeometry
 
     geo = SplineGeometry()
     width = sheets[0].width
     tol = 1e-9 * max(1.0, width)
+    if not isinstance(loops, Mapping):
+        holes_only = [h for h in loops if signed_area(h) < 0]
+        islands = [h for h in loops if signed_area(h) > 0]  # (counterclockwise: islands)
+        loops = {f"hole{i}": h for i, h in enumerate(holes_only, start=1)}
+        loops.update({f"island{i}": h for i, h in enumerate(islands, start=1)})
 
     def polygon(corners: NDArray[np.float64], names: Sequence[str]) -> None:
         """Boundary segments with the tissue on their left (netgen's domain 1)."""
@@ -393,20 +416,64 @@ def _polygon_mesh(
             return "right"
         return free
 
+    owners: dict[int, list[tuple[str, BoundaryCurve]]] = {}
+    for name, hole in (cut_holes or {}).items():
+        owners.setdefault(_owner(sheets, hole.points[len(hole.points) // 2]), []).append(
+            (name, hole)
+        )
     for number, sheet in enumerate(sheets):
         name = "edge" if number == 0 else f"piece{number}"
         corners = sheet.tissue_polygon()[::-1]  # counterclockwise
         m = len(corners)
-        polygon(corners, [mirror_name(corners[i], corners[(i + 1) % m], name) for i in range(m)])
-    holes_only = [h for h in holes if signed_area(h) < 0]
-    islands = [h for h in holes if signed_area(h) > 0]  # (counterclockwise: islands)
-    for number, hole in enumerate(holes_only, start=1):
-        polygon(hole, [f"hole{number}"] * len(hole))  # clockwise: the tissue on the left
-    for number, island in enumerate(islands, start=1):
-        polygon(island, [f"island{number}"] * len(island))
+        names = [mirror_name(corners[i], corners[(i + 1) % m], name) for i in range(m)]
+        for hole_name, hole in owners.get(number, []):
+            corners, names = _splice_cut_hole(corners, names, hole, hole_name)
+        polygon(corners, names)
+    for name, loop in loops.items():  # holes clockwise, islands counterclockwise: tissue left
+        polygon(loop, [name] * len(loop))
     with _native_stdout_captured():
         ngmesh = geo.GenerateMesh(maxh=spec.bulk_size(mean_height), grading=spec.grading)
     return ngs.Mesh(ngmesh)
+
+
+def _splice_cut_hole(
+    corners: NDArray[np.float64], names: list[str], hole: BoundaryCurve, name: str
+) -> tuple[NDArray[np.float64], list[str]]:
+    """The counterclockwise tissue polygon ``corners`` (segment ``i`` from corner ``i`` to
+    ``i + 1``, named ``names[i]``) with the hole cut by mirror lines taken out: the stretch
+    of its mirror segments from the hole's first point to its last (round the corner for a
+    corner hole) is replaced by the hole's edge (clockwise about the hole, so the tissue
+    stays on the left)."""
+    m = len(corners)
+    seg = np.linalg.norm(np.roll(corners, -1, axis=0) - corners, axis=1)
+    start = np.concatenate([[0.0], np.cumsum(seg)[:-1]])
+    total = float(seg.sum())
+
+    def locate(q: NDArray[np.float64]) -> tuple[int, float]:
+        """The segment nearest ``q`` and the arclength of ``q``'s projection on it."""
+        a, b = corners, np.roll(corners, -1, axis=0)
+        ab = b - a
+        f = np.clip(np.einsum("ij,ij->i", q - a, ab) / np.maximum(seg**2, 1e-300), 0.0, 1.0)
+        d = np.linalg.norm(a + f[:, None] * ab - q, axis=1)
+        i = int(np.argmin(d))
+        return i, float(start[i] + f[i] * seg[i])
+
+    (i0, s0), (i1, s1) = locate(hole.points[0]), locate(hole.points[-1])
+    span = (s1 - s0) % total
+    # the corners strictly inside the stretch from s0 to s1 (counterclockwise) are dropped
+    keep = [k for k in range(m) if not (0.0 < (start[k] - s0) % total < span)]
+    # from the hole's last point round the corners kept to its first, then along its edge
+    order = sorted(keep, key=lambda k: (start[k] - s1) % total)
+    pts = [hole.points[-1]]
+    labels = [names[i1]]
+    for k in order:
+        pts.append(corners[k])
+        labels.append(names[k])
+    labels[-1] = names[i0]  # the segment from the last corner kept to the hole's first point
+    for q in hole.points[:-1]:
+        pts.append(q)
+        labels.append(name)
+    return np.array(pts), labels
 
 
 def _nearest(curves: dict[str, NDArray[np.float64]], e) -> str:  # noqa: ANN001 - an OCC edge
@@ -418,9 +485,26 @@ def _nearest(curves: dict[str, NDArray[np.float64]], e) -> str:  # noqa: ANN001 
     )
 
 
-def _wrong_normals(mesh, curves: dict[str, NDArray[np.float64]]) -> list[str]:  # noqa: ANN001
+def _flux_centre(curve: BoundaryCurve) -> NDArray[np.float64]:
+    """A point :math:`c` with :math:`(x - c)\\cdot n = 0` on the curve's mirror lines (their
+    corner, or the mean of the points projected onto the one line; the mean if closed), so
+    that :math:`\\int (x - c)\\cdot n\\,ds` over the free edge alone is :math:`\\pm 2A`."""
+    polygon = curve.polygon()
+    if curve.closed:
+        return curve.points.mean(axis=0)
+    if len(polygon) > len(curve.points):
+        return polygon[-1]
+    n, c = mirror_line(curve.mirrors[0], 0)  # type: ignore[index]
+    q = curve.points.mean(axis=0)
+    return q - (float(q @ n) - c) * n
+
+
+def _wrong_normals(  # noqa: ANN001
+    mesh, curves: dict[str, NDArray[np.float64]], centres: Mapping | None = None
+) -> list[str]:
     """The holes and islands whose NGSolve boundary normal is not the tissue's outward
-    normal (into a hole, out of an island): :math:`\\oint (x - c)\\cdot n\\,ds = \\pm 2A`."""
+    normal (into a hole, out of an island): :math:`\\oint (x - c)\\cdot n\\,ds = \\pm 2A`
+    (``centres`` by name; the mean of the points otherwise)."""
     import ngsolve as ngs
 
     n = ngs.specialcf.normal(2)
@@ -428,7 +512,8 @@ def _wrong_normals(mesh, curves: dict[str, NDArray[np.float64]]) -> list[str]:  
     for name, pts in curves.items():
         if not name.startswith(("hole", "island")):
             continue
-        cx, cy = (float(v) for v in pts.mean(axis=0))
+        centre = (centres or {}).get(name, pts.mean(axis=0))
+        cx, cy = (float(v) for v in centre)
         flux = ngs.Integrate((n[0] * (ngs.x - cx) + n[1] * (ngs.y - cy)) * ngs.ds(name), mesh)
         if not (flux > 0 if name.startswith("island") else flux < 0):
             wrong.append(name)
@@ -457,6 +542,23 @@ def occ_spline(curve: BoundaryCurve, reverse: bool = False):  # noqa: ANN202 - a
     t1 = gp_Vec(-sign * float(n1[0]), -sign * float(n1[1]), 0.0)
     first, last = (t1, t0) if reverse else (t0, t1)
     return SplineInterpolation(occ_points(pts), tangents={0: first, len(pts) - 1: last})
+
+
+def _spline_in_wedge(curve: BoundaryCurve, samples: int = 2000):  # noqa: ANN202 - OCC edge
+    """:func:`occ_spline` of a curve cut by mirror lines, or ``None`` where it leaves the
+    wedge between them: the interpolating spline can swing across a mirror line near an
+    end (a corner hole whose wall meets the midline steeply: 0.09 below y = 0; netgen then
+    cut the hole's edge in pieces). The spline through the points the other way did not,
+    but its boundary normal pointed into the tissue whichever way the hole was traversed;
+    the polygon mesher is used instead."""
+    (n0, c0), (n1, c1) = (mirror_line(m, end) for end, m in enumerate(curve.mirrors))  # type: ignore[arg-type]
+    scale = max(1.0, float(np.max(np.abs(curve.points))))
+    spline = occ_spline(curve)
+    a, b = spline.parameter_interval
+    q = np.array([[v.x, v.y] for v in map(spline.Value, np.linspace(a, b, samples))])
+    if min(float(np.min(q @ n0 - c0)), float(np.min(q @ n1 - c1))) > -1e-9 * scale:
+        return spline
+    return None
 
 
 @contextmanager

@@ -66,26 +66,41 @@ __all__ = [
 
 
 def hole_mirrors(points: NDArray[np.float64], width: float) -> tuple[Any, Any] | None:
-    """The mirror lines of a hole's edge: ``x = 0`` or ``x = width`` if both ends lie on it
-    (a hole cut by that mirror), ``None`` for a closed hole."""
+    """The mirror lines of a hole's edge at its first and last point: ``x = 0``, ``x =
+    width`` or ``y = 0`` if both ends lie on it (a hole cut by that mirror), one side
+    mirror and the midline if the ends lie on those (a *corner hole*, cut by two mirror
+    lines round the corner they meet at), ``None`` for a closed hole."""
     tol = 1e-7 * max(1.0, width)
-    x0, x1 = float(points[0, 0]), float(points[-1, 0])
-    if abs(x0) < tol and abs(x1) < tol:
-        line = (1.0, 0.0, 0.0)  # x > 0 is inside
-        return (line, line)
-    if abs(x0 - width) < tol and abs(x1 - width) < tol:
-        line = (-1.0, 0.0, -float(width))  # x < width is inside
-        return (line, line)
-    if abs(float(points[0, 1])) < tol and abs(float(points[-1, 1])) < tol:
-        line = (0.0, 1.0, 0.0)  # y > 0 is inside (a hole cut by the midline)
-        return (line, line)
+    lines = {
+        "left": (1.0, 0.0, 0.0),  # x > 0 is inside
+        "right": (-1.0, 0.0, -float(width)),  # x < width is inside
+        "bottom": (0.0, 1.0, 0.0),  # y > 0 is inside (the midline)
+    }
+
+    def on(p: NDArray[np.float64]) -> list[str]:
+        x, y = float(p[0]), float(p[1])
+        found = [n for n, ok in (("left", abs(x) < tol), ("right", abs(x - width) < tol)) if ok]
+        return [*found, "bottom"] if abs(y) < tol else found
+
+    first, last = on(points[0]), on(points[-1])
+    for name in ("left", "right", "bottom"):  # both ends on one line
+        if name in first and name in last:
+            return (lines[name], lines[name])
+    if first and last:  # a side mirror at one end, the midline at the other
+        return (lines[first[0]], lines[last[0]])
     return None
 
 
+def is_corner_hole(hole: BoundaryCurve) -> bool:
+    """Whether the hole is cut by two mirror lines (a side mirror and the midline)."""
+    return len(hole.polygon()) > len(hole.points)
+
+
 def _clockwise(curve: BoundaryCurve) -> BoundaryCurve:
-    """The hole's edge traversed clockwise (its polygon closed along the mirror if cut)."""
-    if signed_area(curve.points) > 0:
-        return BoundaryCurve(curve.points[::-1], curve.mirrors)
+    """The hole's edge traversed clockwise (its polygon closed along the mirrors if cut)."""
+    if signed_area(curve.polygon()) > 0:
+        mirrors = None if curve.mirrors is None else (curve.mirrors[1], curve.mirrors[0])
+        return BoundaryCurve(curve.points[::-1], mirrors)
     return curve
 
 
@@ -168,22 +183,47 @@ class StripBoundary:
 
     @classmethod
     def unpack(cls, packed: NDArray[np.float64], width: float) -> StripBoundary:
+        """The inverse of :attr:`points`."""
+        from matplotlib.path import Path
+
         arr = np.asarray(packed, dtype=float)
         gaps = np.flatnonzero(np.isnan(arr[:, 0]))
         chunks = [p[1:] if i else p for i, p in enumerate(np.split(arr, gaps))]
         tol = 1e-9 * max(1.0, width)
 
-        def is_piece(p: NDArray[np.float64]) -> bool:  # (a piece of the sheet: an end on y = 0)
+        def ends_on_midline(p: NDArray[np.float64]) -> bool:
             return abs(float(p[0, 1])) <= tol or abs(float(p[-1, 1])) <= tol
 
-        rest = [p for p in chunks[1:] if not is_piece(p)]
-        pieces = tuple(EdgeCurve.between_mirrors(p, width) for p in chunks[1:] if is_piece(p))
-        holes = tuple(BoundaryCurve(p, hole_mirrors(p, width)) for p in rest if signed_area(p) < 0)
-        islands = tuple(BoundaryCurve(p, None) for p in rest if signed_area(p) > 0)
-        return cls(EdgeCurve.between_mirrors(chunks[0], width), holes, islands, pieces)
+        # A piece of the sheet has an end on y = 0, and so have a hole cut by the midline and
+        # a corner hole, with the same orientation: a hole lies inside the tissue polygon of
+        # the piece it was cut from (the middle of its edge strictly inside a larger one).
+        edge = EdgeCurve.between_mirrors(chunks[0], width)
+        ending = [p for p in chunks[1:] if ends_on_midline(p)]
+        polygons = [edge.tissue_polygon()]
+        polygons += [EdgeCurve.between_mirrors(p, width).tissue_polygon() for p in ending]
+        areas = [abs(signed_area(q)) for q in polygons]
+        hole_ids = set()
+        for n, p in enumerate(ending, start=1):
+            middle = p[len(p) // 2]
+            if any(
+                m != n and areas[m] > areas[n] and Path(q).contains_point(middle)
+                for m, q in enumerate(polygons)
+            ):
+                hole_ids.add(id(p))
+        pieces, holes, islands = [], [], []
+        for p in chunks[1:]:  # (in the packed order: the names hole1, hole2, ... stay)
+            if ends_on_midline(p) and id(p) not in hole_ids:
+                pieces.append(p)
+                continue
+            curve = BoundaryCurve(p, hole_mirrors(p, width))
+            is_island = curve.closed and signed_area(p) > 0
+            (islands if is_island else holes).append(curve)
+        sheets = tuple(EdgeCurve.between_mirrors(p, width) for p in pieces)
+        return cls(edge, tuple(holes), tuple(islands), sheets)
 
     def hole_areas(self) -> NDArray[np.float64]:
-        return np.array([abs(signed_area(h.points)) for h in self.holes])
+        """Areas of the holes (a hole cut by mirrors closed along them)."""
+        return np.array([abs(signed_area(h.polygon())) for h in self.holes])
 
     def island_areas(self) -> NDArray[np.float64]:
         return np.array([abs(signed_area(i.points)) for i in self.islands])
@@ -255,7 +295,7 @@ def _in_tissue(boundary: StripBoundary, q: NDArray[np.float64]) -> bool:
         return True
     if not any(Path(e.tissue_polygon()).contains_point(q) for e in boundary.sheets):
         return False
-    return not any(Path(h.points).contains_point(q) for h in boundary.holes)
+    return not any(Path(h.polygon()).contains_point(q) for h in boundary.holes)
 
 
 def _closest_pair(points: NDArray[np.float64], i: int, j: int, reach: int = 8) -> tuple[int, int]:
@@ -327,9 +367,11 @@ def merge_at_contact(
     W = edge.width
     kind = contact.kind
 
-    def replaced(points: NDArray[np.float64], **changes: Any) -> StripBoundary:
+    def replaced(
+        points: NDArray[np.float64], ends: tuple[str, str] | None = None, **changes: Any
+    ) -> StripBoundary:
         sheets = list(boundary.sheets)
-        sheets[index] = EdgeCurve(points, W, edge.ends)
+        sheets[index] = EdgeCurve(points, W, edge.ends if ends is None else ends)
         return boundary.with_sheets(tuple(sheets), **changes)
 
     if kind == "mirror y=0":
@@ -365,8 +407,11 @@ def merge_at_contact(
         return new, TopologyEvent(t, "hole enclosed", float(mid[0]), float(mid[1]), detail)
     if kind in ("mirror x=0", "mirror x=pi/k"):
         at_end = kind == "mirror x=pi/k"
-        if edge.ends[1 if at_end else 0] == "bottom":
-            return f"{kind}: a piece of the sheet reached a side mirror away from its ends"
+        # a piece of the sheet whose edge starts (ends) on the midline and reaches the side
+        # mirror: the part of the edge cut off runs from the midline to the mirror, and the
+        # empty space below it, round the corner (0, 0) (or (pi/k, 0)), is a corner hole
+        round_corner = edge.ends[1 if at_end else 0] == "bottom"
+        ends = (edge.ends[0], "right") if at_end else ("left", edge.ends[1])
         Q = P[::-1] if at_end else P
         xm = W if at_end else 0.0
         s1 = float(contact.s1)
@@ -391,19 +436,28 @@ def merge_at_contact(
         rest = np.vstack([cut[None, :], Q[i + 1 :]])
         outer = rest[::-1] if at_end else rest
         side = "pi/k" if at_end else "0"
-        area = abs(signed_area(piece))
+        hole = None
+        if len(piece) >= 3:
+            hole = BoundaryCurve(piece, hole_mirrors(piece, W))
+            if round_corner and not is_corner_hole(hole):
+                return f"{kind}: the part cut off does not end on the midline and the mirror"
+        area = abs(signed_area(hole.polygon())) if hole is not None else 0.0
         detail = {"distance": float(abs(Q[i, 0] - xm)), "area": area}
-        if len(piece) < 3 or area < area_floor:
-            event = TopologyEvent(
-                t, f"trough sealed at the mirror x = {side}", xm, float(cut[1]), detail
-            )
-            return replaced(outer), event
-        probe = _interior_point(piece)
+        if hole is None or area < area_floor:
+            sealed = "corner filled" if round_corner else "trough sealed"
+            where = (xm, float(cut[1]))
+            event = TopologyEvent(t, f"{sealed} at the mirror x = {side}", *where, detail)
+            return replaced(outer, ends), event
+        probe = _interior_point(hole.polygon())
         if probe is None or _in_tissue(boundary, probe):
             return f"{kind}: the part cut off is tissue (an island at the mirror), not handled"
-        hole = BoundaryCurve(piece, hole_mirrors(piece, W))
-        event = TopologyEvent(t, f"hole cut by the mirror x = {side}", xm, float(cut[1]), detail)
-        return replaced(outer, holes=(*boundary.holes, hole)), event
+        what = (
+            "corner hole cut by the mirrors x = {} and y = 0"
+            if round_corner
+            else ("hole cut by the mirror x = {}")
+        )
+        event = TopologyEvent(t, what.format(side), xm, float(cut[1]), detail)
+        return replaced(outer, ends, holes=(*boundary.holes, hole)), event
     return f"{kind}: no topology change is defined for this contact"
 
 
@@ -721,7 +775,7 @@ def strip_boundary_problem(boundary: StripBoundary, h_edge: float) -> str | None
         if np.min(d) < 0.5 * h_edge:
             return f"{names[n]} touches {names[n + 1]} (the pieces of the sheet were not rejoined)"
     for name, h in list(boundary.items())[len(boundary.sheets) :]:
-        if loop_crossings(h.points):  # (a cut hole closed along its mirror)
+        if loop_crossings(h.polygon()):  # (a cut hole closed along its mirror lines)
             return f"{name} intersects itself"
         if (
             not h.in_wedge()

@@ -1,0 +1,174 @@
+"""Corner holes: cell-free holes cut by two mirror lines, a side mirror and the midline
+(monolayer.freeboundary.topology: hole_mirrors, is_corner_hole, merge_at_contact; the meshes
+of monolayer.freeboundary.mesh). A piece of the sheet that ends on the midline and whose wall
+reaches the side mirror x = 0 (or pi/k) encloses the empty corner below it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from monolayer.freeboundary.curves import BoundaryCurve, signed_area
+from monolayer.freeboundary.discretisation import Discretisation
+from monolayer.freeboundary.edge import EdgeCurve
+from monolayer.freeboundary.mesh import MeshSpec
+from monolayer.freeboundary.topology import (
+    MergeOnContact,
+    StripBoundary,
+    hole_mirrors,
+    is_corner_hole,
+    strip_boundary_problem,
+)
+from monolayer.parameters import Parameters
+from monolayer.radial import ring_radii, ring_speeds
+
+PARAMS = Parameters(Lambda=2.0, beta=1.0, alpha=-0.5, Ca=0.01)
+W, R_IN, R_OUT = 6.0, 0.8, 2.0
+
+
+def _arc(radius: float, n: int = 200) -> np.ndarray:
+    th = np.linspace(np.pi / 2, 0.0, n)  # from x = 0 down to y = 0
+    return np.column_stack([radius * np.cos(th), radius * np.sin(th)])
+
+
+def _quarter_ring() -> StripBoundary:
+    """A quarter of a ring centred on the corner (0, 0): by the two mirror symmetries the
+    whole ring of radii R_IN < R_OUT (independent 1D theory: monolayer.radial)."""
+    edge = EdgeCurve(_arc(R_OUT), W, ("left", "bottom"))
+    pts = _arc(R_IN)
+    return StripBoundary(edge, (BoundaryCurve(pts, hole_mirrors(pts, W)),))
+
+
+def test_corner_hole_is_read_off_its_ends_and_closed_round_the_corner() -> None:
+    boundary = _quarter_ring()
+    (hole,) = boundary.holes
+    assert is_corner_hole(hole)
+    assert hole.mirrors == ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0))  # x = 0 first (clockwise)
+    assert np.allclose(hole.polygon()[-1], [0.0, 0.0])
+    assert boundary.hole_areas()[0] == pytest.approx(np.pi * R_IN**2 / 4, rel=1e-4)
+    assert strip_boundary_problem(boundary, 0.05) is None
+    again = StripBoundary.unpack(boundary.points, W)  # (not read as a piece of the sheet)
+    assert not again.pieces and len(again.holes) == 1
+    assert np.allclose(again.holes[0].points, hole.points)
+    assert again.holes[0].mirrors == hole.mirrors
+
+
+@pytest.mark.parametrize("polygon_first", [False, True])
+def test_quarter_ring_edges_move_as_the_ring_theory_says(polygon_first: bool) -> None:
+    """Both meshers (OCC splines; the polygon with the hole spliced into the sheet's
+    boundary): the domain's area, and the edge speeds of the outer edge and of the corner
+    hole's edge against radial.ring_speeds (measured 5e-5 and 1.4e-4 rel. at h_edge 0.05)."""
+    boundary = _quarter_ring()
+    d = Discretisation(
+        boundary.edge,
+        PARAMS,
+        MeshSpec(h_edge=0.05, h_bulk=0.2),
+        holes=boundary.holes,
+        polygon_first=polygon_first,
+    )
+    assert d.mesher == ("polygon" if polygon_first else "occ")
+    assert d.area() == pytest.approx(np.pi * (R_OUT**2 - R_IN**2) / 4, rel=2e-5)
+    d.rhs(np.zeros(d.size))
+    dR_in, dR_out = ring_speeds(R_IN, R_OUT, PARAMS.Lambda, PARAMS.beta, PARAMS.alpha, PARAMS.Ca)
+    outer = d.motion.edge_values(d._un, "edge")
+    hole = -d.motion.edge_values(d._un, "hole1")  # (n points into the hole: dR/dt = -u.n)
+    assert np.mean(outer) == pytest.approx(float(dR_out), rel=5e-4)
+    assert np.mean(hole) == pytest.approx(float(dR_in), rel=5e-4)
+    assert np.ptp(outer) < 2e-3 * abs(float(dR_out))
+    assert np.ptp(hole) < 2e-3 * abs(float(dR_in))
+
+
+def test_corner_hole_follows_ring_radii_in_time() -> None:
+    """The run moves the hole's ends along both mirrors: its radius and the outer radius
+    at t = 2 agree with radial.ring_radii (measured 2.3e-5 and 7e-6 rel.)."""
+    from monolayer.freeboundary.simulation import Simulation
+
+    sim = Simulation(
+        PARAMS, k=np.pi / W, amplitude=0.0, mesh=MeshSpec(h_edge=0.05, h_bulk=0.2), rtol=1e-5
+    )
+    sim.initial_edge = _quarter_ring()
+    sim.add_stop_condition("contact", MergeOnContact())
+    res = sim.run(t_end=2.0)
+    assert res.status == 0, res.message
+    curve = sim._disc.edge_curve()
+    (hole,) = curve.holes
+    assert is_corner_hole(hole)
+    r_hole = np.hypot(*hole.points.T)
+    r_edge = np.hypot(*curve.edge.points.T)
+    theory = ring_radii(
+        np.array([2.0]), R_IN, R_OUT, PARAMS.Lambda, PARAMS.beta, PARAMS.alpha, PARAMS.Ca
+    )
+    assert np.mean(r_hole) == pytest.approx(float(theory.R_in[0]), rel=1e-4)
+    assert np.mean(r_edge) == pytest.approx(float(theory.R_out[0]), rel=1e-4)
+    assert np.ptp(r_hole) < 1e-3 * R_IN
+    assert float(res.steps.n_holes[-1]) == 1
+    assert float(res.steps.hole_area[-1]) == pytest.approx(
+        np.pi * float(theory.R_in[0]) ** 2 / 4, rel=1e-3
+    )
+
+
+def _overhanging_piece(at_end: bool) -> EdgeCurve:
+    """A piece ending on the midline at x = 1 whose wall leans over the empty corner and
+    comes within 0.015 of the mirror x = 0 at y = 1.5 (meeting y = 0 at right angles), then
+    a flat top at y = 3 to x = pi/k; or its mirror image about x = W/2."""
+    width = 4.0
+    s = np.linspace(0, 1, 300)
+    wall = np.column_stack([1.0 - 0.985 * np.sin(np.pi * s) ** 2, 3 * s])
+    top = np.column_stack([np.linspace(1, width, 120)[1:], np.full(119, 3.0)])
+    points = np.vstack([wall, top])
+    if at_end:
+        return EdgeCurve(points[::-1] * [-1, 1] + [width, 0], width, ("left", "bottom"))
+    return EdgeCurve(points, width, ("bottom", "right"))
+
+
+@pytest.mark.parametrize("at_end", [False, True])
+def test_a_piece_reaching_a_side_mirror_encloses_a_corner_hole(at_end: bool) -> None:
+    piece = _overhanging_piece(at_end)
+    boundary = StripBoundary(piece)
+    before = abs(signed_area(piece.tissue_polygon()))
+    out = MergeOnContact(merge_distance=2.0)._sheet_contacts(boundary, 1.0, 0.05, 0.01)
+    assert out is not None and not isinstance(out, str), out
+    new, event = out
+    side = "pi/k" if at_end else "0"
+    assert event.kind == f"corner hole cut by the mirrors x = {side} and y = 0"
+    assert event.y == pytest.approx(1.495, abs=0.01)
+    assert new.edge.spans  # the piece now reaches the side mirror: one edge from 0 to pi/k
+    (hole,) = new.holes
+    assert is_corner_hole(hole)
+    corner = [4.0, 0.0] if at_end else [0.0, 0.0]
+    assert np.allclose(hole.polygon()[-1], corner)
+    # the tissue is what it was (the wall's tip zipped to its image adds a sliver), the
+    # hole the empty corner below the wall
+    tissue = abs(signed_area(new.edge.tissue_polygon())) - new.hole_areas()[0]
+    assert tissue == pytest.approx(before, rel=2e-3)
+    assert new.hole_areas()[0] == pytest.approx(event.detail["area"])
+    assert strip_boundary_problem(new, 0.05) is None
+    again = StripBoundary.unpack(new.points, 4.0)
+    assert [s.ends for s in again.sheets] == [("left", "right")] and len(again.holes) == 1
+    d = Discretisation(new.edge, Parameters(2.0, 1.0, -1.0), MeshSpec(0.05, 0.2), holes=new.holes)
+    assert d.area() == pytest.approx(tissue, rel=1e-6)
+    assert {"edge", "hole1", "left", "right", "bottom"} <= set(d.mesh.GetBoundaries())
+
+
+def test_a_small_corner_fills_with_tissue() -> None:
+    """Below the area floor the corner cut off becomes tissue: no hole is left."""
+    piece = _overhanging_piece(False)
+    out = MergeOnContact(merge_distance=2.0, hole_area_min=1.0)._sheet_contacts(
+        StripBoundary(piece), 1.0, 0.05, 1.0
+    )
+    new, event = out
+    assert event.kind == "corner filled at the mirror x = 0"
+    assert not new.holes and new.edge.spans
+
+
+def test_a_hole_cut_by_the_midline_unpacks_as_a_hole() -> None:
+    """A hole cut by the midline has both ends on y = 0 and the orientation of a piece of
+    the sheet that ends there: it is told apart by lying inside the tissue of a piece."""
+    edge = EdgeCurve.cosine(1.0, 0.0, mean=2.0)
+    s = np.linspace(0, np.pi, 60)
+    pts = np.column_stack([1.5 + 0.3 * np.cos(s[::-1]), 0.5 * np.sin(s[::-1])])
+    hole = BoundaryCurve(pts, hole_mirrors(pts, np.pi))
+    b = StripBoundary(edge, (hole,))
+    again = StripBoundary.unpack(b.points, np.pi)
+    assert not again.pieces and len(again.holes) == 1
+    assert again.hole_areas()[0] == pytest.approx(np.pi * 0.3 * 0.5 / 2, rel=1e-3)
