@@ -30,6 +30,10 @@ contact left as a hole cut by the midline.
 
 Two closed holes that meet merge into one (:func:`merge_holes`).
 
+A piece that ends on the midline and whose wall reaches a side mirror above the empty corner
+encloses a *corner hole*: cut by two mirror lines, the side mirror and the midline, closed
+round the corner they meet at (:meth:`~monolayer.freeboundary.curves.BoundaryCurve.polygon`).
+
 Where the ends of two pieces on the midline meet instead, the gap between them closes there
 and the pieces join (:func:`close_gap_at_midline`).
 
