@@ -172,3 +172,59 @@ def test_a_hole_cut_by_the_midline_unpacks_as_a_hole() -> None:
     again = StripBoundary.unpack(b.points, np.pi)
     assert not again.pieces and len(again.holes) == 1
     assert again.hole_areas()[0] == pytest.approx(np.pi * 0.3 * 0.5 / 2, rel=1e-3)
+
+
+def _ellipse(cx: float, cy: float, a: float, b: float, n: int = 160) -> np.ndarray:
+    th = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    return np.column_stack([cx + a * np.cos(th), cy + b * np.sin(th)])
+
+
+def test_a_closed_hole_reaching_a_mirror_is_cut_by_it() -> None:
+    """A hole 0.01 from x = 0 meets its mirror image: it becomes a hole cut by x = 0
+    (both ends on the mirror); the thin tissue between it and the mirror goes."""
+    from monolayer.freeboundary.topology import hole_mirror_contact
+
+    edge = EdgeCurve.cosine(1.0, 0.0, mean=2.0)
+    hole = BoundaryCurve(_ellipse(0.41, 1.0, 0.4, 0.3), None)
+    boundary = StripBoundary(edge, (hole,))
+    assert hole_mirror_contact(hole, np.pi, 2.0)[0] == "x = 0"
+    out = MergeOnContact(merge_distance=2.0)._holes_at_mirrors(boundary, 1.0, 0.05, 1e-3)
+    new, event = out
+    assert event.kind == "hole cut by the mirror x = 0"
+    (cut,) = new.holes
+    assert cut.mirrors == ((1.0, 0.0, 0.0), (1.0, 0.0, 0.0)) and not is_corner_hole(cut)
+    # the thin tissue between the hole and the mirror tore: the hole gained that sliver
+    assert 0 < new.hole_areas()[0] - np.pi * 0.4 * 0.3 < 0.01 * 0.3
+    assert strip_boundary_problem(new, 0.05) is None
+    d = Discretisation(edge, Parameters(2.0, 1.0, -1.0), MeshSpec(0.05, 0.2), holes=new.holes)
+    assert d.area() == pytest.approx(2 * np.pi - new.hole_areas()[0], rel=1e-4)
+
+
+def test_a_corner_hole_reaching_its_side_mirror_splits_in_two() -> None:
+    """A corner hole whose wall comes back to x = 0 half way up: the tissue there meets its
+    image across the thin neck of the hole, and a hole cut by x = 0 (above) and a corner
+    hole (below) are left."""
+    # an upper lobe (a circle on x = 0), a neck 0.01 from the mirror from y = 1.6 down to
+    # 1.2, a lower lobe round the corner (a quarter circle to (1.2, 0))
+    th = np.linspace(np.pi / 2, -np.pi / 2, 200)
+    upper = np.column_stack([0.01 + 0.6 * np.cos(th), 2.2 + 0.6 * np.sin(th)])
+    neck = np.column_stack([np.full(19, 0.01), np.linspace(1.58, 1.22, 19)])
+    th = np.linspace(np.arcsin(1.0) - 0.01 / 1.2, 0.0, 200)
+    lower = np.column_stack([1.2 * np.cos(th), 1.2 * np.sin(th)])
+    pts = np.vstack([[[0.0, 2.8]], upper, neck, lower])
+    hole = BoundaryCurve(pts, hole_mirrors(pts, np.pi))
+    assert is_corner_hole(hole)
+    edge = EdgeCurve.cosine(1.0, 0.0, mean=3.5)
+    boundary = StripBoundary(edge, (hole,))
+    before = boundary.hole_areas()[0]
+    new, event = MergeOnContact(merge_distance=2.0)._holes_at_mirrors(boundary, 1.0, 0.05, 1e-3)
+    assert event.kind == "hole split at the mirror x = 0"
+    assert 1.19 < event.y < 1.6
+    assert sorted(is_corner_hole(h) for h in new.holes) == [False, True]
+    # the neck's sliver (0.01 x 0.4) became tissue
+    assert 0 < before - new.hole_areas().sum() < 2 * 0.01 * 0.4
+    assert strip_boundary_problem(new, 0.05) is None
+    again = StripBoundary.unpack(new.points, np.pi)
+    assert len(again.holes) == 2 and not again.pieces
+    d = Discretisation(edge, Parameters(2.0, 1.0, -1.0), MeshSpec(0.05, 0.2), holes=new.holes)
+    assert d.area() == pytest.approx(3.5 * np.pi - new.hole_areas().sum(), rel=1e-4)

@@ -607,6 +607,11 @@ def close_gap_at_midline(
     return boundary.with_sheets(tuple(sheets)), event
 
 
+def _leading(flags: NDArray[np.bool_]) -> int:
+    """The length of the leading run of ``True`` in ``flags``."""
+    return int(np.argmin(flags)) if not np.all(flags) else len(flags)
+
+
 def _first_near(points: NDArray[np.float64], q: NDArray[np.float64], distance: float) -> int:
     """Index of the first of ``points`` closer than ``distance`` to ``q`` (``len`` if none)."""
     near = np.flatnonzero(np.linalg.norm(points - q, axis=1) < distance)
@@ -659,6 +664,122 @@ def split_closed(
         first = _clear(first, np.vstack([second, where[None, :]]), 0.5 * clearance)
         second = _clear(second, np.vstack([first, where[None, :]]), 0.5 * clearance)
     return first, second, where
+
+
+def _mirror_lines(width: float) -> dict[str, tuple[float, float, float]]:
+    """The mirror lines :math:`p\\cdot n = c` of the half-cell, the inside :math:`p\\cdot n > c`."""
+    return {
+        "x = 0": (1.0, 0.0, 0.0),
+        "x = pi/k": (-1.0, 0.0, -float(width)),
+        "y = 0": (0.0, 1.0, 0.0),
+    }
+
+
+def hole_mirror_contact(
+    hole: BoundaryCurve, width: float, reach_spacings: float, arc_ratio: float = 3.0
+) -> tuple[str, int, float] | None:
+    """Where a hole's edge comes within ``reach_spacings`` spacings of a mirror line away
+    from its own ends on that line (the arc to such an end above ``arc_ratio`` times the
+    distance and four spacings): ``(line, index, distance)`` of the closest such point, or
+    ``None``."""
+    P = hole.points
+    seg = hole.segments()
+    spacing = float(np.median(seg))
+    reach = reach_spacings * spacing
+    s = np.concatenate([[0.0], np.cumsum(seg[: len(P) - 1])])
+    best: tuple[str, int, float] | None = None
+    for name, line in _mirror_lines(width).items():
+        n, c = np.array(line[:2]), line[2]
+        d = P @ n - c
+        arc = np.full(len(P), np.inf)
+        if not hole.closed:
+            for end, m in enumerate(hole.mirrors):  # type: ignore[union-attr]
+                if m == line:
+                    arc = np.minimum(arc, s if end == 0 else s[-1] - s)
+        ok = (d < reach) & (arc > np.maximum(arc_ratio * d, 4.0 * spacing))
+        if not np.any(ok):
+            continue
+        i = int(np.flatnonzero(ok)[np.argmin(d[ok])])
+        if best is None or d[i] < best[2]:
+            best = (name, i, float(d[i]))
+    return best
+
+
+def hole_at_mirror(
+    boundary: StripBoundary,
+    index: int,
+    line_name: str,
+    i: int,
+    reach: float,
+    t: float,
+    area_floor: float = 0.0,
+    clearance: float = 0.0,
+) -> tuple[StripBoundary, TopologyEvent] | str:
+    """The domain after hole ``index`` reached the mirror line ``line_name`` at its point
+    ``i`` (closer than ``reach``).
+
+    A closed hole meets its mirror image: the thin tissue between them tears, the stretch
+    of its wall within ``reach/2`` of the line goes, and the hole is cut by the line (both
+    ends on it, meeting it at right angles). A hole cut by that line already (or a corner
+    hole reaching one of its two lines) whose wall comes back to the line: the thin part of
+    the hole between the wall and the line closes, the tissue either side meeting its
+    mirror image there, and the hole splits in two, each cut by the lines at its ends (their
+    ends on the line ``clearance`` apart, a bridge of tissue between them). A part below
+    ``area_floor`` is sealed. A hole cut by one line reaching another (it would
+    cut a piece of tissue off in the corner) is not handled."""
+    hole = boundary.holes[index]
+    line = _mirror_lines(boundary.width)[line_name]
+    n, c = np.array(line[:2]), line[2]
+    P = hole.points
+    d = P @ n - c
+    m = len(P)
+
+    def onto(q: NDArray[np.float64]) -> NDArray[np.float64]:
+        return q - (float(q @ n) - c) * n
+
+    parts: list[BoundaryCurve] = []
+    if hole.closed:
+        a = b = i
+        while (b - a) < m - 3 and d[(a - 1) % m] < 0.5 * reach:
+            a -= 1
+        while (b - a) < m - 3 and d[(b + 1) % m] < 0.5 * reach:
+            b += 1
+        rest = P[[(b + 1 + k) % m for k in range(m - (b - a + 1))]]
+        pts = np.vstack([onto(rest[0])[None, :], rest, onto(rest[-1])[None, :]])
+        parts.append(BoundaryCurve(pts, (line, line)))
+        kind = f"hole cut by the mirror {line_name}"
+    else:
+        if line not in hole.mirrors:  # type: ignore[operator]
+            return f"a hole cut by a mirror reached the mirror {line_name} (not handled)"
+        a = b = i
+        while a - 1 > 0 and d[a - 1] < 0.5 * reach:
+            a -= 1
+        while b + 1 < m - 1 and d[b + 1] < 0.5 * reach:
+            b += 1
+        first, last = P[:a], P[b + 1 :]
+        contact = onto(P[i])
+        near_first = np.linalg.norm(first - contact, axis=1) < 0.5 * clearance
+        near_last = np.linalg.norm(last - contact, axis=1) < 0.5 * clearance
+        first = first[: len(first) - _leading(near_first[::-1])]
+        last = last[_leading(near_last) :]
+        if len(first):
+            pts = np.vstack([first, onto(first[-1])[None, :]])
+            parts.append(BoundaryCurve(pts, (hole.mirrors[0], line)))  # type: ignore[index]
+        if len(last):
+            pts = np.vstack([onto(last[0])[None, :], last])
+            parts.append(BoundaryCurve(pts, (line, hole.mirrors[1])))  # type: ignore[index]
+        kind = f"hole split at the mirror {line_name}"
+    kept = [h for h in parts if len(h.points) >= 3 and abs(signed_area(h.polygon())) >= area_floor]
+    if not kept:
+        kind = f"hole sealed at the mirror {line_name}"
+    where = onto(P[i])
+    detail = {
+        "distance": float(d[i]),
+        "area": float(sum(abs(signed_area(h.polygon())) for h in kept)),
+    }
+    holes = boundary.holes[:index] + tuple(kept) + boundary.holes[index + 1 :]
+    event = TopologyEvent(t, kind, float(where[0]), float(where[1]), detail)
+    return boundary.with_sheets(boundary.sheets, holes=holes), event
 
 
 def open_hole(
@@ -844,8 +965,9 @@ class MergeOnContact:
 
     1. a hole, island or piece of the sheet smaller than ``hole_area_min`` (default
        :func:`hole_area_floor`) closes or vanishes;
-    2. a closed hole whose walls meet pinches or splits (:func:`split_closed`); two closed
-       holes within ``h_edge`` of each other merge (:func:`merge_holes`);
+    2. a closed hole whose walls meet pinches or splits (:func:`split_closed`); a hole that
+       reaches a mirror line is cut by it (:func:`hole_at_mirror`); two closed holes within
+       ``h_edge`` of each other merge (:func:`merge_holes`);
     3. a hole or island within ``OPEN_DISTANCE h_edge`` of the edge of a piece of the sheet
        opens to the outside or rejoins the tissue (:func:`open_hole`);
     4. two pieces of the sheet that touch across the gap between them rejoin
@@ -886,6 +1008,7 @@ class MergeOnContact:
         for check in (
             self._small,
             self._hole_walls,
+            self._holes_at_mirrors,
             self._holes_meeting,
             self._reaching_sheets,
             self._pieces_touching,
@@ -941,6 +1064,21 @@ class MergeOnContact:
                 {"distance": d, "area": float(sum(abs(signed_area(c.points)) for c in kept))},
             )
             return boundary.with_sheets(boundary.sheets, holes=holes), event
+        return None
+
+    def _holes_at_mirrors(
+        self, boundary: StripBoundary, t: float, h: float, floor: float
+    ) -> tuple[StripBoundary, TopologyEvent] | str | None:
+        """A hole whose edge reaches a mirror line away from its ends on that line is cut
+        by the line (:func:`hole_at_mirror`)."""
+        for k, hole in enumerate(boundary.holes):
+            found = hole_mirror_contact(hole, boundary.width, self.merge_distance, self.arc_ratio)
+            if found is None:
+                continue
+            line, i, _ = found
+            reach = self.merge_distance * float(np.median(hole.segments()))
+            out = hole_at_mirror(boundary, k, line, i, reach, t, floor, clearance=h)
+            return f"hole{k + 1} at t = {t:.6g}: {out}" if isinstance(out, str) else out
         return None
 
     def _holes_meeting(
