@@ -33,12 +33,14 @@ Two closed holes that meet merge into one (:func:`merge_holes`).
 A piece that ends on the midline and whose wall reaches a side mirror above the empty corner
 encloses a *corner hole*: cut by two mirror lines, the side mirror and the midline, closed
 round the corner they meet at (:meth:`~monolayer.freeboundary.curves.BoundaryCurve.polygon`).
+A hole that reaches a mirror line is cut by it (:func:`hole_at_mirror`).
 
 Where the ends of two pieces on the midline meet instead, the gap between them closes there
 and the pieces join (:func:`close_gap_at_midline`).
 
 Not handled (the run stops with a diagnosis): a hole and an island that touch; a hole cut by
-a mirror that meets another hole or reaches the edge; an island at a mirror line.
+a mirror that meets another hole or reaches the edge; a hole cut by one mirror line that
+reaches another; an island at a mirror line.
 """
 
 from __future__ import annotations
