@@ -228,3 +228,31 @@ def test_a_corner_hole_reaching_its_side_mirror_splits_in_two() -> None:
     assert len(again.holes) == 2 and not again.pieces
     d = Discretisation(edge, Parameters(2.0, 1.0, -1.0), MeshSpec(0.05, 0.2), holes=new.holes)
     assert d.area() == pytest.approx(3.5 * np.pi - new.hole_areas().sum(), rel=1e-4)
+
+
+def test_a_hole_cut_by_a_mirror_opens_to_the_outside_at_the_mirror() -> None:
+    """A hole cut by x = 0 whose top comes within 0.02 of the edge's start on the mirror:
+    the bridge of tissue there tears, the edge runs down into the hole and round it; the
+    tissue is what it was less the bridge."""
+    edge = EdgeCurve.cosine(1.0, 0.0, mean=2.0)
+    th = np.linspace(np.pi / 2, -np.pi / 2, 120)
+    pts = np.column_stack([0.5 * np.cos(th), 1.5 + 0.48 * np.sin(th)])
+    hole = BoundaryCurve(pts, hole_mirrors(pts, np.pi))
+    boundary = StripBoundary(edge, (hole,))
+    tissue = abs(signed_area(edge.tissue_polygon())) - boundary.hole_areas()[0]
+    out = MergeOnContact()._reaching_sheets(boundary, 1.0, 0.05, 1e-3)
+    new, event = out
+    assert event.kind == "hole opened to the outside"
+    assert not new.holes and new.edge.ends == ("left", "right")
+    assert new.edge.points[0, 1] == pytest.approx(1.02, abs=1e-9)  # the hole's lower end
+    left = abs(signed_area(new.edge.tissue_polygon()))
+    assert 0 < tissue - left < 0.05 * 0.1
+    assert strip_boundary_problem(new, 0.05) is None
+    # a hole whose top comes near the edge away from the mirror would cut off a piece of
+    # tissue at the mirror: not handled, said so
+    x = 1.5 * np.cos(th)
+    bump = np.where(th > 0, 0.53 * np.exp(-(((x - 1.0) / 0.2) ** 2)), 0.0)
+    pts = np.column_stack([x, 1.0 + 0.6 * np.sin(th) + bump])
+    hole = BoundaryCurve(pts, hole_mirrors(pts, np.pi))
+    out = MergeOnContact()._reaching_sheets(StripBoundary(edge, (hole,)), 1.0, 0.05, 1e-3)
+    assert isinstance(out, str) and "island at a mirror line, not handled" in out

@@ -784,6 +784,77 @@ def hole_at_mirror(
     return boundary.with_sheets(boundary.sheets, holes=holes), event
 
 
+def _end_name(line: Any, width: float) -> str:
+    """The name of a sheet edge's end (``left``, ``right``, ``bottom``) on a mirror line."""
+    lines = _mirror_lines(width).values()
+    names = {v: k for k, v in zip(("left", "right", "bottom"), lines, strict=True)}
+    return names.get(tuple(line), "")  # type: ignore[arg-type]
+
+
+def open_cut_hole(
+    boundary: StripBoundary,
+    index: int,
+    t: float,
+    clearance: float,
+    area_floor: float,
+    piece: int = 0,
+) -> tuple[StripBoundary, TopologyEvent] | str:
+    """The domain after hole ``index``, cut by mirror lines, broke through to the edge of
+    sheet ``piece``: the thin tissue between them is gone.
+
+    The tissue between the stretch of the edge from its start (or end) to the contact, the
+    stretch of the hole's edge from its end on the same mirror line to the contact, and
+    that line is cut off from the rest: below ``area_floor`` it goes, and the edge then runs
+    from the hole's other end along the hole's edge (backwards) to the contact and on along
+    the sheet's edge (``hole opened to the outside``); a larger piece cut off at the mirror
+    (an island at a mirror line) is not handled. The points within ``clearance`` of the
+    contact are dropped from both."""
+    hole, sheet = boundary.holes[index], boundary.sheets[piece]
+    E, H, W = sheet.points, hole.points, boundary.width
+    d, nearest = cKDTree(H).query(E)
+    e = int(np.argmin(d))
+    m = int(nearest[e])
+    where = 0.5 * (E[e] + H[m])
+    far_e = np.linalg.norm(E - where, axis=1) >= clearance
+    far_h = np.linalg.norm(H - where, axis=1) >= clearance
+    # the two sides: the edge's start with the hole's first end, its end with the hole's last
+    sides = []
+    start_line = _end_name(hole.mirrors[0], W)  # type: ignore[index]
+    end_line = _end_name(hole.mirrors[1], W)  # type: ignore[index]
+    if start_line == sheet.ends[0]:
+        cut_off = np.vstack([E[: e + 1][far_e[: e + 1]], H[: m + 1][far_h[: m + 1]][::-1]])
+        keep_h = H[m:][far_h[m:]]
+        keep_e = E[e:][far_e[e:]]
+        if len(keep_h) and len(keep_e):
+            new = np.vstack([keep_h[::-1], keep_e])
+            sides.append((cut_off, new, (end_line, sheet.ends[1])))
+    if end_line == sheet.ends[1]:
+        cut_off = np.vstack([E[e:][far_e[e:]], H[m:][far_h[m:]][::-1]])
+        keep_h = H[: m + 1][far_h[: m + 1]]
+        keep_e = E[: e + 1][far_e[: e + 1]]
+        if len(keep_h) and len(keep_e):
+            new = np.vstack([keep_e, keep_h[::-1]])
+            sides.append((cut_off, new, (sheet.ends[0], start_line)))
+    if not sides:
+        return "a hole cut by a mirror reached the edge away from the mirror (not handled)"
+    area, cut_off, new, ends = min(
+        (abs(signed_area(c)) if len(c) >= 3 else 0.0, c, n, en) for c, n, en in sides
+    )
+    if area >= area_floor:
+        return (
+            f"a hole cut by a mirror reached the edge: it would cut off {area:.3g} of tissue at "
+            "the mirror (an island at a mirror line, not handled)"
+        )
+    if ends[0] not in ("left", "bottom") or ends[1] not in ("right", "bottom") or len(new) < 3:
+        return "a hole cut by a mirror reached the edge (the edge left is not handled)"
+    sheets = list(boundary.sheets)
+    sheets[piece] = EdgeCurve(new, W, ends)  # type: ignore[arg-type]
+    holes = boundary.holes[:index] + boundary.holes[index + 1 :]
+    detail = {"distance": float(d[e]), "area": abs(signed_area(hole.polygon())), "cut_off": area}
+    event = TopologyEvent(t, "hole opened to the outside", float(where[0]), float(where[1]), detail)
+    return boundary.with_sheets(tuple(sheets), holes=holes), event
+
+
 def open_hole(
     boundary: StripBoundary,
     index: int,
@@ -1103,8 +1174,8 @@ class MergeOnContact:
     def _reaching_sheets(
         self, boundary: StripBoundary, t: float, h: float, floor: float
     ) -> tuple[StripBoundary, TopologyEvent] | str | None:
-        """A hole (closed) or island within ``OPEN_DISTANCE h`` of a piece's edge opens or
-        rejoins."""
+        """A hole or island within ``OPEN_DISTANCE h`` of a piece's edge opens or rejoins
+        (:func:`open_hole`; :func:`open_cut_hole` for a hole cut by mirror lines)."""
         trees = [cKDTree(e.points) for e in boundary.sheets]
 
         def nearest(points: NDArray[np.float64]) -> tuple[int, float]:
@@ -1113,12 +1184,14 @@ class MergeOnContact:
 
         for island, curves in ((False, boundary.holes), (True, boundary.islands)):
             for k, c in enumerate(curves):
-                if island or c.closed:
-                    piece, gap = nearest(c.points)
-                    if gap < OPEN_DISTANCE * h:
+                piece, gap = nearest(c.points)
+                if gap < OPEN_DISTANCE * h:
+                    if island or c.closed:
                         out = open_hole(boundary, k, t, clearance=h, island=island, piece=piece)
-                        name = f"island{k + 1}" if island else f"hole{k + 1}"
-                        return f"{name} at t = {t:.6g}: {out}" if isinstance(out, str) else out
+                    else:
+                        out = open_cut_hole(boundary, k, t, h, floor, piece=piece)
+                    name = f"island{k + 1}" if island else f"hole{k + 1}"
+                    return f"{name} at t = {t:.6g}: {out}" if isinstance(out, str) else out
         return None
 
     def _pieces_touching(
