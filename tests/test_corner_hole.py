@@ -256,3 +256,21 @@ def test_a_hole_cut_by_a_mirror_opens_to_the_outside_at_the_mirror() -> None:
     hole = BoundaryCurve(pts, hole_mirrors(pts, np.pi))
     out = MergeOnContact()._reaching_sheets(StripBoundary(edge, (hole,)), 1.0, 0.05, 1e-3)
     assert isinstance(out, str) and "island at a mirror line, not handled" in out
+
+
+def test_a_closed_hole_meeting_a_hole_cut_by_a_mirror_merges_into_it() -> None:
+    edge = EdgeCurve.cosine(1.0, 0.0, mean=3.0)
+    th = np.linspace(np.pi / 2, -np.pi / 2, 120)
+    pts = np.column_stack([0.5 * np.cos(th), 1.5 + 0.5 * np.sin(th)])
+    cut = BoundaryCurve(pts, hole_mirrors(pts, np.pi))
+    closed = BoundaryCurve(_ellipse(0.82, 1.5, 0.3, 0.3, 100), None)  # 0.02 from the cut one
+    boundary = StripBoundary(edge, (cut, closed))
+    before = boundary.hole_areas().sum()
+    new, event = MergeOnContact()._holes_meeting(boundary, 1.0, 0.05, 1e-3)
+    assert event.kind == "holes merged"
+    (merged,) = new.holes
+    assert merged.mirrors == cut.mirrors
+    assert 0 < new.hole_areas()[0] - before < 0.05 * 0.3  # the bridge between them went
+    assert strip_boundary_problem(new, 0.05) is None
+    d = Discretisation(edge, Parameters(2.0, 1.0, -1.0), MeshSpec(0.05, 0.2), holes=new.holes)
+    assert d.area() == pytest.approx(3 * np.pi - new.hole_areas()[0], rel=1e-4)

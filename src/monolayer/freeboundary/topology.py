@@ -38,9 +38,10 @@ A hole that reaches a mirror line is cut by it (:func:`hole_at_mirror`).
 Where the ends of two pieces on the midline meet instead, the gap between them closes there
 and the pieces join (:func:`close_gap_at_midline`).
 
-Not handled (the run stops with a diagnosis): a hole and an island that touch; a hole cut by
-a mirror that meets another hole or reaches the edge; a hole cut by one mirror line that
-reaches another; an island at a mirror line.
+Not handled (the run stops with a diagnosis): a hole and an island that touch; two holes cut
+by mirrors that meet; a hole cut by a mirror that reaches the edge and would cut off a piece
+of tissue at the mirror; a hole cut by one mirror line that reaches another; an island at a
+mirror line.
 """
 
 from __future__ import annotations
@@ -726,7 +727,8 @@ def hole_at_mirror(
     hole reaching one of its two lines) whose wall comes back to the line: the thin part of
     the hole between the wall and the line closes, the tissue either side meeting its
     mirror image there, and the hole splits in two, each cut by the lines at its ends (their
-    ends on the line ``clearance`` apart, a bridge of tissue between them). A part below
+    ends on the line ``2 clearance`` apart, a bridge of tissue between them: further apart
+    than the distance at which two holes merge). A part below
     ``area_floor`` is sealed. A hole cut by one line reaching another (it would
     cut a piece of tissue off in the corner) is not handled."""
     hole = boundary.holes[index]
@@ -760,8 +762,8 @@ def hole_at_mirror(
             b += 1
         first, last = P[:a], P[b + 1 :]
         contact = onto(P[i])
-        near_first = np.linalg.norm(first - contact, axis=1) < 0.5 * clearance
-        near_last = np.linalg.norm(last - contact, axis=1) < 0.5 * clearance
+        near_first = np.linalg.norm(first - contact, axis=1) < clearance
+        near_last = np.linalg.norm(last - contact, axis=1) < clearance
         first = first[: len(first) - _leading(near_first[::-1])]
         last = last[_leading(near_last) :]
         if len(first):
@@ -905,13 +907,20 @@ def open_hole(
 def merge_holes(
     boundary: StripBoundary, a: int, b: int, t: float, clearance: float
 ) -> tuple[StripBoundary, TopologyEvent] | str:
-    """The domain after the closed holes ``a`` and ``b`` met: the tissue bridge between
-    them goes and one hole is left, its edge running round both (clockwise: round ``a``
-    from just after the gap to just before it, then round ``b`` the same way); the points
-    of both within ``clearance`` of the contact are dropped."""
+    """The domain after the holes ``a`` and ``b`` met: the tissue bridge between them goes
+    and one hole is left, its edge running round both (clockwise: round ``a`` from just
+    after the gap to just before it, then round ``b`` the same way); the points of both
+    within ``clearance`` of the contact are dropped. Where one of them is cut by mirror
+    lines the other's loop is spliced into its edge at the gap (the merged hole is cut by
+    the same lines); two holes cut by mirrors are not merged (the tissue between them and
+    the mirror would be cut off)."""
     A, B = boundary.holes[a], boundary.holes[b]
-    if not (A.closed and B.closed):
-        return "a hole cut by a mirror met another hole (not handled)"
+    if not (A.closed or B.closed):
+        return "two holes cut by mirrors met (not handled)"
+    if not A.closed:
+        return _merge_into_cut_hole(boundary, a, b, t, clearance)
+    if not B.closed:
+        return _merge_into_cut_hole(boundary, b, a, t, clearance)
     P, Q = A.points, B.points
     d, k = cKDTree(Q).query(P)
     i = int(np.argmin(d))
@@ -937,6 +946,33 @@ def merge_holes(
     detail = {"distance": float(d[i]), "area": abs(signed_area(merged))}
     event = TopologyEvent(t, "holes merged", float(where[0]), float(where[1]), detail)
     return boundary.with_sheets(boundary.sheets, holes=(*holes, hole)), event
+
+
+def _merge_into_cut_hole(
+    boundary: StripBoundary, cut: int, closed: int, t: float, clearance: float
+) -> tuple[StripBoundary, TopologyEvent] | str:
+    """:func:`merge_holes` of the hole ``cut`` (cut by mirror lines) and the closed hole
+    ``closed``: the cut hole's edge to just before the gap, round the closed one from just
+    after the gap to just before it, and on along the cut hole's edge."""
+    A, B = boundary.holes[cut], boundary.holes[closed]
+    P, Q = A.points, B.points
+    d, k = cKDTree(Q).query(P)
+    i = int(np.argmin(d))
+    j = int(k[i])
+    where = 0.5 * (P[i] + Q[j])
+    far_p = np.linalg.norm(P - where, axis=1) >= clearance
+    head, tail = P[:i][far_p[:i]], P[i:][far_p[i:]]
+    ring = np.roll(Q, -j, axis=0)
+    ring = ring[np.linalg.norm(ring - where, axis=1) >= clearance]
+    if len(head) < 1 or len(tail) < 1 or len(ring) < 3:
+        return "the hole cut by a mirror met another next to its end (not handled)"
+    merged = BoundaryCurve(np.vstack([head, ring, tail]), A.mirrors)
+    if merged.self_intersects():
+        return "merging a hole into a hole cut by a mirror made its edge cross itself"
+    holes = [h for n, h in enumerate(boundary.holes) if n not in (cut, closed)]
+    detail = {"distance": float(d[i]), "area": abs(signed_area(merged.polygon()))}
+    event = TopologyEvent(t, "holes merged", float(where[0]), float(where[1]), detail)
+    return boundary.with_sheets(boundary.sheets, holes=(*holes, merged)), event
 
 
 def _interior_point(loop: NDArray[np.float64]) -> NDArray[np.float64] | None:
@@ -1157,7 +1193,7 @@ class MergeOnContact:
     def _holes_meeting(
         self, boundary: StripBoundary, t: float, h: float, floor: float
     ) -> tuple[StripBoundary, TopologyEvent] | str | None:
-        """Two closed holes within ``h`` of each other merge."""
+        """Two holes within ``h`` of each other merge (not two holes cut by mirrors)."""
         holes = boundary.holes
         for a in range(len(holes)):
             tree = cKDTree(holes[a].points)
