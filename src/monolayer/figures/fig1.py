@@ -16,7 +16,7 @@ from monolayer.figures.context import Context
 from monolayer.figures.panels import nonlinear_notes, overlay_amplitude, panel_label
 from monolayer.plotting.style import figure
 
-TITLE = "Limit Lambda = alpha = beta = 0"
+TITLE = "Limit Λ = α = β = 0"
 K_LINEAR = (0.01, 0.05, 0.1, 0.5, 1.0, 1.48, 5.0)
 K_NONLINEAR = (0.5, 1.48)
 TIMES_B = (0.0, 2.0, 4.0, 5.0, 5.5)

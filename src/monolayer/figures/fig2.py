@@ -16,7 +16,7 @@ import monolayer as ml
 from monolayer.figures.context import Context
 from monolayer.figures.panels import nonlinear_notes, overlay_amplitude, panel_label
 
-TITLE = "Edge polarisation (alpha = beta = 0)"
+TITLE = "Edge polarisation (α = β = 0)"
 LAMBDAS_A = (0.0, 1.0, 2.0, 4.0, 8.0)
 CASES = {  # Lambda: (k values, t_max of the linear curves, nonlinear k, t_end full)
     1.0: ((0.1, 0.5, 1.0, 2.0, 5.0), 12.0, (0.5, 2.0), 6.0),

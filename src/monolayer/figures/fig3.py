@@ -15,7 +15,7 @@ from monolayer.figures.context import Context
 from monolayer.figures.panels import note, panel_label
 from monolayer.plotting.style import figure
 
-TITLE = "Short- and long-time growth rates (alpha = beta = 0)"
+TITLE = "Short- and long-time growth rates (α = β = 0)"
 LAMBDAS = (0.0, 1.0, 2.0, 4.0, 8.0)
 
 

@@ -16,7 +16,7 @@ from monolayer.figures.context import Context
 from monolayer.figures.panels import panel_label
 from monolayer.plotting.style import figure
 
-TITLE = "Critical contractility alpha_c"
+TITLE = r"Critical contractility $\alpha_c$"
 BETAS = (0.0, 0.1, 0.5, 1.0, 3.0)
 LAMBDAS = (0.0, 1.0, 2.0, 4.0, 8.0)
 

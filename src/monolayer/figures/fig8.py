@@ -15,7 +15,7 @@ from monolayer.figures.context import Context
 from monolayer.figures.panels import panel_label
 from monolayer.plotting.style import CMAP_SPEED, figure
 
-TITLE = "Most amplified short-time mode over (Lambda, beta)"
+TITLE = "Most amplified short-time mode over (Λ, β)"
 ALPHAS = (0.0, -1.0)
 
 
