@@ -274,3 +274,36 @@ def test_a_closed_hole_meeting_a_hole_cut_by_a_mirror_merges_into_it() -> None:
     assert strip_boundary_problem(new, 0.05) is None
     d = Discretisation(edge, Parameters(2.0, 1.0, -1.0), MeshSpec(0.05, 0.2), holes=new.holes)
     assert d.area() == pytest.approx(3 * np.pi - new.hole_areas()[0], rel=1e-4)
+
+
+def test_an_island_reaching_the_midline_becomes_a_piece_of_the_sheet() -> None:
+    """An island 0.01 above y = 0 between two quarter discs in the corners meets its mirror
+    image: a piece ending on the midline at both ends, in the order of x."""
+    width = 4.0
+    left = EdgeCurve(_arc(0.8), width, ("left", "bottom"))
+    right = EdgeCurve(_arc(0.8)[::-1] * [-1, 1] + [width, 0], width, ("bottom", "right"))
+    island = BoundaryCurve(_ellipse(2.0, 0.41, 0.5, 0.4, 200), None)
+    boundary = StripBoundary(left, islands=(island,), pieces=(right,))
+    new, event = MergeOnContact()._islands_at_midline(boundary, 1.0, 0.05, 1e-3)
+    assert event.kind == "island reached the midline"
+    assert event.x == pytest.approx(2.0, abs=0.02)
+    assert not new.islands
+    assert [s.ends for s in new.sheets] == [
+        ("left", "bottom"),
+        ("bottom", "bottom"),
+        ("bottom", "right"),
+    ]
+    # the island's area and the thin gap below it, now tissue
+    added = new.piece_areas()[1] - np.pi * 0.5 * 0.4
+    assert 0 < added < 0.02 * 0.5
+    assert strip_boundary_problem(new, 0.05) is None
+    # (the polygon mesh: the OCC spline rounds the piece's corners on the midline, where
+    # the flat bottom of the island was cut, and adds 0.2 % of area)
+    d = Discretisation(
+        new.edge,
+        Parameters(2.0, 1.0, -1.0),
+        MeshSpec(0.05, 0.2),
+        pieces=new.pieces,
+        polygon_first=True,
+    )
+    assert d.area() == pytest.approx(new.piece_areas().sum(), rel=1e-9)

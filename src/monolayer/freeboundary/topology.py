@@ -41,7 +41,7 @@ and the pieces join (:func:`close_gap_at_midline`).
 Not handled (the run stops with a diagnosis): a hole and an island that touch; two holes cut
 by mirrors that meet; a hole cut by a mirror that reaches the edge and would cut off a piece
 of tissue at the mirror; a hole cut by one mirror line that reaches another; an island at a
-mirror line.
+side mirror (one reaching the midline becomes a piece of the sheet).
 """
 
 from __future__ import annotations
@@ -786,6 +786,41 @@ def hole_at_mirror(
     return boundary.with_sheets(boundary.sheets, holes=holes), event
 
 
+def island_at_midline(
+    boundary: StripBoundary, index: int, i: int, reach: float, t: float, area_floor: float = 0.0
+) -> tuple[StripBoundary, TopologyEvent] | str:
+    """The domain after island ``index`` reached the midline :math:`y = 0` at its point
+    ``i`` (closer than ``reach``): it meets its mirror image there and becomes a piece of
+    the sheet ending on the midline at both ends (the stretch of its edge within
+    ``reach/2`` of the midline goes: the thin gap between it and its image closes). Below
+    ``area_floor`` it vanishes."""
+    island = boundary.islands[index]
+    P = island.points  # counterclockwise
+    m = len(P)
+    a = b = i
+    while (b - a) < m - 3 and P[(a - 1) % m, 1] < 0.5 * reach:
+        a -= 1
+    while (b - a) < m - 3 and P[(b + 1) % m, 1] < 0.5 * reach:
+        b += 1
+    # counterclockwise from just after the contact: up the right side, over, down the left
+    rest = P[[(b + 1 + k) % m for k in range(m - (b - a + 1))]][::-1]
+    if len(rest) < 3 or np.any(rest[:, 1] <= 0):
+        return "the island reached the midline along more than one stretch (not handled)"
+    pts = np.vstack([[[rest[0, 0], 0.0]], rest, [[rest[-1, 0], 0.0]]])
+    if not pts[0, 0] < pts[-1, 0]:
+        return "the island reached the midline where it overhangs (not handled)"
+    piece = EdgeCurve(pts, boundary.width, ("bottom", "bottom"))
+    area = abs(signed_area(piece.tissue_polygon()))
+    islands = boundary.islands[:index] + boundary.islands[index + 1 :]
+    detail = {"distance": float(P[i, 1]), "area": area}
+    where = (float(P[i, 0]), 0.0)
+    if area < area_floor:
+        event = TopologyEvent(t, "island vanished", *where, detail)
+        return boundary.with_sheets(boundary.sheets, islands=islands), event
+    event = TopologyEvent(t, "island reached the midline", *where, detail)
+    return boundary.with_sheets((*boundary.sheets, piece), islands=islands), event
+
+
 def _end_name(line: Any, width: float) -> str:
     """The name of a sheet edge's end (``left``, ``right``, ``bottom``) on a mirror line."""
     lines = _mirror_lines(width).values()
@@ -1075,8 +1110,9 @@ class MergeOnContact:
     1. a hole, island or piece of the sheet smaller than ``hole_area_min`` (default
        :func:`hole_area_floor`) closes or vanishes;
     2. a closed hole whose walls meet pinches or splits (:func:`split_closed`); a hole that
-       reaches a mirror line is cut by it (:func:`hole_at_mirror`); two closed holes within
-       ``h_edge`` of each other merge (:func:`merge_holes`);
+       reaches a mirror line is cut by it (:func:`hole_at_mirror`); an island that reaches
+       the midline becomes a piece of the sheet (:func:`island_at_midline`); two holes
+       within ``h_edge`` of each other merge (:func:`merge_holes`);
     3. a hole or island within ``OPEN_DISTANCE h_edge`` of the edge of a piece of the sheet
        opens to the outside or rejoins the tissue (:func:`open_hole`);
     4. two pieces of the sheet that touch across the gap between them rejoin
@@ -1118,6 +1154,7 @@ class MergeOnContact:
             self._small,
             self._hole_walls,
             self._holes_at_mirrors,
+            self._islands_at_midline,
             self._holes_meeting,
             self._reaching_sheets,
             self._pieces_touching,
@@ -1188,6 +1225,20 @@ class MergeOnContact:
             reach = self.merge_distance * float(np.median(hole.segments()))
             out = hole_at_mirror(boundary, k, line, i, reach, t, floor, clearance=h)
             return f"hole{k + 1} at t = {t:.6g}: {out}" if isinstance(out, str) else out
+        return None
+
+    def _islands_at_midline(
+        self, boundary: StripBoundary, t: float, h: float, floor: float
+    ) -> tuple[StripBoundary, TopologyEvent] | str | None:
+        """An island whose edge reaches the midline becomes a piece of the sheet
+        (:func:`island_at_midline`)."""
+        for k, island in enumerate(boundary.islands):
+            found = hole_mirror_contact(island, boundary.width, self.merge_distance)
+            if found is None or found[0] != "y = 0":
+                continue
+            reach = self.merge_distance * float(np.median(island.segments()))
+            out = island_at_midline(boundary, k, found[1], reach, t, floor)
+            return f"island{k + 1} at t = {t:.6g}: {out}" if isinstance(out, str) else out
         return None
 
     def _holes_meeting(
