@@ -307,3 +307,39 @@ def test_an_island_reaching_the_midline_becomes_a_piece_of_the_sheet() -> None:
         polygon_first=True,
     )
     assert d.area() == pytest.approx(new.piece_areas().sum(), rel=1e-9)
+
+
+def test_an_island_touching_the_edge_of_its_hole_joins_the_tissue() -> None:
+    """An island 0.01 from the wall of the hole it lies in: the hole's edge then runs round
+    the island; the tissue gains the island and the gap between them."""
+    edge = EdgeCurve.cosine(1.0, 0.0, mean=3.5)
+    hole = BoundaryCurve(_ellipse(1.5, 2.0, 1.0, 1.0, 300), None)
+    island = BoundaryCurve(_ellipse(1.5, 1.31, 0.3, 0.3, 120), None)
+    boundary = StripBoundary(edge, (hole,), (island,))
+    new, event = MergeOnContact()._islands_in_holes(boundary, 1.0, 0.05, 1e-3)
+    assert event.kind == "island joined a hole's wall"
+    assert event.y == pytest.approx(1.005, abs=0.01)
+    assert not new.islands and len(new.holes) == 1
+    removed = np.pi * (1.0 - 0.3**2) - new.hole_areas()[0]  # the gap filled
+    assert 0 < removed < 0.05 * 0.2
+    assert strip_boundary_problem(new, 0.05) is None
+    d = Discretisation(edge, Parameters(2.0, 1.0, -1.0), MeshSpec(0.05, 0.2), holes=new.holes)
+    assert d.area() == pytest.approx(3.5 * np.pi - new.hole_areas()[0], rel=1e-4)
+
+
+def test_two_islands_that_touch_merge() -> None:
+    width = 4.0
+    left = EdgeCurve(_arc(0.8), width, ("left", "bottom"))
+    right = EdgeCurve(_arc(0.8)[::-1] * [-1, 1] + [width, 0], width, ("bottom", "right"))
+    a = BoundaryCurve(_ellipse(1.69, 1.0, 0.3, 0.3, 120), None)
+    b = BoundaryCurve(_ellipse(2.3, 1.0, 0.3, 0.3, 120), None)  # 0.01 apart
+    boundary = StripBoundary(left, islands=(a, b), pieces=(right,))
+    new, event = MergeOnContact()._islands_in_holes(boundary, 1.0, 0.05, 1e-3)
+    assert event.kind == "islands merged"
+    (merged,) = new.islands
+    assert 0 < new.island_areas()[0] - 2 * np.pi * 0.09 < 0.05 * 0.2  # the gap filled
+    assert strip_boundary_problem(new, 0.05) is None
+    d = Discretisation(
+        new.edge, PARAMS, MeshSpec(0.05, 0.2), islands=new.islands, pieces=new.pieces
+    )
+    assert d.area() == pytest.approx(new.piece_areas().sum() + new.island_areas()[0], rel=1e-4)

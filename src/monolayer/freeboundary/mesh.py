@@ -124,6 +124,11 @@ class MeshSpec:
         return min(cap, self.h_bulk * grow) if grow > 1 else self.h_bulk
 
 
+#: Largest change of the domain's area, relative, when the straight OCC mesh is curved onto
+#: its splines (well-resolved edges change it by far less than 1e-4).
+CURVING_TOLERANCE = 2e-3
+
+
 def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
     edge: EdgeCurve,
     spec: MeshSpec,
@@ -288,6 +293,15 @@ def build_mesh(  # noqa: ANN201 - an ngsolve.Mesh
             ]
             return build_mesh(edge, spec, holes, islands, _flipped=True, pieces=pieces)
     mesh.Curve(int(spec.order))
+    curved = float(ngs.Integrate(ngs.CoefficientFunction(1.0), mesh))
+    if abs(curved - area) > CURVING_TOLERANCE * expected:
+        # the curved elements follow the OCC splines, which can swing far off the points
+        # where an edge turns sharply (a hole whose edge was just joined round an island:
+        # the curved mesh 2 % larger than the straight one): mesh the polygon instead
+        polygon = _polygon_mesh(sheet_points, loops, spec, mean_height, cut_holes)
+        p_area = float(ngs.Integrate(ngs.CoefficientFunction(1.0), polygon)) if polygon.ne else 0.0
+        if polygon.ne and abs(p_area - expected) <= 1e-3 * expected:
+            return _finish(polygon, curves, sheet_points, spec, "polygon", holes, islands, centres)
     LAST_MESHER["name"] = "occ"
     return mesh
 

@@ -38,10 +38,14 @@ A hole that reaches a mirror line is cut by it (:func:`hole_at_mirror`).
 Where the ends of two pieces on the midline meet instead, the gap between them closes there
 and the pieces join (:func:`close_gap_at_midline`).
 
-Not handled (the run stops with a diagnosis): a hole and an island that touch; two holes cut
-by mirrors that meet; a hole cut by a mirror that reaches the edge and would cut off a piece
-of tissue at the mirror; a hole cut by one mirror line that reaches another; an island at a
-side mirror (one reaching the midline becomes a piece of the sheet).
+An island that touches the edge of a hole joins the tissue there (:func:`island_joins_hole`).
+
+Two islands that touch merge (:func:`merge_islands`).
+
+Not handled (the run stops with a diagnosis): two holes cut by mirrors that meet; a hole cut
+by a mirror that reaches the edge and would cut off a piece of tissue at the mirror; a hole
+cut by one mirror line that reaches another; an island at a side mirror (one reaching the
+midline becomes a piece of the sheet).
 """
 
 from __future__ import annotations
@@ -1010,6 +1014,73 @@ def _merge_into_cut_hole(
     return boundary.with_sheets(boundary.sheets, holes=(*holes, merged)), event
 
 
+def merge_islands(
+    boundary: StripBoundary, a: int, b: int, t: float, clearance: float
+) -> tuple[StripBoundary, TopologyEvent] | str:
+    """The domain after islands ``a`` and ``b`` touched: the gap between them fills and one
+    island is left, its edge running round both (counterclockwise: round ``a`` from just
+    after the gap to just before it, then round ``b``); the points of both within
+    ``clearance`` of the contact are dropped."""
+    P, Q = boundary.islands[a].points, boundary.islands[b].points
+    d, k = cKDTree(Q).query(P)
+    i = int(np.argmin(d))
+    j = int(k[i])
+    where = 0.5 * (P[i] + Q[j])
+
+    def round_from_gap(loop: NDArray[np.float64], m: int) -> NDArray[np.float64]:
+        ring = np.roll(loop, -m, axis=0)
+        return ring[np.linalg.norm(ring - where, axis=1) >= clearance]
+
+    merged = np.vstack([round_from_gap(P, i), round_from_gap(Q, j)])
+    if len(merged) < 6 or loop_crossings(merged):
+        return "the islands that touch could not be merged"
+    islands = [c for n, c in enumerate(boundary.islands) if n not in (a, b)]
+    detail = {"distance": float(d[i]), "area": abs(signed_area(merged))}
+    event = TopologyEvent(t, "islands merged", float(where[0]), float(where[1]), detail)
+    joined = BoundaryCurve(merged, None)
+    return boundary.with_sheets(boundary.sheets, islands=(*islands, joined)), event
+
+
+def island_joins_hole(
+    boundary: StripBoundary, island: int, hole: int, t: float, clearance: float
+) -> tuple[StripBoundary, TopologyEvent] | str:
+    """The domain after island ``island`` touched the edge of hole ``hole`` (it lies in
+    the hole): the island joins the tissue there, the gap between them filled, and the
+    hole's edge runs round the island (counterclockwise about it, the hole on its right as
+    along the rest of the hole's edge). The points of both within ``clearance`` of the
+    contact are dropped."""
+    H, I = boundary.holes[hole], boundary.islands[island]
+    P, Q = H.points, I.points
+    d, k = cKDTree(Q).query(P)
+    i = int(np.argmin(d))
+    j = int(k[i])
+    where = 0.5 * (P[i] + Q[j])
+    ring = np.roll(Q, -j, axis=0)
+    ring = ring[np.linalg.norm(ring - where, axis=1) >= clearance]
+    far_p = np.linalg.norm(P - where, axis=1) >= clearance
+    if H.closed:
+        rolled = np.roll(P, -i, axis=0)
+        around = rolled[np.roll(far_p, -i)]
+        points = np.vstack([around, ring])
+    else:
+        head, tail = P[:i][far_p[:i]], P[i:][far_p[i:]]
+        if not (len(head) and len(tail)):
+            return "an island touched a hole cut by a mirror next to its end (not handled)"
+        points = np.vstack([head, ring, tail])
+    if len(ring) < 3 or len(points) < 6:
+        return "the island and the hole are too small to join"
+    joined = BoundaryCurve(points, H.mirrors)
+    if loop_crossings(joined.polygon()):
+        return "joining the island to the hole made the hole's edge cross itself"
+    holes = boundary.holes[:hole] + (joined,) + boundary.holes[hole + 1 :]
+    islands = boundary.islands[:island] + boundary.islands[island + 1 :]
+    detail = {"distance": float(d[i]), "area": abs(signed_area(I.points))}
+    event = TopologyEvent(
+        t, "island joined a hole's wall", float(where[0]), float(where[1]), detail
+    )
+    return boundary.with_sheets(boundary.sheets, holes=holes, islands=islands), event
+
+
 def _interior_point(loop: NDArray[np.float64]) -> NDArray[np.float64] | None:
     """A point inside the polygon ``loop`` (closed implicitly), or ``None`` if degenerate."""
     from matplotlib.path import Path
@@ -1112,7 +1183,9 @@ class MergeOnContact:
     2. a closed hole whose walls meet pinches or splits (:func:`split_closed`); a hole that
        reaches a mirror line is cut by it (:func:`hole_at_mirror`); an island that reaches
        the midline becomes a piece of the sheet (:func:`island_at_midline`); two holes
-       within ``h_edge`` of each other merge (:func:`merge_holes`);
+       within ``h_edge`` of each other merge (:func:`merge_holes`); an island touching a
+       hole's edge joins the tissue there (:func:`island_joins_hole`), two islands that touch
+       merge (:func:`merge_islands`);
     3. a hole or island within ``OPEN_DISTANCE h_edge`` of the edge of a piece of the sheet
        opens to the outside or rejoins the tissue (:func:`open_hole`);
     4. two pieces of the sheet that touch across the gap between them rejoin
@@ -1156,6 +1229,7 @@ class MergeOnContact:
             self._holes_at_mirrors,
             self._islands_at_midline,
             self._holes_meeting,
+            self._islands_in_holes,
             self._reaching_sheets,
             self._pieces_touching,
             self._sheet_contacts,
@@ -1256,6 +1330,26 @@ class MergeOnContact:
                         if isinstance(out, str)
                         else out
                     )
+        return None
+
+    def _islands_in_holes(
+        self, boundary: StripBoundary, t: float, h: float, floor: float
+    ) -> tuple[StripBoundary, TopologyEvent] | str | None:
+        """An island within ``OPEN_DISTANCE h`` of a hole's edge joins the tissue there
+        (:func:`island_joins_hole`); two islands within it of each other merge
+        (:func:`merge_islands`)."""
+        for k, island in enumerate(boundary.islands):
+            tree = cKDTree(island.points)
+            for n in range(k + 1, len(boundary.islands)):
+                if float(np.min(tree.query(boundary.islands[n].points)[0])) < OPEN_DISTANCE * h:
+                    out = merge_islands(boundary, k, n, t, clearance=h)
+                    name = f"island{k + 1} and island{n + 1}"
+                    return f"{name} at t = {t:.6g}: {out}" if isinstance(out, str) else out
+            for n, hole in enumerate(boundary.holes):
+                if float(np.min(tree.query(hole.points)[0])) < OPEN_DISTANCE * h:
+                    out = island_joins_hole(boundary, k, n, t, clearance=h)
+                    name = f"island{k + 1} and hole{n + 1}"
+                    return f"{name} at t = {t:.6g}: {out}" if isinstance(out, str) else out
         return None
 
     def _reaching_sheets(
