@@ -577,25 +577,30 @@ def _spline_in_wedge(curve: BoundaryCurve, samples: int = 2000):  # noqa: ANN202
 
 @contextmanager
 def _native_stdout_captured() -> Iterator[Callable[[], list[str]]]:
-    """Capture what native code (netgen) prints on file descriptor 1 during the block.
+    """Capture what native code (netgen) prints on file descriptors 1 and 2 during the block.
 
-    Netgen prints its meshing problems ("Problem in Surface mesh generation ... GIVING UP")
-    on the process's stdout, where they interleave with the command's output; they are kept
-    instead and reported in the error when the mesh is incomplete.
+    Netgen prints its meshing problems ("Problem in Surface mesh generation ... GIVING UP",
+    "meshed area = ... maximal area = ...") on the process's stdout and stderr, where they
+    interleave with the command's output; they are kept instead and reported in the error
+    when the mesh is incomplete.
     """
     import tempfile
 
     sys.stdout.flush()
-    saved = os.dup(1)
+    sys.stderr.flush()
+    saved = {fd: os.dup(fd) for fd in (1, 2)}
     lines: list[str] = []
     with tempfile.TemporaryFile(mode="w+b") as tmp:
-        os.dup2(tmp.fileno(), 1)
+        for fd in saved:
+            os.dup2(tmp.fileno(), fd)
         try:
             yield lambda: lines
         finally:
             sys.stdout.flush()
-            os.dup2(saved, 1)
-            os.close(saved)
+            sys.stderr.flush()
+            for fd, copy in saved.items():
+                os.dup2(copy, fd)
+                os.close(copy)
             tmp.seek(0)
             lines += tmp.read().decode(errors="replace").splitlines()
 
