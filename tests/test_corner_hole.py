@@ -343,3 +343,81 @@ def test_two_islands_that_touch_merge() -> None:
         new.edge, PARAMS, MeshSpec(0.05, 0.2), islands=new.islands, pieces=new.pieces
     )
     assert d.area() == pytest.approx(new.piece_areas().sum() + new.island_areas()[0], rel=1e-4)
+
+
+def test_a_hole_cut_by_a_mirror_whose_walls_meet_splits() -> None:
+    """A hole cut by x = 0: a channel from the mirror to a round lobe, pinched to 0.012 at
+    x = 0.5. Its walls meet there: the lobe becomes a closed hole, the channel's stretch
+    next to the mirror stays a hole cut by it, a bridge of tissue between them."""
+    x = np.linspace(0.0, 1.0, 101)
+    w = 0.006 + 0.2 * (x - 0.5) ** 2
+    th = np.linspace(np.pi / 2, -np.pi / 2, 120)[1:-1]
+    lobe = np.column_stack([1.0 + 0.3 * np.cos(th), 1.5 + (w[-1] + 0.3) * np.sin(th)])
+    pts = np.vstack(
+        [np.column_stack([x, 1.5 + w]), lobe, np.column_stack([x[::-1], 1.5 - w[::-1]])]
+    )
+    hole = BoundaryCurve(pts, hole_mirrors(pts, np.pi))
+    edge = EdgeCurve.cosine(1.0, 0.0, mean=3.0)
+    boundary = StripBoundary(edge, (hole,))
+    before = boundary.hole_areas()[0]
+    new, event = MergeOnContact(merge_distance=2.0)._hole_walls(boundary, 1.0, 0.05, 1e-3)
+    assert event.kind == "hole split in 2"
+    assert event.x == pytest.approx(0.5, abs=0.05)
+    cut, closed = new.holes
+    assert not cut.closed and cut.mirrors == hole.mirrors and closed.closed
+    assert np.max(cut.points[:, 0]) < 0.5 < np.min(closed.points[:, 0])
+    # the channel zipped where narrower than the contact distance (0.02, over 0.28)
+    assert 0 < before - new.hole_areas().sum() < 0.3 * 0.02
+    assert strip_boundary_problem(new, 0.05) is None
+    d = Discretisation(edge, PARAMS, MeshSpec(0.05, 0.2), holes=new.holes)
+    assert d.area() == pytest.approx(3 * np.pi - new.hole_areas().sum(), rel=1e-4)
+
+
+class _Sim:
+    """The part of a simulation that MergeOnContact uses."""
+
+    def __init__(self, boundary: StripBoundary, h_edge: float) -> None:
+        from types import SimpleNamespace
+
+        self.mesh_spec = SimpleNamespace(h_edge=h_edge)
+        self.disc = SimpleNamespace(edge_curve=lambda: boundary)
+        self.t = 1.0
+        self.changes: list = []
+
+    def change_topology(self, new, event, earlier=()):  # noqa: ANN001, ANN201
+        self.changes.append((new, [*earlier, event]))
+
+
+def test_a_change_that_leaves_a_wall_thinner_than_the_mesh_is_followed_in_the_same_step() -> None:
+    """A piece ending on the midline whose thin finger (0.01 thick, 0.3 long) reaches the
+    mirror x = 0: the corner hole it encloses lies behind a wall thinner than the solver
+    takes (0.5 h_edge), so in the same step the hole opens to the outside through it."""
+    W = 4.0
+    up = np.linspace(0, 2.995, 120)
+    finger = np.linspace(1.0, 0.705, 30)
+    th = np.linspace(-np.pi / 2, -3 * np.pi / 2, 9)[1:-1]
+    tip = np.column_stack([0.705 + 0.005 * np.cos(th), 3.0 + 0.005 * np.sin(th)])
+    pts = np.vstack(
+        [
+            np.column_stack([np.ones_like(up), up]),
+            np.column_stack([finger[1:], np.full(29, 2.995)]),
+            tip,
+            np.column_stack([finger[::-1], np.full(30, 3.005)]),
+            np.column_stack([np.ones(20), np.linspace(3.005, 3.5, 21)[1:]]),
+            np.column_stack([np.linspace(1.0, W, 120)[1:], np.full(119, 3.5)]),
+        ]
+    )
+    pts[:, 0] -= 0.7  # the finger's tip 0.0 to 0.005 from the mirror, its root at x = 0.3
+    pts[: len(up), 0] = 0.3
+    piece = EdgeCurve(
+        pts[np.r_[True, np.any(np.diff(pts, axis=0) != 0, axis=1)]], W, ("bottom", "right")
+    )
+    sim = _Sim(StripBoundary(piece), 0.05)
+    assert MergeOnContact(merge_distance=2.0)(sim) is False
+    ((new, events),) = sim.changes
+    assert [e["kind"] for e in events] == [
+        "corner hole cut by the mirrors x = 0 and y = 0",
+        "hole opened to the outside",
+    ]
+    assert not new.holes and new.edge.ends == ("bottom", "right")
+    assert strip_boundary_problem(new, 0.05) is None

@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import time
 import warnings
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -382,8 +382,14 @@ class MeshedRun:
         st.evaluations += 1
         st.scale = self._error_scale(self._disc.edge0.points)
 
-    def change_topology(self, new: StripBoundary, event: dict[str, Any]) -> str | None:
-        """Go on in the domain ``new`` (a merge of the edge): mesh it, record ``event``.
+    def change_topology(
+        self,
+        new: StripBoundary,
+        event: dict[str, Any],
+        earlier: Sequence[dict[str, Any]] = (),
+    ) -> str | None:
+        """Go on in the domain ``new`` (a merge of the edge): mesh it, record ``event``
+        (after the ``earlier`` events of the same step that led to it).
 
         Returns ``None``, or why the new domain could not be meshed (the run then stops
         with the last good state kept).
@@ -391,8 +397,9 @@ class MeshedRun:
         try:
             self._remesh(new)
         except Exception as exc:  # noqa: BLE001 - netgen raises its own NgException
-            return f"{event['kind']} at t = {self.t:.6g}: meshing the new domain failed: {exc}"
-        self.state.events = [*self.state.events, dict(event)]
+            kinds = " then ".join(e["kind"] for e in [*earlier, event])
+            return f"{kinds} at t = {self.t:.6g}: meshing the new domain failed: {exc}"
+        self.state.events = [*self.state.events, *map(dict, earlier), dict(event)]
         # the new edge has a fresh corner where it was reconnected: a step of the size that
         # suited the old one is rejected about twice; a quarter of it is not (measured on the
         # k = 1 pinch of validation/topology_convergence.py: 22 -> 5 rejected steps at

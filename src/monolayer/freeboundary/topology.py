@@ -650,6 +650,70 @@ def closed_contact(
     return int(i[k]), int(j[k]), float(d[k])
 
 
+def open_contact(
+    points: NDArray[np.float64], reach_spacings: float, arc_ratio: float = 3.0
+) -> tuple[int, int, float] | None:
+    """:func:`closed_contact` of an open curve (the arc separation along it)."""
+    P = np.asarray(points, dtype=float)
+    seg = np.linalg.norm(np.diff(P, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    spacing = float(np.median(seg))
+    pairs = cKDTree(P).query_pairs(reach_spacings * spacing, output_type="ndarray")
+    if not len(pairs):
+        return None
+    i, j = pairs.min(axis=1), pairs.max(axis=1)
+    d = np.linalg.norm(P[i] - P[j], axis=1)
+    ok = (s[j] - s[i]) > np.maximum(arc_ratio * d, 4.0 * spacing)
+    if not np.any(ok):
+        return None
+    k = int(np.flatnonzero(ok)[np.argmin(d[ok])])
+    return int(i[k]), int(j[k]), float(d[k])
+
+
+def split_cut_hole(
+    boundary: StripBoundary,
+    index: int,
+    t: float,
+    reach_spacings: float,
+    area_floor: float = 0.0,
+    clearance: float = 0.0,
+) -> tuple[StripBoundary, TopologyEvent] | None:
+    """The domain after the walls of hole ``index`` (cut by mirror lines) met, or ``None``
+    if they do not: the tissue bridges the hole there, the stretch of the walls in contact
+    is zipped, and the hole splits into the loop beyond the contact (a closed hole) and the
+    rest (still cut by the same lines), kept ``clearance`` apart; a part below
+    ``area_floor`` is sealed."""
+    hole = boundary.holes[index]
+    P = hole.points
+    found = open_contact(P, reach_spacings)
+    if found is None:
+        return None
+    i, j, d = found
+    reach = reach_spacings * float(np.median(hole.segments()))
+    a, b = i, j  # zip towards the inside of the arc i..j
+    while b - a > 4 and np.linalg.norm(P[a + 1] - P[b - 1]) < reach:
+        a, b = a + 1, b - 1
+    c, e = i, j  # and outwards
+    while c > 1 and e < len(P) - 2 and np.linalg.norm(P[c - 1] - P[e + 1]) < reach:
+        c, e = c - 1, e + 1
+    where = 0.5 * (P[i] + P[j])
+    loop = np.vstack([P[a + 1 : b], 0.5 * (P[a] + P[b])[None, :]])
+    rest = np.vstack([P[:c], 0.5 * (P[c] + P[e])[None, :], P[e + 1 :]])
+    if clearance > 0 and len(loop) >= 3:  # a bridge of tissue between the two
+        loop = _clear(loop, np.vstack([rest, where[None, :]]), clearance)
+    kept = []
+    if len(loop) >= 3 and abs(signed_area(loop)) >= area_floor:
+        kept.append(BoundaryCurve(loop, None))
+    rest_curve = BoundaryCurve(rest, hole.mirrors)
+    if abs(signed_area(rest_curve.polygon())) >= area_floor:
+        kept.insert(0, rest_curve)
+    holes = boundary.holes[:index] + tuple(kept) + boundary.holes[index + 1 :]
+    area = float(sum(abs(signed_area(c.polygon())) for c in kept))
+    kind = f"hole split in {len(kept)}" if len(kept) > 1 else "hole pinched"
+    event = TopologyEvent(t, kind, float(where[0]), float(where[1]), {"distance": d, "area": area})
+    return boundary.with_sheets(boundary.sheets, holes=holes), event
+
+
 def split_closed(
     points: NDArray[np.float64], i: int, j: int, reach: float, clearance: float = 0.0
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
@@ -753,8 +817,9 @@ def hole_at_mirror(
         while (b - a) < m - 3 and d[(b + 1) % m] < 0.5 * reach:
             b += 1
         rest = P[[(b + 1 + k) % m for k in range(m - (b - a + 1))]]
-        pts = np.vstack([onto(rest[0])[None, :], rest, onto(rest[-1])[None, :]])
-        parts.append(BoundaryCurve(pts, (line, line)))
+        if len(rest) >= 1:
+            pts = np.vstack([onto(rest[0])[None, :], rest, onto(rest[-1])[None, :]])
+            parts.append(BoundaryCurve(pts, (line, line)))
         kind = f"hole cut by the mirror {line_name}"
     else:
         if line not in hole.mirrors:  # type: ignore[operator]
@@ -770,10 +835,10 @@ def hole_at_mirror(
         near_last = np.linalg.norm(last - contact, axis=1) < clearance
         first = first[: len(first) - _leading(near_first[::-1])]
         last = last[_leading(near_last) :]
-        if len(first):
+        if len(first) >= 2:
             pts = np.vstack([first, onto(first[-1])[None, :]])
             parts.append(BoundaryCurve(pts, (hole.mirrors[0], line)))  # type: ignore[index]
-        if len(last):
+        if len(last) >= 2:
             pts = np.vstack([onto(last[0])[None, :], last])
             parts.append(BoundaryCurve(pts, (line, hole.mirrors[1])))  # type: ignore[index]
         kind = f"hole split at the mirror {line_name}"
@@ -1160,6 +1225,9 @@ def hole_area_floor(h_edge: float) -> float:
 #: sulcus at x = 4.7 enclosed, split and reopened holes every 0.2-0.4 time units at 1.0).
 OPEN_DISTANCE = 0.75
 
+#: Changes that follow from a change in the same step, at most (a domain the solver refuses).
+CASCADE = 3
+
 #: Contacts of the outer edge that a merge resolves.
 MERGEABLE = (
     "sulcus closing",
@@ -1176,7 +1244,8 @@ class MergeOnContact:
     """Stop condition of a strip run that changes the topology instead of stopping.
 
     After every accepted step, the first of these that applies is made (one change per
-    step) and the run goes on in the new domain:
+    step, and up to :data:`CASCADE` that follow from it when the domain it leaves is one
+    the solver refuses) and the run goes on in the new domain:
 
     1. a hole, island or piece of the sheet smaller than ``hole_area_min`` (default
        :func:`hole_area_floor`) closes or vanishes;
@@ -1223,6 +1292,30 @@ class MergeOnContact:
         boundary = curve if isinstance(curve, StripBoundary) else StripBoundary(curve)
         floor = hole_area_floor(h) if self.hole_area_min is None else self.hole_area_min
         t = float(sim.t)
+        change = self._first_change(boundary, t, h, floor)
+        if isinstance(change, str):
+            return change + "; last good state kept"
+        if change is None:
+            return False
+        new, event = change
+        events = [event]
+        # a change can leave a domain the solver refuses (a hole enclosed behind a wall
+        # thinner than the mesh resolves: the Fig. 0 run's finger reaching x = 0 at
+        # t = 204.9): the changes that follow from it are made in the same step
+        for _ in range(CASCADE):
+            if strip_boundary_problem(new, h) is None:
+                break
+            follow = self._first_change(new, t, h, floor)
+            if follow is None or isinstance(follow, str):
+                break
+            new, event = follow
+            events.append(event)
+        return self._apply(sim, new, events)
+
+    def _first_change(
+        self, boundary: StripBoundary, t: float, h: float, floor: float
+    ) -> tuple[StripBoundary, TopologyEvent] | str | None:
+        """The first change of the checks, in their order (or why none can be made)."""
         for check in (
             self._small,
             self._hole_walls,
@@ -1235,11 +1328,9 @@ class MergeOnContact:
             self._sheet_contacts,
         ):
             change = check(boundary, t, h, floor)
-            if isinstance(change, str):
-                return change + "; last good state kept"
             if change is not None:
-                return self._apply(sim, *change)
-        return False
+                return change
+        return None
 
     def _small(
         self, boundary: StripBoundary, t: float, h: float, floor: float
@@ -1262,9 +1353,13 @@ class MergeOnContact:
     def _hole_walls(
         self, boundary: StripBoundary, t: float, h: float, floor: float
     ) -> tuple[StripBoundary, TopologyEvent] | None:
-        """A closed hole whose walls meet pinches (one loop left) or splits in two."""
+        """A hole whose walls meet pinches (one loop left) or splits in two (a hole cut by
+        mirrors: the loop cut off is a closed hole, :func:`split_cut_hole`)."""
         for k, hole in enumerate(boundary.holes):
             if not hole.closed:
+                out = split_cut_hole(boundary, k, t, self.merge_distance, floor, h)
+                if out is not None:
+                    return out
                 continue
             found = closed_contact(hole.points, self.merge_distance)
             if found is None:
@@ -1462,9 +1557,10 @@ class MergeOnContact:
             threshold=2.0 * self.rupture_height,
         )
 
-    def _apply(self, sim: Any, new: StripBoundary, event: TopologyEvent) -> bool | str:
-        failed = sim.change_topology(new, event.to_dict())
+    def _apply(self, sim: Any, new: StripBoundary, events: list[TopologyEvent]) -> bool | str:
+        *first, last = events
+        failed = sim.change_topology(new, last.to_dict(), earlier=[e.to_dict() for e in first])
         if failed is not None:
             return failed + "; last good state kept"
-        self.events.append(event)
+        self.events.extend(events)
         return False
