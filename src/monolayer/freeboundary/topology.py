@@ -706,7 +706,15 @@ def split_cut_hole(
         c, e = c - 1, e + 1
     where = 0.5 * (P[i] + P[j])
     loop = np.vstack([P[a + 1 : b], 0.5 * (P[a] + P[b])[None, :]])
-    rest = np.vstack([P[:c], 0.5 * (P[c] + P[e])[None, :], P[e + 1 :]])
+    # the rest runs straight across the mouth of the zipped stretch, its points within
+    # the clearance of the contact dropped (no spike at the mouth: resampled, a spike
+    # swings towards the loop, 0.014 from it on the Fig. 0 run at t = 206.6)
+    head, tail = P[:c], P[e + 1 :]
+    head = head[: len(head) - _leading(np.linalg.norm(head[::-1] - where, axis=1) < clearance)]
+    tail = tail[_leading(np.linalg.norm(tail - where, axis=1) < clearance) :]
+    if len(head) < 2 or len(tail) < 2:
+        return None  # (the contact is next to an end of the hole: left to the mirror checks)
+    rest = np.vstack([head, tail])
     if clearance > 0 and len(loop) >= 3:  # a bridge of tissue between the two
         loop = _clear(loop, np.vstack([rest, where[None, :]]), clearance)
     kept = []
@@ -1365,7 +1373,8 @@ class MergeOnContact:
         mirrors: the loop cut off is a closed hole, :func:`split_cut_hole`)."""
         for k, hole in enumerate(boundary.holes):
             if not hole.closed:
-                out = split_cut_hole(boundary, k, t, self.merge_distance, floor, h)
+                # (a bridge 1.5 h_edge wide: wider than the distance at which holes merge)
+                out = split_cut_hole(boundary, k, t, self.merge_distance, floor, 1.5 * h)
                 if out is not None:
                     return out
                 continue
