@@ -17,6 +17,7 @@ from monolayer.freeboundary.topology import (
     StripBoundary,
     hole_mirrors,
     is_corner_hole,
+    open_cut_hole,
     strip_boundary_problem,
 )
 from monolayer.parameters import Parameters
@@ -254,8 +255,12 @@ def test_a_hole_cut_by_a_mirror_opens_to_the_outside_at_the_mirror() -> None:
     bump = np.where(th > 0, 0.53 * np.exp(-(((x - 1.0) / 0.2) ** 2)), 0.0)
     pts = np.column_stack([x, 1.0 + 0.6 * np.sin(th) + bump])
     hole = BoundaryCurve(pts, hole_mirrors(pts, np.pi))
-    out = MergeOnContact()._reaching_sheets(StripBoundary(edge, (hole,)), 1.0, 0.05, 1e-3)
+    boundary = StripBoundary(edge, (hole,))
+    out = open_cut_hole(boundary, 0, 1.0, 0.05, 1e-3)
     assert isinstance(out, str) and "island at a mirror line, not handled" in out
+    # the run goes on meanwhile (it stops only if the tissue between them gets thinner
+    # than the solver takes)
+    assert MergeOnContact()._reaching_sheets(boundary, 1.0, 0.05, 1e-3) is None
 
 
 def test_a_closed_hole_meeting_a_hole_cut_by_a_mirror_merges_into_it() -> None:
@@ -420,4 +425,24 @@ def test_a_change_that_leaves_a_wall_thinner_than_the_mesh_is_followed_in_the_sa
         "hole opened to the outside",
     ]
     assert not new.holes and new.edge.ends == ("bottom", "right")
+    assert strip_boundary_problem(new, 0.05) is None
+
+
+def test_a_hole_cut_by_the_midline_reaching_the_edge_splits_the_sheet() -> None:
+    """A hole cut by the midline whose top comes within 0.02 of the edge: the sheet is cut
+    through there, into a piece either side, each ending on the midline at the hole."""
+    edge = EdgeCurve.cosine(1.0, 0.0, mean=2.0)
+    th = np.linspace(np.pi, 0.0, 200)
+    pts = np.column_stack([1.5 + 0.5 * np.cos(th), 1.98 * np.sin(th)])
+    hole = BoundaryCurve(pts, hole_mirrors(pts, np.pi))
+    boundary = StripBoundary(edge, (hole,))
+    tissue = abs(signed_area(edge.tissue_polygon())) - boundary.hole_areas()[0]
+    new, event = MergeOnContact()._reaching_sheets(boundary, 1.0, 0.05, 1e-3)
+    assert event.kind == "sheet split through a hole cut by the midline"
+    assert event.x == pytest.approx(1.5, abs=0.01)
+    assert not new.holes
+    assert [s.ends for s in new.sheets] == [("left", "bottom"), ("bottom", "right")]
+    assert new.sheets[0].points[-1, 0] == pytest.approx(1.0, abs=1e-6)
+    assert new.sheets[1].points[0, 0] == pytest.approx(2.0, abs=1e-6)
+    assert 0 < tissue - new.piece_areas().sum() < 0.1 * 0.05  # the thin tissue above it
     assert strip_boundary_problem(new, 0.05) is None

@@ -839,7 +839,7 @@ def hole_at_mirror(
         kind = f"hole cut by the mirror {line_name}"
     else:
         if line not in hole.mirrors:  # type: ignore[operator]
-            return f"a hole cut by a mirror reached the mirror {line_name} (not handled)"
+            return _hole_round_corner(boundary, index, line_name, i, reach, t, area_floor)
         a = b = i
         while a - 1 > 0 and d[a - 1] < 0.5 * reach:
             a -= 1
@@ -906,6 +906,63 @@ def island_at_midline(
     return boundary.with_sheets((*boundary.sheets, piece), islands=islands), event
 
 
+def _hole_round_corner(
+    boundary: StripBoundary,
+    index: int,
+    line_name: str,
+    i: int,
+    reach: float,
+    t: float,
+    area_floor: float,
+) -> tuple[StripBoundary, TopologyEvent] | str:
+    """:func:`hole_at_mirror` of a hole cut by one mirror line that reaches another next
+    to the corner they meet at: the thin tissue between the hole and the second line tears
+    (the stretch of the hole's edge within ``reach/2`` of it goes), and the hole becomes a
+    corner hole. The part of its old edge between the contact and its end nearer the corner
+    bounded, with the two lines, a sliver of tissue in the corner, now cut off: below
+    ``area_floor`` it goes (it becomes part of the hole); a larger piece cut off is not
+    handled."""
+    hole = boundary.holes[index]
+    line = _mirror_lines(boundary.width)[line_name]
+    n, c = np.array(line[:2]), line[2]
+    P = hole.points
+    d = P @ n - c
+    a = b = i
+    while a - 1 > 0 and d[a - 1] < 0.5 * reach:
+        a -= 1
+    while b + 1 < len(P) - 1 and d[b + 1] < 0.5 * reach:
+        b += 1
+
+    def onto(q: NDArray[np.float64]) -> NDArray[np.float64]:
+        return q - (float(q @ n) - c) * n
+
+    first, last = P[:a], P[b + 1 :]
+    parts = []
+    if len(first) >= 2:
+        pts = np.vstack([first, onto(first[-1])[None, :]])
+        parts.append(BoundaryCurve(pts, (hole.mirrors[0], line)))  # type: ignore[index]
+    if len(last) >= 2:
+        pts = np.vstack([onto(last[0])[None, :], last])
+        parts.append(BoundaryCurve(pts, (line, hole.mirrors[1])))  # type: ignore[index]
+    if not parts:
+        return f"a hole cut by a mirror reached the mirror {line_name}: nothing left of it"
+    areas = [abs(signed_area(p.polygon())) for p in parts]
+    k = int(np.argmax(areas))
+    corner = parts[k]
+    sliver = sum(areas) - areas[k]
+    if sliver >= area_floor:
+        return (
+            f"a hole cut by a mirror reached the mirror {line_name}: it would cut off "
+            f"{sliver:.3g} of tissue in the corner (not handled)"
+        )
+    where = onto(P[i])
+    detail = {"distance": float(d[i]), "area": areas[k], "cut_off": float(sliver)}
+    holes = boundary.holes[:index] + (corner,) + boundary.holes[index + 1 :]
+    kind = f"hole reached the mirror {line_name} at the corner"
+    event = TopologyEvent(t, kind, float(where[0]), float(where[1]), detail)
+    return boundary.with_sheets(boundary.sheets, holes=holes), event
+
+
 def _end_name(line: Any, width: float) -> str:
     """The name of a sheet edge's end (``left``, ``right``, ``bottom``) on a mirror line."""
     lines = _mirror_lines(width).values()
@@ -957,6 +1014,8 @@ def open_cut_hole(
         if len(keep_h) and len(keep_e):
             new = np.vstack([keep_e, keep_h[::-1]])
             sides.append((cut_off, new, (sheet.ends[0], start_line)))
+    if not sides and start_line == end_line == "bottom":
+        return _split_through_hole(boundary, index, piece, e, m, where, far_e, far_h, d[e], t)
     if not sides:
         return "a hole cut by a mirror reached the edge away from the mirror (not handled)"
     area, cut_off, new, ends = min(
@@ -974,6 +1033,54 @@ def open_cut_hole(
     holes = boundary.holes[:index] + boundary.holes[index + 1 :]
     detail = {"distance": float(d[e]), "area": abs(signed_area(hole.polygon())), "cut_off": area}
     event = TopologyEvent(t, "hole opened to the outside", float(where[0]), float(where[1]), detail)
+    return boundary.with_sheets(tuple(sheets), holes=holes), event
+
+
+def _split_through_hole(
+    boundary: StripBoundary,
+    index: int,
+    piece: int,
+    e: int,
+    m: int,
+    where: NDArray[np.float64],
+    far_e: NDArray[np.bool_],
+    far_h: NDArray[np.bool_],
+    distance: float,
+    t: float,
+) -> tuple[StripBoundary, TopologyEvent] | str:
+    """:func:`open_cut_hole` of a hole cut by the midline that broke through to the edge
+    of the sheet above it: the sheet is cut through there. The edge to the contact and the
+    hole's wall down to the midline on that side bound one piece, the hole's other wall and
+    the rest of the edge the other (points within the clearance of the contact dropped:
+    ``far_e``, ``far_h``)."""
+    hole, sheet = boundary.holes[index], boundary.sheets[piece]
+    E, H, W = sheet.points, hole.points, boundary.width
+    # the hole runs clockwise between its ends on y = 0; the one at its start is the
+    # nearer x = 0 when its polygon is clockwise
+    start_left = float(H[0, 0]) < float(H[-1, 0])
+    left_wall, right_wall = (H[: m + 1], H[m:]) if start_left else (H[m:][::-1], H[: m + 1][::-1])
+    left_wall = left_wall[far_h[: m + 1] if start_left else far_h[m:][::-1]]
+    right_wall = right_wall[far_h[m:] if start_left else far_h[: m + 1][::-1]]
+    head, tail = E[: e + 1][far_e[: e + 1]], E[e:][far_e[e:]]
+    if min(len(left_wall), len(right_wall), len(head), len(tail)) < 2:
+        return "a hole cut by the midline reached the edge next to its end (not handled)"
+    left = np.vstack([head, left_wall[::-1]])
+    right = np.vstack([right_wall[::-1], tail])
+    try:
+        pieces = (
+            EdgeCurve(left, W, (sheet.ends[0], "bottom")),
+            EdgeCurve(right, W, ("bottom", sheet.ends[1])),
+        )
+    except ValueError as exc:
+        return f"splitting the sheet through a hole cut by the midline failed: {exc}"
+    if any(p.self_intersects() for p in pieces):
+        return "splitting the sheet through a hole cut by the midline made an edge cross itself"
+    sheets = list(boundary.sheets)
+    sheets[piece : piece + 1] = pieces
+    holes = boundary.holes[:index] + boundary.holes[index + 1 :]
+    detail = {"distance": float(distance), "area": abs(signed_area(hole.polygon()))}
+    kind = "sheet split through a hole cut by the midline"
+    event = TopologyEvent(t, kind, float(where[0]), float(where[1]), detail)
     return boundary.with_sheets(tuple(sheets), holes=holes), event
 
 
@@ -1230,6 +1337,21 @@ def strip_boundary_problem(boundary: StripBoundary, h_edge: float) -> str | None
     return None
 
 
+def _refused(boundary: StripBoundary, h_edge: float) -> str | None:
+    """Why the solver would refuse the domain: :func:`strip_boundary_problem` of its edges
+    as they are and as the remeshing resamples them (closer walls can come closer)."""
+    from monolayer.freeboundary.remeshing import MAX_TURN, REFINE, SPACINGS
+
+    problem = strip_boundary_problem(boundary, h_edge)
+    if problem is not None:
+        return problem
+    try:
+        fine = boundary.resampled(spacing=SPACINGS[0] * h_edge, max_turn=MAX_TURN, refine=REFINE)
+    except ValueError as exc:
+        return str(exc)
+    return strip_boundary_problem(fine, h_edge)
+
+
 def hole_area_floor(h_edge: float) -> float:
     """A hole smaller than this closes (removed): four edge elements square."""
     return (2.0 * h_edge) ** 2
@@ -1319,7 +1441,7 @@ class MergeOnContact:
         # thinner than the mesh resolves: the Fig. 0 run's finger reaching x = 0 at
         # t = 204.9): the changes that follow from it are made in the same step
         for _ in range(CASCADE):
-            if strip_boundary_problem(new, h) is None:
+            if _refused(new, h) is None:
                 break
             follow = self._first_change(new, t, h, floor)
             if follow is None or isinstance(follow, str):
@@ -1483,6 +1605,8 @@ class MergeOnContact:
                         out = open_hole(boundary, k, t, clearance=h, island=island, piece=piece)
                     else:
                         out = open_cut_hole(boundary, k, t, h, floor, piece=piece)
+                        if isinstance(out, str) and "not handled" in out:
+                            continue  # (the run goes on while the tissue between them lasts)
                     name = f"island{k + 1}" if island else f"hole{k + 1}"
                     return f"{name} at t = {t:.6g}: {out}" if isinstance(out, str) else out
         return None
