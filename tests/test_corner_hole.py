@@ -446,3 +446,22 @@ def test_a_hole_cut_by_the_midline_reaching_the_edge_splits_the_sheet() -> None:
     assert new.sheets[1].points[0, 0] == pytest.approx(2.0, abs=1e-6)
     assert 0 < tissue - new.piece_areas().sum() < 0.1 * 0.05  # the thin tissue above it
     assert strip_boundary_problem(new, 0.05) is None
+
+
+def test_a_pointed_hole_reaching_the_midline_leaves_ends_apart() -> None:
+    """A teardrop hole whose tip comes within 0.005 of y = 0: cut by the midline, its ends
+    there more than 0.5 h_edge apart (widened while the walls stay low: no cusp of tissue
+    between them at the tip)."""
+    s = np.linspace(0, 2 * np.pi, 240, endpoint=False)
+    # a teardrop with its point at the bottom (s = 0), 0.005 above the midline
+    x = 2.0 + 0.3 * np.sin(s) * np.sin(s / 2) ** 2
+    hole = BoundaryCurve(np.column_stack([x, 0.005 + 0.5 * (1 - np.cos(s))]), None)
+    edge = EdgeCurve.cosine(1.0, 0.0, mean=3.0)
+    boundary = StripBoundary(edge, (hole,))
+    new, event = MergeOnContact()._holes_at_mirrors(boundary, 1.0, 0.05, 1e-3)
+    assert event.kind == "hole cut by the mirror y = 0"
+    (cut,) = new.holes
+    assert abs(cut.points[0, 0] - cut.points[-1, 0]) > 0.5 * 0.05
+    assert strip_boundary_problem(new, 0.05) is None
+    d = Discretisation(edge, PARAMS, MeshSpec(0.05, 0.2), holes=new.holes)
+    assert d.area() == pytest.approx(3 * np.pi - new.hole_areas()[0], rel=1e-3)

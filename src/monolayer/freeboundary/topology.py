@@ -832,6 +832,18 @@ def hole_at_mirror(
             a -= 1
         while (b - a) < m - 3 and d[(b + 1) % m] < 0.5 * reach:
             b += 1
+        # the ends a clearance apart, widened where the wall stays low: a pointed hole
+        # whose tip reached the line left ends 0.001 apart and a cusp of tissue between
+        # its walls (the Fig. 0 run at t = 142.5: the step size collapsed)
+        while (b - a) < m - 4 and np.linalg.norm(
+            onto(P[(a - 1) % m]) - onto(P[(b + 1) % m])
+        ) < clearance:
+            if min(d[(a - 1) % m], d[(b + 1) % m]) >= 2.0 * clearance:
+                break
+            if d[(a - 1) % m] <= d[(b + 1) % m]:
+                a -= 1
+            else:
+                b += 1
         rest = P[[(b + 1 + k) % m for k in range(m - (b - a + 1))]]
         if len(rest) >= 1:
             pts = np.vstack([onto(rest[0])[None, :], rest, onto(rest[-1])[None, :]])
