@@ -465,3 +465,23 @@ def test_a_pointed_hole_reaching_the_midline_leaves_ends_apart() -> None:
     assert strip_boundary_problem(new, 0.05) is None
     d = Discretisation(edge, PARAMS, MeshSpec(0.05, 0.2), holes=new.holes)
     assert d.area() == pytest.approx(3 * np.pi - new.hole_areas()[0], rel=1e-3)
+
+
+def test_a_hole_whose_mouth_on_the_midline_closes_is_a_closed_hole_again() -> None:
+    """A teardrop hole cut by the midline whose two ends there are 8e-4 apart: the tissue
+    either side of its mouth meets its mirror image and the hole is closed again, clear
+    of the midline."""
+    s = np.linspace(0.02, 2 * np.pi - 0.02, 240)
+    x = 2.0 + 0.3 * np.sin(s) * np.sin(s / 2) ** 2
+    pts = np.column_stack([x, 0.5 * (1 - np.cos(s))])
+    pts[[0, -1], 1] = 0.0
+    hole = BoundaryCurve(pts, hole_mirrors(pts, np.pi))
+    assert hole.mirrors == ((0.0, 1.0, 0.0), (0.0, 1.0, 0.0))
+    assert abs(pts[0, 0] - pts[-1, 0]) < 1e-3
+    boundary = StripBoundary(EdgeCurve.cosine(1.0, 0.0, mean=3.0), (hole,))
+    new, event = MergeOnContact()._hole_walls(boundary, 1.0, 0.05, 1e-3)
+    assert event.kind == "hole closed off the mirror"
+    (closed,) = new.holes
+    assert closed.closed and np.min(closed.points[:, 1]) > 0.02
+    assert strip_boundary_problem(new, 0.05) is None
+    assert MergeOnContact()._holes_at_mirrors(new, 1.0, 0.05, 1e-3) is None

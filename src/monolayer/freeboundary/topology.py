@@ -658,6 +658,33 @@ def closed_contact(
     return int(i[k]), int(j[k]), float(d[k])
 
 
+def close_off_cut_hole(
+    boundary: StripBoundary, index: int, t: float, h_edge: float
+) -> tuple[StripBoundary, TopologyEvent] | None:
+    """The domain after the mouth of hole ``index`` on its mirror line closed, or ``None``
+    if it is open: a hole cut by one line whose two ends on it came closer than
+    ``h_edge/2`` (the tissue either side of the mouth meets its mirror image) is a closed
+    hole again, its points within ``h_edge`` of the mouth dropped (so that it does not reach
+    the line at once). On the Fig. 0 run at t = 143.6 the gap left between two pieces that
+    rejoined had its ends 8e-4 apart on the midline and its walls crossed in every step."""
+    hole = boundary.holes[index]
+    if hole.closed or hole.mirrors[0] != hole.mirrors[1]:  # type: ignore[index]
+        return None
+    P = hole.points
+    gap = float(np.linalg.norm(P[0] - P[-1]))
+    if gap >= 0.5 * h_edge:
+        return None
+    mouth = 0.5 * (P[0] + P[-1])
+    loop = P[np.linalg.norm(P - mouth, axis=1) >= h_edge]
+    if len(loop) < 6 or loop_crossings(loop):
+        return None
+    closed = BoundaryCurve(loop, None)
+    holes = boundary.holes[:index] + (closed,) + boundary.holes[index + 1 :]
+    detail = {"distance": gap, "area": abs(signed_area(loop))}
+    event = TopologyEvent(t, "hole closed off the mirror", float(mouth[0]), float(mouth[1]), detail)
+    return boundary.with_sheets(boundary.sheets, holes=holes), event
+
+
 def open_contact(
     points: NDArray[np.float64], reach_spacings: float, arc_ratio: float = 3.0
 ) -> tuple[int, int, float] | None:
@@ -1507,6 +1534,9 @@ class MergeOnContact:
         mirrors: the loop cut off is a closed hole, :func:`split_cut_hole`)."""
         for k, hole in enumerate(boundary.holes):
             if not hole.closed:
+                out = close_off_cut_hole(boundary, k, t, h)
+                if out is not None:
+                    return out
                 # (a bridge 1.5 h_edge wide: wider than the distance at which holes merge)
                 out = split_cut_hole(boundary, k, t, self.merge_distance, floor, 1.5 * h)
                 if out is not None:
