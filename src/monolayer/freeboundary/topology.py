@@ -1403,7 +1403,7 @@ def hole_area_floor(h_edge: float) -> float:
 OPEN_DISTANCE = 0.75
 
 #: Changes that follow from a change in the same step, at most (a domain the solver refuses).
-CASCADE = 3
+CASCADE = 6
 
 #: Contacts of the outer edge that a merge resolves.
 MERGEABLE = (
