@@ -1053,7 +1053,8 @@ def open_cut_hole(
         if len(keep_h) and len(keep_e):
             new = np.vstack([keep_e, keep_h[::-1]])
             sides.append((cut_off, new, (sheet.ends[0], start_line)))
-    if not sides and start_line == end_line == "bottom":
+    small = [sd for sd in sides if len(sd[0]) < 3 or abs(signed_area(sd[0])) < area_floor]
+    if not small and start_line == end_line == "bottom":
         return _split_through_hole(boundary, index, piece, e, m, where, far_e, far_h, d[e], t)
     if not sides:
         return "a hole cut by a mirror reached the edge away from the mirror (not handled)"
@@ -1480,9 +1481,14 @@ class MergeOnContact:
         # thinner than the mesh resolves: the Fig. 0 run's finger reaching x = 0 at
         # t = 204.9): the changes that follow from it are made in the same step
         for _ in range(CASCADE):
-            if _refused(new, h) is None:
+            refused = _refused(new, h)
+            if refused is None:
                 break
-            follow = self._first_change(new, t, h, floor)
+            follow = None
+            if "touches the outer edge" in refused:  # (closer once resampled: open it now)
+                follow = self._reaching_sheets(new, t, h, floor, distance=2.0)
+            if follow is None or isinstance(follow, str):
+                follow = self._first_change(new, t, h, floor)
             if follow is None or isinstance(follow, str):
                 break
             new, event = follow
@@ -1629,7 +1635,12 @@ class MergeOnContact:
         return None
 
     def _reaching_sheets(
-        self, boundary: StripBoundary, t: float, h: float, floor: float
+        self,
+        boundary: StripBoundary,
+        t: float,
+        h: float,
+        floor: float,
+        distance: float = OPEN_DISTANCE,
     ) -> tuple[StripBoundary, TopologyEvent] | str | None:
         """A hole or island within ``OPEN_DISTANCE h`` of a piece's edge opens or rejoins
         (:func:`open_hole`; :func:`open_cut_hole` for a hole cut by mirror lines)."""
@@ -1642,7 +1653,7 @@ class MergeOnContact:
         for island, curves in ((False, boundary.holes), (True, boundary.islands)):
             for k, c in enumerate(curves):
                 piece, gap = nearest(c.points)
-                if gap < OPEN_DISTANCE * h:
+                if gap < distance * h:
                     if island or c.closed:
                         out = open_hole(boundary, k, t, clearance=h, island=island, piece=piece)
                     else:
