@@ -58,7 +58,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
-from monolayer.freeboundary.curves import BoundaryCurve, loop_crossings, signed_area
+from monolayer.freeboundary.curves import BoundaryCurve, _onto_line, loop_crossings, signed_area
 from monolayer.freeboundary.edge import EdgeCurve
 
 __all__ = [
@@ -639,18 +639,25 @@ def closed_contact(
     """The closest pair ``(i, j, d)`` of non-neighbouring points of a closed curve closer
     than ``reach_spacings`` local spacings (periodic arc separation above ``arc_ratio d``
     and four spacings), or ``None``."""
-    loop = np.asarray(points, dtype=float)
-    seg = np.linalg.norm(np.diff(np.vstack([loop, loop[:1]]), axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg[:-1])])
-    length = float(seg.sum())
+    return _closest_contact(points, reach_spacings, arc_ratio, periodic=True)
+
+
+def _closest_contact(
+    points: NDArray[np.float64], reach_spacings: float, arc_ratio: float, periodic: bool
+) -> tuple[int, int, float] | None:
+    """:func:`closed_contact` (``periodic``) or :func:`open_contact`."""
+    P = np.asarray(points, dtype=float)
+    seg = np.linalg.norm(np.diff(np.vstack([P, P[:1]]) if periodic else P, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg[:-1] if periodic else seg)])
     spacing = float(np.median(seg))
-    reach = reach_spacings * spacing
-    pairs = cKDTree(loop).query_pairs(reach, output_type="ndarray")
+    pairs = cKDTree(P).query_pairs(reach_spacings * spacing, output_type="ndarray")
     if not len(pairs):
         return None
     i, j = pairs.min(axis=1), pairs.max(axis=1)
-    d = np.linalg.norm(loop[i] - loop[j], axis=1)
-    apart = np.minimum(s[j] - s[i], length - (s[j] - s[i]))
+    d = np.linalg.norm(P[i] - P[j], axis=1)
+    apart = s[j] - s[i]
+    if periodic:
+        apart = np.minimum(apart, float(seg.sum()) - apart)
     ok = apart > np.maximum(arc_ratio * d, 4.0 * spacing)
     if not np.any(ok):
         return None
@@ -689,20 +696,7 @@ def open_contact(
     points: NDArray[np.float64], reach_spacings: float, arc_ratio: float = 3.0
 ) -> tuple[int, int, float] | None:
     """:func:`closed_contact` of an open curve (the arc separation along it)."""
-    P = np.asarray(points, dtype=float)
-    seg = np.linalg.norm(np.diff(P, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    spacing = float(np.median(seg))
-    pairs = cKDTree(P).query_pairs(reach_spacings * spacing, output_type="ndarray")
-    if not len(pairs):
-        return None
-    i, j = pairs.min(axis=1), pairs.max(axis=1)
-    d = np.linalg.norm(P[i] - P[j], axis=1)
-    ok = (s[j] - s[i]) > np.maximum(arc_ratio * d, 4.0 * spacing)
-    if not np.any(ok):
-        return None
-    k = int(np.flatnonzero(ok)[np.argmin(d[ok])])
-    return int(i[k]), int(j[k]), float(d[k])
+    return _closest_contact(points, reach_spacings, arc_ratio, periodic=False)
 
 
 def split_cut_hole(
@@ -850,7 +844,7 @@ def hole_at_mirror(
     m = len(P)
 
     def onto(q: NDArray[np.float64]) -> NDArray[np.float64]:
-        return q - (float(q @ n) - c) * n
+        return _onto_line(q, n, c)
 
     parts: list[BoundaryCurve] = []
     if hole.closed:
@@ -973,7 +967,7 @@ def _hole_round_corner(
         b += 1
 
     def onto(q: NDArray[np.float64]) -> NDArray[np.float64]:
-        return q - (float(q @ n) - c) * n
+        return _onto_line(q, n, c)
 
     first, last = P[:a], P[b + 1 :]
     parts = []
@@ -1229,8 +1223,7 @@ def _merge_into_cut_hole(
     where = 0.5 * (P[i] + Q[j])
     far_p = np.linalg.norm(P - where, axis=1) >= clearance
     head, tail = P[:i][far_p[:i]], P[i:][far_p[i:]]
-    ring = np.roll(Q, -j, axis=0)
-    ring = ring[np.linalg.norm(ring - where, axis=1) >= clearance]
+    ring = _ring_from(Q, j, where, clearance)
     if len(head) < 1 or len(tail) < 1 or len(ring) < 3:
         return "the hole cut by a mirror met another next to its end (not handled)"
     merged = BoundaryCurve(np.vstack([head, ring, tail]), A.mirrors)
@@ -1240,6 +1233,15 @@ def _merge_into_cut_hole(
     detail = {"distance": float(d[i]), "area": abs(signed_area(merged.polygon()))}
     event = TopologyEvent(t, "holes merged", float(where[0]), float(where[1]), detail)
     return boundary.with_sheets(boundary.sheets, holes=(*holes, merged)), event
+
+
+def _ring_from(
+    loop: NDArray[np.float64], m: int, where: NDArray[np.float64], clearance: float
+) -> NDArray[np.float64]:
+    """The closed curve ``loop`` from its point ``m`` round, without its points within
+    ``clearance`` of ``where`` (from just after a contact to just before it)."""
+    ring = np.roll(loop, -m, axis=0)
+    return ring[np.linalg.norm(ring - where, axis=1) >= clearance]
 
 
 def merge_islands(
@@ -1254,12 +1256,7 @@ def merge_islands(
     i = int(np.argmin(d))
     j = int(k[i])
     where = 0.5 * (P[i] + Q[j])
-
-    def round_from_gap(loop: NDArray[np.float64], m: int) -> NDArray[np.float64]:
-        ring = np.roll(loop, -m, axis=0)
-        return ring[np.linalg.norm(ring - where, axis=1) >= clearance]
-
-    merged = np.vstack([round_from_gap(P, i), round_from_gap(Q, j)])
+    merged = np.vstack([_ring_from(P, i, where, clearance), _ring_from(Q, j, where, clearance)])
     if len(merged) < 6 or loop_crossings(merged):
         return "the islands that touch could not be merged"
     islands = [c for n, c in enumerate(boundary.islands) if n not in (a, b)]
@@ -1283,8 +1280,7 @@ def island_joins_hole(
     i = int(np.argmin(d))
     j = int(k[i])
     where = 0.5 * (P[i] + Q[j])
-    ring = np.roll(Q, -j, axis=0)
-    ring = ring[np.linalg.norm(ring - where, axis=1) >= clearance]
+    ring = _ring_from(Q, j, where, clearance)
     far_p = np.linalg.norm(P - where, axis=1) >= clearance
     if H.closed:
         rolled = np.roll(P, -i, axis=0)
