@@ -20,6 +20,7 @@ from __future__ import annotations
 import hashlib
 import json
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -320,6 +321,13 @@ def _sample_fields(sim: Any) -> dict[str, NDArray[np.float64]]:
     return {k: np.array(v, dtype=float) for k, v in out.items()}
 
 
+class _Grab:
+    """A writer calling ``func(sim)`` (the snapshot sampler of :func:`run_simulation`)."""
+
+    def __init__(self, func: Callable[[Any], None]) -> None:
+        self.write = func
+
+
 def run_simulation(spec: RunSpec) -> RunRecord:
     """Run one free-boundary simulation; never raises for a failed or impossible run.
 
@@ -351,7 +359,10 @@ def run_simulation(spec: RunSpec) -> RunRecord:
         sim = Simulation.from_config(
             spec.config(), contact=False if spec.contact == "off" else None
         )
-        sim.add_callback("figure-fields", grab)
+        if snaps.size:  # a writer: the integrator lands on its times (fields are solved there)
+            from monolayer.freeboundary.schedules import AtOutputTimes
+
+            sim.add_writer("figure-fields", _Grab(grab), AtOutputTimes(snaps))
         outs = np.union1d(spec.output_times, snaps[(snaps > 0) & (snaps <= spec.t_end)])
         res = sim.run(spec.t_end, output_times=outs)
     except Exception as exc:  # noqa: BLE001 - reported on the panel, never fatal

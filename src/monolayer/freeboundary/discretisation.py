@@ -250,8 +250,11 @@ class Discretisation:
         loops = [h.loop() if h.closed else h.points for h in (*curve.holes, *curve.islands)]
         return [*(e.points for e in curve.sheets), *loops]
 
-    def normal_speed(self) -> NDArray[np.float64]:
-        """:math:`u\\cdot n` at the ordered edge points (fields must be solved)."""
+    def normal_speed(self, rate: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+        """:math:`u\\cdot n` at the ordered edge points: of the solved fields, or the normal
+        component of a state ``rate`` (an interpolated one, at an output time between steps)."""
+        if rate is not None:
+            return self.motion.normal_rate(rate)
         return self.motion.edge_values(self._un)
 
     def area(self) -> float:

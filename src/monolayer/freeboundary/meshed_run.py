@@ -41,6 +41,7 @@ from monolayer.freeboundary.shaped import (
     shaped_diagnostics,
     shaped_error_scale,
 )
+from monolayer.freeboundary.stepping import hermite_interpolant
 from monolayer.freeboundary.topology import StripBoundary, strip_boundary_problem
 
 if TYPE_CHECKING:
@@ -110,14 +111,15 @@ class MeshedRun:
         """The diagnostics this run records (with ``dt``) and their descriptions."""
         return dict(SHAPED_DIAGNOSTICS if self.shaped else DIAGNOSTICS)
 
-    def diagnostics(self) -> dict[str, float]:
+    def diagnostics(self, rate: NDArray[np.float64] | None = None) -> dict[str, float]:
         """Diagnostics (:data:`DIAGNOSTICS`, or :data:`SHAPED_DIAGNOSTICS` for discs and
-        rings, but ``dt``) of the current (solved) state."""
+        rings, but ``dt``) of the current (solved) state; with ``rate``, of the current
+        geometry with that edge rate (the speeds), without a field solve."""
         d = self._disc
         if self.shaped:
-            return shaped_diagnostics(d, self.state.remeshes)  # type: ignore[arg-type]
+            return shaped_diagnostics(d, self.state.remeshes, rate)  # type: ignore[arg-type]
         pts = d.edge_points()
-        un = d.normal_speed()
+        un = d.normal_speed(rate)
         area = d.area()
         curve = d.edge_curve()
         split = isinstance(curve, StripBoundary)
@@ -333,6 +335,33 @@ class MeshedRun:
             st.out_rows.append(row)
             if outs is not None:
                 st.edges[float(st.t)] = self._disc.edge_curve().points
+
+    def _record_between(
+        self, t_old: float, y_old: NDArray[np.float64], f_old: NDArray[np.float64], dt: float
+    ) -> None:
+        """Record the output times strictly inside the step just accepted (from ``t_old``,
+        ``y_old`` with rate ``f_old`` to the current state) off its cubic Hermite
+        interpolant: geometry at the interpolated state, speeds from the interpolated rate."""
+        st, outs = self.state, self._outs
+        if outs is None:
+            return
+        times = outs.times
+        inside = (times > t_old * (1 + 1e-13) + 1e-14) & (times < st.t)
+        tol = 1e-12 * max(1.0, abs(st.t))  # (an output time at the step's end is its own)
+        times = [float(t) for t in times[inside] if abs(t - st.t) > tol]
+        if not times or st.f is None:
+            return
+        d = self._disc
+        solved = d._solved == d._moves  # the fields are those of the accepted state
+        for t_out in times:
+            y, rate = hermite_interpolant(y_old, f_old, st.y, st.f, dt, (t_out - t_old) / dt)
+            d.set_state(y, check=False)
+            row = {"t": float(t_out), "dt": dt, **self.diagnostics(rate)}
+            st.out_rows.append(row)
+            st.edges[float(t_out)] = d.edge_curve().points
+        d.set_state(st.y, check=False)  # back to the accepted state
+        if solved:  # (the interpolation solved nothing: its fields are still current)
+            d._solved = d._moves
 
     def _remesh_if_needed(self) -> tuple[int, str] | None:
         """Remesh when the mesh needs it; a failure stops the run (``(status, message)``)."""

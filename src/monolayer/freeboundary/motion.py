@@ -126,6 +126,19 @@ class ALEMotion:
             rate[ix], rate[iy] = along * tx, along * ty
         return rate
 
+    def normal_rate(
+        self, rate: NDArray[np.float64], name: str | None = None
+    ) -> NDArray[np.float64]:
+        r""":math:`\dot{\mathbf d}\cdot\mathbf n` of a state rate at the ordered sample points
+        of a free edge (default: the first). By the kinematic condition this is the edge's
+        normal speed :math:`u\cdot n`, whatever the nodes' tangential motion."""
+        import ngsolve as ngs
+
+        arr = self.rate_gf.vec.FV().NumPy()
+        arr[:] = 0.0
+        arr[self.state_index] = rate
+        return self.edge_values(ngs.InnerProduct(self.rate_gf, ngs.specialcf.normal(2)), name)
+
     # --- state <-> values at the edge's sample points ---------------------------------------
     def sample_values(self, state: NDArray[np.float64]) -> NDArray[np.float64]:
         """The edge field of a state vector (a displacement or a rate) at the ordered sample

@@ -314,7 +314,12 @@ class ShapedDiscretisation(Discretisation):
         """All free edges' points (vertices and midpoints), packed as :class:`Boundary`."""
         return self.edge_curve().points
 
-    def normal_speed(self) -> NDArray[np.float64]:
+    def normal_speed(self, rate: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+        """:math:`u\\cdot n` on every free edge: of the solved fields, or of a state ``rate``."""
+        if rate is not None:
+            return np.concatenate(
+                [self.motion.normal_rate(rate, name) for name in self.layout.free]
+            )
         return np.concatenate(
             [self.motion.edge_values(self._un, name) for name in self.layout.free]
         )
@@ -369,13 +374,16 @@ def _crossing(a: NDArray[np.float64], b: NDArray[np.float64]) -> bool:
     return False
 
 
-def shaped_diagnostics(disc: ShapedDiscretisation, remeshes: int) -> dict[str, float]:
-    """The :data:`SHAPED_DIAGNOSTICS` (but ``dt``) of the current (solved) state."""
+def shaped_diagnostics(
+    disc: ShapedDiscretisation, remeshes: int, rate: NDArray[np.float64] | None = None
+) -> dict[str, float]:
+    """The :data:`SHAPED_DIAGNOSTICS` (but ``dt``) of the current (solved) state, or of the
+    current geometry with the edge rate ``rate`` (an interpolated output)."""
     geometry = disc.geometry
     boundary = disc.edge_curve()
     outer = boundary["edge"]
     base = geometry.m or 1
-    un = disc.normal_speed()
+    un = disc.normal_speed(rate)
     return {
         "R_mean": mean_radius(outer),
         "R_in_mean": mean_radius(boundary["hole"]) if "hole" in boundary else float("nan"),

@@ -183,6 +183,12 @@ class Simulation(MeshedRun):
         where the edge is a moderate graph, blending to normal where steep; or pure normal.
         The Lagrangian default is the only one free of grid-scale (odd-even) growth of the
         edge nodes in strongly nonlinear runs (docs/freeboundary.md, *Edge node motion*).
+    interpolate_outputs : bool, optional
+        Read the run's output times (``timeseries``, ``edges``) off each step's cubic
+        Hermite interpolant instead of landing on them (order 4; the speeds from the
+        interpolated edge rate, without a field solve). Default: where the stepper has
+        dense output (``abm4``). Writers and callbacks added to the run still see only
+        accepted steps, and the integrator lands on the times of writers' schedules.
     linear_solver : str
         Solver of the field systems, from
         :data:`~monolayer.freeboundary.equations.LINEAR_SOLVERS` (``[solver] linear``):
@@ -222,6 +228,7 @@ class Simulation(MeshedRun):
         remesh_quality: float = MeshTable.remesh_quality,
         tangential: str = MeshTable.tangential,
         linear_solver: str = SolverTable.linear,
+        interpolate_outputs: bool | None = None,
         max_elements: int = MeshTable.max_elements,
         max_steps: int | None = None,
         wall_time_limit: float | None = None,
@@ -267,6 +274,14 @@ class Simulation(MeshedRun):
         self.remesh_quality = float(remesh_quality)
         self.tangential = tangential
         self.linear_solver = linear_solver
+        dense = bool(getattr(self.stepper, "dense_output", False))
+        if interpolate_outputs and not dense:
+            raise ValueError(
+                f"interpolate_outputs needs a stepper with dense output (abm4), not "
+                f"{self.stepper.name!r}"
+            )
+        #: Whether output times are interpolated within steps (see ``interpolate_outputs``).
+        self.interpolate_outputs = dense if interpolate_outputs is None else interpolate_outputs
         self.max_steps, self.wall_time_limit, self.L1_max = max_steps, wall_time_limit, L1_max
         self.metadata = dict(metadata or {})
         self.max_elements = max_elements
@@ -429,9 +444,11 @@ class Simulation(MeshedRun):
         t_end : float, optional
             Final time (default: the configuration's, for a run made by :meth:`from_config`).
         output_times : array, optional
-            Times at which ``timeseries`` and ``edges`` are recorded; the integrator steps
-            onto them exactly (as onto the times of landing schedules). Default: the
-            configuration's, else every accepted step.
+            Times at which ``timeseries`` and ``edges`` are recorded. With
+            ``interpolate_outputs`` (the default of ``abm4``) they are read off the cubic
+            Hermite interpolant of the step that contains them; otherwise the integrator
+            steps onto them exactly. It always lands on the times of writers' schedules
+            (:meth:`add_writer`). Default: the configuration's, else every accepted step.
         progress : callable, optional
             ``progress(t, t_end)`` after every accepted step (e.g. a tqdm update).
         resume : mapping, optional
@@ -518,7 +535,8 @@ class Simulation(MeshedRun):
         st = self.state
         t_target = self._t_end
         schedules = [schedule for _, schedule in self.writers.values()]
-        for schedule in (self._outs, *schedules):
+        own = () if self.interpolate_outputs else (self._outs,)  # (interpolated: not landed on)
+        for schedule in (*own, *schedules):
             landing = getattr(schedule, "next_time", None)
             t_next = landing(st.t) if callable(landing) else None
             if t_next is not None:
@@ -568,6 +586,7 @@ class Simulation(MeshedRun):
         """Take the step: record, check stops, fire callbacks and writers, remesh if needed."""
         st = self.state
         self._retrying = False
+        t_old, y_old, f_old = st.t, st.y, st.f
         st.t = st.t + dt_try if t_target - st.t - dt_try > 1e-12 else t_target
         st.y = out.y
         if out.f_new is None:
@@ -579,6 +598,8 @@ class Simulation(MeshedRun):
         st.dt = out.dt_next if not clipped else max(out.dt_next, st.dt)
         if not np.all(np.isfinite(st.y)):
             return RunStatus.FAILED, f"NaN in the edge state at t = {st.t:.6g}"
+        if self.interpolate_outputs:
+            self._record_between(t_old, y_old, f_old, dt_try)
         self._record(dt_try)
         self._good = (curve, st.t)  # checked by edge_problem before acceptance
         if self._progress is not None:

@@ -55,6 +55,7 @@ __all__ = [
     "STEPPERS",
     "StepOutcome",
     "get_stepper",
+    "hermite_interpolant",
     "scaled_error",
 ]
 
@@ -75,6 +76,30 @@ def scaled_error(err_vec: Array, sc: float, norm: str = "max") -> float:
     if norm == "rms":
         return float(np.sqrt(np.mean((err_vec / sc) ** 2)))
     raise ValueError(f"unknown error norm {norm!r}; choose one of {ERROR_NORMS}")
+
+
+def hermite_interpolant(
+    y0: Array, f0: Array, y1: Array, f1: Array, h: float, s: float
+) -> tuple[Array, Array]:
+    r"""State and rate at :math:`t_0 + s h` on the cubic Hermite interpolant of a step.
+
+    The cubic through :math:`y_0, y_1` with slopes :math:`f_0 = F(y_0)`, :math:`f_1 = F(y_1)`
+    at the ends of a step of size :math:`h` (:math:`0 \le s \le 1`),
+
+    .. math::
+
+        y(s) = (1 - s)^2 (1 + 2s)\,y_0 + s^2 (3 - 2s)\,y_1
+        + h\,s (1 - s)\big[(1 - s) f_0 - s f_1\big],
+
+    is accurate to :math:`O(h^4)` (the order of ``abm4``) without any further evaluation of
+    :math:`F`; its time derivative is returned as the rate.
+    """
+    w0, w1 = (1 - s) ** 2 * (1 + 2 * s), s * s * (3 - 2 * s)
+    v0, v1 = s * (1 - s) ** 2, -s * s * (1 - s)
+    y = w0 * y0 + w1 * y1 + h * (v0 * f0 + v1 * f1)
+    dw = 6 * s * (1 - s)  # d w1/ds = -d w0/ds
+    rate = dw * (y1 - y0) / h + (1 - s) * (1 - 3 * s) * f0 + s * (3 * s - 2) * f1
+    return y, rate
 
 
 @dataclass
@@ -323,6 +348,11 @@ class AdamsPECE:
         self.max_factor = 2.0
         #: The run loop avoids steps of a fraction of the last before a landing time.
         self.smooth_landing = True
+        #: The run's output times are read off the step's cubic Hermite interpolant
+        #: (:func:`hermite_interpolant`, order 4 like the method) instead of being landed
+        #: on: on Fig. 4(e) its 41 output times otherwise bound the step to 0.79 where
+        #: the error control allows about 1.1.
+        self.dense_output = True
         self._norm = "max"
         self.starter = STEPPERS[starter]()
         self.error_order = self.starter.error_order  # of the first step (its initial size)
