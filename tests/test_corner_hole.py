@@ -15,6 +15,7 @@ from monolayer.freeboundary.mesh import MeshSpec
 from monolayer.freeboundary.topology import (
     MergeOnContact,
     StripBoundary,
+    TopologyEvent,
     hole_mirrors,
     is_corner_hole,
     open_cut_hole,
@@ -485,3 +486,60 @@ def test_a_hole_whose_mouth_on_the_midline_closes_is_a_closed_hole_again() -> No
     assert closed.closed and np.min(closed.points[:, 1]) > 0.02
     assert strip_boundary_problem(new, 0.05) is None
     assert MergeOnContact()._holes_at_mirrors(new, 1.0, 0.05, 1e-3) is None
+
+
+def _finger_towards_the_mirror(gap: float, r: float = 0.06, W: float = 4.0) -> EdgeCurve:
+    """A piece ending on the midline, its wall at x = 1 with a finger of half-thickness
+    ``r`` along y = 3 whose round tip is ``gap`` from the mirror x = 0."""
+    xc = gap + r  # the tip's centre
+    n = int(round((1.0 - xc) / 0.01))
+    wall = np.linspace(1.0, xc, n + 1)
+    th = np.linspace(-np.pi / 2, -3 * np.pi / 2, 21)[1:-1]
+    pts = np.vstack(
+        [
+            np.column_stack([np.ones(120), np.linspace(0.0, 3.0 - r, 120)]),
+            np.column_stack([wall[1:], np.full(n, 3.0 - r)]),
+            np.column_stack([xc + r * np.cos(th), 3.0 + r * np.sin(th)]),
+            np.column_stack([wall[::-1], np.full(n + 1, 3.0 + r)]),
+            np.column_stack([np.ones(20), np.linspace(3.0 + r, 3.5, 21)[1:]]),
+            np.column_stack([np.linspace(1.0, W, 120)[1:], np.full(119, 3.5)]),
+        ]
+    )
+    keep = np.r_[True, np.any(np.diff(pts, axis=0) != 0, axis=1)]
+    return EdgeCurve(pts[keep], W, ("bottom", "right"))
+
+
+class _CrossingMesher(_Sim):
+    """Refuses to mesh the first new domain: its curved edge "crossed a mirror line"."""
+
+    def change_topology(self, new, event, earlier=()):  # noqa: ANN001, ANN201
+        self.changes.append((new, [*earlier, event]))
+        if len(self.changes) == 1:
+            return "meshing the new domain failed: the edge crossed a mirror line"
+        return None
+
+
+def test_a_finger_tip_closer_to_a_mirror_than_the_new_mesh_resolves_meets_it() -> None:
+    """A finger tip 0.06 = 1.2 h_edge from x = 0 (the finger 0.12 thick): no contact at the
+    local spacings of the edge, but the change made when the new mesh cannot be built (its
+    curved edge crossed the mirror) looks for contacts within UNMESHABLE_DISTANCE h_edge
+    and finds the tip's."""
+    from monolayer.freeboundary.topology import UNMESHABLE_DISTANCE
+
+    h = 0.05
+    boundary = StripBoundary(_finger_towards_the_mirror(gap=0.06))
+    merge = MergeOnContact(max_turn=None)  # (the finger's square root is not the point)
+    assert merge._sheet_contacts(boundary, 1.0, h, 1e-3) is None
+    assert UNMESHABLE_DISTANCE * h > 0.06
+    new, event = merge._near_contact(boundary, 1.0, h, 1e-3)
+    assert event.kind == "corner hole cut by the mirrors x = 0 and y = 0"
+    assert event.x == 0.0 and event.y == pytest.approx(3.0, abs=0.01)
+    assert merge._contact_distance is None  # (restored)
+    # a domain whose mesh fails that way: the tip's change follows in the same step
+    assert merge._first_change(boundary, 1.0, h, 1e-3) is None  # (nothing at the spacings)
+    sim = _CrossingMesher(boundary, h)
+    sealed = TopologyEvent(t=1.0, kind="sulcus sealed", x=2.0, y=3.5)  # (as if just made)
+    assert merge._apply(sim, boundary, [sealed]) is False
+    (_, tried), (_, made) = sim.changes
+    assert [e["kind"] for e in tried] == ["sulcus sealed"]
+    assert [e["kind"] for e in made] == ["sulcus sealed", event.kind]

@@ -92,6 +92,7 @@ class MeshedRun:
     _accepted: tuple[Discretisation, RunState] | None
     _q_fresh: float
     _outs: Any  # AtOutputTimes or None
+    _merge_now: Any  # (Simulation._merge_now)
     _wall0: float
     metadata: dict[str, Any]
 
@@ -379,6 +380,10 @@ class MeshedRun:
         try:
             self._remesh()
         except Exception as exc:  # noqa: BLE001 - netgen raises its own NgException
+            # parts of the edge closer than the new mesh resolves: a change of topology
+            changed = self._merge_now(unmeshable=True)
+            if changed is True:
+                return None
             return RunStatus.FAILED, (
                 f"remeshing ({reason}) failed at t = {self.t:.6g}: {exc}; last good state kept"
             )

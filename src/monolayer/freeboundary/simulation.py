@@ -514,18 +514,20 @@ class Simulation(MeshedRun):
             )
         return self._reject(StepOutcome(y_old, None, np.inf, False, 0.5 * dt_try, 0), y_old)
 
-    def _merge_now(self) -> bool | str | None:
+    def _merge_now(self, unmeshable: bool = False) -> bool | str | None:
         """Try the ``[contact] mode = "merge"`` change of topology at the current state (the
         walls are already touching when every step crosses them: a resumed run, or a contact
-        faster than one step). ``True`` if the domain changed, a message if the merge failed,
-        ``None`` if there is no merge condition or nothing to merge."""
+        faster than one step; with ``unmeshable``, the current edge could not be remeshed:
+        :meth:`~monolayer.freeboundary.topology.MergeOnContact.resolve_unmeshable`). ``True``
+        if the domain changed, a message if the merge failed, ``None`` if there is no merge
+        condition or nothing to merge."""
         from monolayer.freeboundary.topology import MergeOnContact
 
         merge = self.stop_conditions.get("contact")
         if not isinstance(merge, MergeOnContact):
             return None
         before = len(self.state.events)
-        out = merge(self)
+        out = merge.resolve_unmeshable(self) if unmeshable else merge(self)
         if isinstance(out, str):
             return out
         return True if len(self.state.events) > before else None

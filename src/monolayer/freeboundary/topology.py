@@ -1402,6 +1402,14 @@ OPEN_DISTANCE = 0.75
 #: Changes that follow from a change in the same step, at most (a domain the solver refuses).
 CASCADE = 6
 
+#: Contact distance, in ``h_edge``, of the contacts looked for when the mesh of the current
+#: edge cannot be rebuilt (:meth:`MergeOnContact.resolve_unmeshable`): parts of the edge
+#: that the contact distance of a compressed edge (local spacings) still keeps apart, but
+#: that the edge resampled at ``h_edge/2`` for the new mesh brings across each other or a
+#: mirror (the Fig. 0 run at t = 212.05: a finger tip 0.03 from x = 0, spacings 0.002-0.003
+#: at the tip).
+UNMESHABLE_DISTANCE = 2.0
+
 #: Contacts of the outer edge that a merge resolves.
 MERGEABLE = (
     "sulcus closing",
@@ -1459,6 +1467,18 @@ class MergeOnContact:
     rupture_height: float = 0.0
     events: list[TopologyEvent] = field(default_factory=list)
     last: Any = None
+    _contact_distance: float | None = field(default=None, repr=False)
+
+    def resolve_unmeshable(self, sim: Any) -> bool | str:
+        """The change of topology of a contact within :data:`UNMESHABLE_DISTANCE` ``h_edge``
+        (an absolute distance instead of local spacings): called when the current edge
+        cannot be remeshed because, resampled, it crosses itself or a mirror line. Returns
+        as :meth:`__call__` does."""
+        self._contact_distance = UNMESHABLE_DISTANCE * float(sim.mesh_spec.h_edge)
+        try:
+            return self(sim)
+        finally:
+            self._contact_distance = None
 
     def __call__(self, sim: Any) -> bool | str:
         h = float(sim.mesh_spec.h_edge)
@@ -1483,6 +1503,9 @@ class MergeOnContact:
             follow = None
             if "touches the outer edge" in refused:  # (closer once resampled: open it now)
                 follow = self._reaching_sheets(new, t, h, floor, distance=2.0)
+            elif "crossed a mirror line" in refused or "intersects itself" in refused:
+                # (an edge closer to a mirror or to itself than its resampling resolves)
+                follow = self._near_contact(new, t, h, floor)
             if follow is None or isinstance(follow, str):
                 follow = self._first_change(new, t, h, floor)
             if follow is None or isinstance(follow, str):
@@ -1692,6 +1715,17 @@ class MergeOnContact:
                 return close_gap_at_midline(boundary, n, t, clearance=h)
         return None
 
+    def _near_contact(
+        self, boundary: StripBoundary, t: float, h: float, floor: float
+    ) -> tuple[StripBoundary, TopologyEvent] | str | None:
+        """:meth:`_sheet_contacts` within :data:`UNMESHABLE_DISTANCE` ``h_edge``."""
+        before = self._contact_distance
+        self._contact_distance = UNMESHABLE_DISTANCE * h
+        try:
+            return self._sheet_contacts(boundary, t, h, floor)
+        finally:
+            self._contact_distance = before
+
     def _sheet_contacts(
         self, boundary: StripBoundary, t: float, h: float, floor: float
     ) -> tuple[StripBoundary, TopologyEvent] | str | None:
@@ -1707,6 +1741,7 @@ class MergeOnContact:
             res = detect_contact(
                 sheet.points,
                 boundary.width,
+                contact_distance=self._contact_distance,
                 rel_distance=self.merge_distance,
                 max_turn=self.max_turn,
                 ends=sheet.ends,
@@ -1748,9 +1783,24 @@ class MergeOnContact:
         )
 
     def _apply(self, sim: Any, new: StripBoundary, events: list[TopologyEvent]) -> bool | str:
-        *first, last = events
-        failed = sim.change_topology(new, last.to_dict(), earlier=[e.to_dict() for e in first])
-        if failed is not None:
-            return failed + "; last good state kept"
-        self.events.extend(events)
-        return False
+        h, t = float(sim.mesh_spec.h_edge), float(sim.t)
+        floor = hole_area_floor(h) if self.hole_area_min is None else self.hole_area_min
+        for _ in range(CASCADE):
+            *first, last = events
+            earlier = [e.to_dict() for e in first]
+            failed = sim.change_topology(new, last.to_dict(), earlier=earlier)
+            if failed is None:
+                self.events.extend(events)
+                return False
+            if "crossed a mirror line" not in failed and "intersects itself" not in failed:
+                break
+            # the new mesh's curved edge (the spline through the resampled points) crossed
+            # a mirror or itself where the polygon did not: a part of the edge closer to it
+            # than the mesh resolves (the Fig. 0 run at t = 212.05: a finger tip 0.03 from
+            # x = 0) meets it in the same step
+            follow = self._near_contact(new, t, h, floor)
+            if follow is None or isinstance(follow, str):
+                break
+            new, event = follow
+            events = [*events, event]
+        return failed + "; last good state kept"
