@@ -2,14 +2,18 @@
 against the baseline method, in one process one after the other.
 
 The baseline is ``linear_solver="direct", stepper="rk45"`` (refactorise at every evaluation,
-explicit Dormand-Prince); the defaults are ``"reuse"`` (one factorisation per step attempt,
-CG preconditioned by it at the other solves) and ``"abm4"`` (Adams PECE, two evaluations a
-step). Each run is ``Simulation.from_config`` of the configuration (no outputs); the
-benchmark writes, for both, wall and CPU time, steps, rejections, evaluations, remeshes,
-the time per stage of the solver (assemble, factorise, solve, motion, meshing), L1 at
-t = 20, 25 and 31.613, and the ratios, to ``benchmarks/results/fig4e.json``.
+explicit Dormand-Prince, landing on the 41 output times); the defaults are ``"reuse"`` (one
+factorisation per step attempt, CG preconditioned by it at the other solves) and ``"abm4"``
+(Adams PECE, two evaluations a step, output times read off the step's Hermite interpolant).
+Also timed: the defaults landing on the output times (``interpolate_outputs=False``, what
+the interpolation saves) and the defaults at ``Ca = 0.05`` (steps against ``Ca = 0``). Each
+run is ``Simulation.from_config`` of the configuration (no writers); ``PAIRS`` rounds of
+all four, one after the other in one process. The benchmark writes, per run, wall and CPU
+time, steps, rejections, evaluations, remeshes, the time per stage of the solver
+(assemble, factorise, solve, motion, meshing) and L1 at t = 20, 25 and 31.613, and the
+median speed-ups, to ``benchmarks/results/fig4e.json``.
 
-Run: ``.venv/bin/python benchmarks/bench_fig4e.py`` (one to two minutes on an idle machine).
+Run: ``.venv/bin/python benchmarks/bench_fig4e.py`` (about four minutes on an idle machine).
 """
 
 from __future__ import annotations
@@ -29,7 +33,10 @@ CONFIG = ROOT / "examples" / "fig4e.toml"
 RUNS = {
     "baseline": {"linear_solver": "direct", "stepper": "rk45"},
     "defaults": {},
+    "defaults_landing": {"interpolate_outputs": False},
+    "defaults_Ca0.05": {"Ca": 0.05},
 }
+PAIRS = 3
 
 
 def run(overrides: dict) -> dict:
@@ -60,13 +67,25 @@ def run(overrides: dict) -> dict:
 
 
 def main() -> dict:
-    runs = {name: run(kw) for name, kw in RUNS.items()}
+    rounds = [{name: run(kw) for name, kw in RUNS.items()} for _ in range(PAIRS)]
+    runs = rounds[0]
     base, new = runs["baseline"], runs["defaults"]
+
+    def median(a: str, b: str, key: str) -> float:
+        return round(float(np.median([r[a][key] / r[b][key] for r in rounds])), 2)
+
     out = {
         "case": "examples/fig4e.toml (Lambda = 1, beta = 0.1, k = 0.25, L10 = 1e-3, t = 31.613)",
         "runs": runs,
-        "speedup_wall": round(base["wall_s"] / new["wall_s"], 2),
-        "speedup_cpu": round(base["cpu_s"] / new["cpu_s"], 2),
+        "speedup_wall": median("baseline", "defaults", "wall_s"),
+        "speedup_cpu": median("baseline", "defaults", "cpu_s"),
+        "speedup_wall_landing": median("baseline", "defaults_landing", "wall_s"),
+        "speedup_cpu_landing": median("baseline", "defaults_landing", "cpu_s"),
+        "rounds": [
+            {name: {k: r[name][k] for k in ("wall_s", "cpu_s", "evaluations")} for name in r}
+            for r in rounds
+        ],
+        "steps_Ca0.05_over_Ca0": round(runs["defaults_Ca0.05"]["steps"] / new["steps"], 2),
         "L1_final_relative_difference": abs(new["L1"]["31.613"] / base["L1"]["31.613"] - 1),
         "monolayer_version": monolayer._version.__version__,
         "machine": platform.platform(),

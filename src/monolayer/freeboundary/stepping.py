@@ -18,10 +18,12 @@ where :math:`s` is the height of the domain (largest edge height, at least 1) an
 the lower order of the pair; a step is accepted when :math:`\\mathrm{err} \\le 1`.
 
 Which method to pick: ``"abm4"`` (variable-step Adams-Bashforth-Moulton PECE of order 4,
-two evaluations a step after a Bogacki-Shampine start) is the default: on the Fig. 4(e) run,
-whose 41 output times bound the step, it needs about half the evaluations of ``"rk45"``
-(Dormand-Prince 5(4), 6 new evaluations per step, the baseline), and the lowest error per
-evaluation in the work-precision comparison (``benchmarks/bench_steppers.py``). ``"rk23"``
+two evaluations a step after a Bogacki-Shampine start) is the default: it has the lowest
+error per evaluation in the work-precision comparison (``benchmarks/bench_steppers.py``),
+and its output times are read off the step's cubic Hermite interpolant
+(:func:`hermite_interpolant`) instead of bounding the step: on the Fig. 4(e) run, 72
+evaluations against 258 for ``"rk45"`` (Dormand-Prince 5(4), 6 new evaluations per step,
+the baseline, which lands on its 41 output times). ``"rk23"``
 (Bogacki-Shampine 3(2), 3 per step) is cheap at loose tolerances (``rtol >= 1e-3``).
 For strong surface tension, where explicit methods are held to the capillary step
 (:math:`\\Delta t \\lesssim h/\\mathrm{Ca}`), the IMEX BDF steppers ``"sbdf2"`` and
