@@ -16,7 +16,8 @@ interpolation into the trace of the displacement space.
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
@@ -169,6 +170,21 @@ class Discretisation:
                 self._current = None
                 raise InvalidMeshError("displaced mesh has inverted elements")
         self._current = np.array(y, copy=True)
+
+    @contextmanager
+    def displaced(self, y: NDArray[np.float64]) -> Iterator[None]:
+        """The mesh at state ``y`` for the block (nothing solved there), then back exactly
+        as it was: its deformation, cached edge curve and solved fields stay valid."""
+        m = self.motion
+        saved = m.d.vec.FV().NumPy().copy()
+        kept = (m.state, self._moves, self._solved, self._curve, self._current)
+        try:
+            self.set_state(y, check=False)
+            yield
+        finally:
+            m.d.vec.FV().NumPy()[:] = saved
+            self.mesh.SetDeformation(m.d)
+            m.state, self._moves, self._solved, self._curve, self._current = kept
 
     def begin_step(self) -> None:
         """A step attempt starts: the field solver factorises at its next solve."""

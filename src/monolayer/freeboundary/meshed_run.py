@@ -343,26 +343,15 @@ class MeshedRun:
         """Record the output times strictly inside the step just accepted (from ``t_old``,
         ``y_old`` with rate ``f_old`` to the current state) off its cubic Hermite
         interpolant: geometry at the interpolated state, speeds from the interpolated rate."""
-        st, outs = self.state, self._outs
-        if outs is None:
-            return
-        times = outs.times
-        inside = (times > t_old * (1 + 1e-13) + 1e-14) & (times < st.t)
-        tol = 1e-12 * max(1.0, abs(st.t))  # (an output time at the step's end is its own)
-        times = [float(t) for t in times[inside] if abs(t - st.t) > tol]
-        if not times or st.f is None:
+        st = self.state
+        if self._outs is None:
             return
         d = self._disc
-        solved = d._solved == d._moves  # the fields are those of the accepted state
-        for t_out in times:
+        for t_out in map(float, self._outs.between(t_old, st.t)):
             y, rate = hermite_interpolant(y_old, f_old, st.y, st.f, dt, (t_out - t_old) / dt)
-            d.set_state(y, check=False)
-            row = {"t": float(t_out), "dt": dt, **self.diagnostics(rate)}
-            st.out_rows.append(row)
-            st.edges[float(t_out)] = d.edge_curve().points
-        d.set_state(st.y, check=False)  # back to the accepted state
-        if solved:  # (the interpolation solved nothing: its fields are still current)
-            d._solved = d._moves
+            with d.displaced(y):
+                st.out_rows.append({"t": t_out, "dt": dt, **self.diagnostics(rate)})
+                st.edges[t_out] = d.edge_curve().points
 
     def _remesh_if_needed(self) -> tuple[int, str] | None:
         """Remesh when the mesh needs it; a failure stops the run (``(status, message)``)."""

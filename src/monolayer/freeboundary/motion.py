@@ -62,6 +62,7 @@ class ALEMotion:
         )
         self.d = ngs.GridFunction(self.V, name="deformation")
         self.rate_gf = ngs.GridFunction(self.V)
+        self._rate_n = ngs.InnerProduct(self.rate_gf, ngs.specialcf.normal(2))  # (normal_rate)
         ndof = self.V.ndof
         edge = ~bitarray_to_numpy(ngs.VectorH1(mesh, order=order, dirichlet=free).FreeDofs())
         mx = ~bitarray_to_numpy(
@@ -132,12 +133,10 @@ class ALEMotion:
         r""":math:`\dot{\mathbf d}\cdot\mathbf n` of a state rate at the ordered sample points
         of a free edge (default: the first). By the kinematic condition this is the edge's
         normal speed :math:`u\cdot n`, whatever the nodes' tangential motion."""
-        import ngsolve as ngs
-
         arr = self.rate_gf.vec.FV().NumPy()
         arr[:] = 0.0
         arr[self.state_index] = rate
-        return self.edge_values(ngs.InnerProduct(self.rate_gf, ngs.specialcf.normal(2)), name)
+        return self.edge_values(self._rate_n, name)
 
     # --- state <-> values at the edge's sample points ---------------------------------------
     def sample_values(self, state: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -122,6 +122,12 @@ class AtOutputTimes:
         """Whether ``t`` is one of the output times (to round-off)."""
         return bool(np.any(np.abs(self.times - t) <= 1e-12 * max(1.0, abs(t))))
 
+    def between(self, t0: float, t1: float) -> NDArray[np.float64]:
+        """The output times after ``t0`` and before ``t1`` (one matching ``t1`` excluded)."""
+        inside = (self.times > t0 * (1 + 1e-13) + 1e-14) & (self.times < t1)
+        inside &= np.abs(self.times - t1) > 1e-12 * max(1.0, abs(t1))
+        return self.times[inside]
+
     def next_time(self, t: float) -> float | None:
         """The first output time after ``t`` (``None`` after the last)."""
         ahead = self.times[self.times > t * (1 + 1e-13) + 1e-14]

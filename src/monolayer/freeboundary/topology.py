@@ -51,6 +51,7 @@ midline becomes a piece of the sheet).
 from __future__ import annotations
 
 from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -1410,6 +1411,13 @@ CASCADE = 6
 #: at the tip).
 UNMESHABLE_DISTANCE = 2.0
 
+
+def _unmeshable(problem: str) -> bool:
+    """Whether a refusal or meshing failure is an edge that crossed a mirror or itself (what
+    a contact within :data:`UNMESHABLE_DISTANCE` resolves)."""
+    return "crossed a mirror line" in problem or "intersects itself" in problem
+
+
 #: Contacts of the outer edge that a merge resolves.
 MERGEABLE = (
     "sulcus closing",
@@ -1474,17 +1482,28 @@ class MergeOnContact:
         (an absolute distance instead of local spacings): called when the current edge
         cannot be remeshed because, resampled, it crosses itself or a mirror line. Returns
         as :meth:`__call__` does."""
-        self._contact_distance = UNMESHABLE_DISTANCE * float(sim.mesh_spec.h_edge)
-        try:
+        with self._unmeshable_contacts(float(sim.mesh_spec.h_edge)):
             return self(sim)
+
+    @contextmanager
+    def _unmeshable_contacts(self, h: float) -> Iterator[None]:
+        """Edge contacts within :data:`UNMESHABLE_DISTANCE` ``h`` for the block."""
+        before = self._contact_distance
+        self._contact_distance = UNMESHABLE_DISTANCE * h
+        try:
+            yield
         finally:
-            self._contact_distance = None
+            self._contact_distance = before
+
+    def _floor(self, h: float) -> float:
+        """The area below which a hole, island or piece closes or vanishes."""
+        return hole_area_floor(h) if self.hole_area_min is None else self.hole_area_min
 
     def __call__(self, sim: Any) -> bool | str:
         h = float(sim.mesh_spec.h_edge)
         curve = sim.disc.edge_curve()
         boundary = curve if isinstance(curve, StripBoundary) else StripBoundary(curve)
-        floor = hole_area_floor(h) if self.hole_area_min is None else self.hole_area_min
+        floor = self._floor(h)
         t = float(sim.t)
         change = self._first_change(boundary, t, h, floor)
         if isinstance(change, str):
@@ -1503,7 +1522,7 @@ class MergeOnContact:
             follow = None
             if "touches the outer edge" in refused:  # (closer once resampled: open it now)
                 follow = self._reaching_sheets(new, t, h, floor, distance=2.0)
-            elif "crossed a mirror line" in refused or "intersects itself" in refused:
+            elif _unmeshable(refused):
                 # (an edge closer to a mirror or to itself than its resampling resolves)
                 follow = self._near_contact(new, t, h, floor)
             if follow is None or isinstance(follow, str):
@@ -1719,12 +1738,8 @@ class MergeOnContact:
         self, boundary: StripBoundary, t: float, h: float, floor: float
     ) -> tuple[StripBoundary, TopologyEvent] | str | None:
         """:meth:`_sheet_contacts` within :data:`UNMESHABLE_DISTANCE` ``h_edge``."""
-        before = self._contact_distance
-        self._contact_distance = UNMESHABLE_DISTANCE * h
-        try:
+        with self._unmeshable_contacts(h):
             return self._sheet_contacts(boundary, t, h, floor)
-        finally:
-            self._contact_distance = before
 
     def _sheet_contacts(
         self, boundary: StripBoundary, t: float, h: float, floor: float
@@ -1784,7 +1799,7 @@ class MergeOnContact:
 
     def _apply(self, sim: Any, new: StripBoundary, events: list[TopologyEvent]) -> bool | str:
         h, t = float(sim.mesh_spec.h_edge), float(sim.t)
-        floor = hole_area_floor(h) if self.hole_area_min is None else self.hole_area_min
+        floor = self._floor(h)
         for _ in range(CASCADE):
             *first, last = events
             earlier = [e.to_dict() for e in first]
@@ -1792,7 +1807,7 @@ class MergeOnContact:
             if failed is None:
                 self.events.extend(events)
                 return False
-            if "crossed a mirror line" not in failed and "intersects itself" not in failed:
+            if not _unmeshable(failed):
                 break
             # the new mesh's curved edge (the spline through the resampled points) crossed
             # a mirror or itself where the polygon did not: a part of the edge closer to it
