@@ -290,3 +290,33 @@ def test_L1_converges_under_mesh_refinement_P2():
     errs = np.abs(np.array(vals) - ref)
     slope = np.polyfit(np.log(hs), np.log(errs), 1)[0]
     assert slope > 3.0, (slope, errs)
+
+
+def _resident_mb() -> float:
+    import os
+
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 1e6
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "sysconf"), reason="needs /proc")
+def test_a_discarded_displaced_discretisation_returns_its_memory():
+    """``mesh.SetDeformation`` ties mesh and deformation in a native cycle; a remeshing run
+    that did not break it kept every old mesh (5.4 MB each at 2k nodes: +80 MB here)."""
+    import gc
+
+    edge = EdgeCurve.cosine(0.25, 0.02)
+    spec = MeshSpec(0.05, 0.1)
+
+    def build_and_drop() -> None:
+        d = Discretisation(edge, Parameters(1, 0.1, 0), spec)
+        d.rhs(np.full(d.size, 1e-3))  # displaced and solved, as in a run
+        del d
+        gc.collect()
+
+    for _ in range(5):  # allocator and NGSolve warm-up
+        build_and_drop()
+    before = _resident_mb()
+    for _ in range(15):
+        build_and_drop()
+    assert _resident_mb() - before < 25.0

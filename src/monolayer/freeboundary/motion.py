@@ -25,6 +25,7 @@ near the edge. The displaced mesh is used through ``mesh.SetDeformation`` (isopa
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable
 
 import numpy as np
@@ -45,6 +46,14 @@ class ALEMotion:
         The reference mesh (not deformed when this object is built).
     order : int
         Order of the displacement field (equal to the geometry order: isoparametric).
+
+    Notes
+    -----
+    ``mesh.SetDeformation(d)`` makes a native reference cycle (the mesh holds ``d``, whose
+    space holds the mesh) that Python's collector cannot see: every mesh a run leaves behind
+    stayed in memory, about 5.4 MB a remesh at 2k nodes. The deformation is therefore unset
+    when this object is collected, which frees the mesh once nothing else holds it (a mesh
+    kept beyond its motion goes back to its reference shape).
     """
 
     def __init__(self, mesh, order: int = 2, layout: BoundaryLayout = STRIP_LAYOUT) -> None:  # noqa: ANN001
@@ -53,6 +62,7 @@ class ALEMotion:
         self.mesh = mesh
         self.layout = layout
         mesh.UnsetDeformation()
+        weakref.finalize(self, mesh.UnsetDeformation)  # (breaks the native cycle; Notes)
         free = layout.free_names
         self.V = ngs.VectorH1(
             mesh,
