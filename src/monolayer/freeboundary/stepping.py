@@ -338,6 +338,32 @@ class AdamsPECE:
     the one-step start as its controller says). The history is part of the run state
     (:meth:`state`, :meth:`set_state`), so checkpoints resume it
     exactly.
+
+    Notes
+    -----
+    With ``implicit`` (set by the simulation where ``Ca > 0``) the corrector takes the edge
+    tension at the corrected edge. With :math:`y_b = y_n + \Delta t\sum_{j\ge1}
+    c_j f_{n+1-j}` and :math:`\tau = c_0\Delta t` the Adams-Moulton formula is
+    :math:`y^c = y_b + \tau F(y^c)`; it is solved with the tension's Jacobian :math:`J`
+    (as in :class:`IMEXBDF`) at the predicted geometry,
+
+    .. math::
+
+        y^c = y_b + \tau\,\big[F(y^p) + J\,(y^c - y^p)\big]
+            = y_b + \tau\,F_\tau(y^p;\, y_b - y^p),
+
+    one field solve on the geometry of :math:`y^p` with the tension taken at
+    :math:`\mathbf x + (y_b - y^p) + \tau\mathbf u` (``fun(y_p, tau, y_b - y_p)``), the
+    cost of the explicit evaluation. The difference from the exact corrector is
+    :math:`\tau\,O(|y^c - y^p|) = O(\Delta t^6)`, so the order stays 4 (measured 3.35,
+    3.75, 3.95 under step halving at Ca = 0.5). For the tension the step is that of the
+    implicit Adams-Moulton method, whose real stability interval is :math:`[-3, 0]` in
+    :math:`\lambda\Delta t` where the PECE pair's is :math:`[-1.28, 0]` (equal steps, roots
+    of the characteristic polynomials): the stiffness still bounds the step, 2.3 times
+    further out. On Fig. 4(e) at
+    Ca = 0.05 the run takes 35 steps against 61 with the explicit corrector and 29 at
+    Ca = 0; at Ca = 2-8 on h_edge = 0.1 the work still grows with Ca (``sbdf3``, A(86°)
+    stable, does not; it is third order).
     """
 
     def __init__(self, starter: str = "rk23") -> None:
@@ -356,6 +382,9 @@ class AdamsPECE:
         #: the error control allows about 1.1.
         self.dense_output = True
         self._norm = "max"
+        #: Whether the corrector takes the tension implicitly (set by the simulation:
+        #: ``Ca > 0``).
+        self.implicit = False
         self.starter = STEPPERS[starter]()
         self.error_order = self.starter.error_order  # of the first step (its initial size)
         self.reset()
@@ -439,11 +468,18 @@ class AdamsPECE:
         nev = 0
         try:
             y_p = y + dt * sum(w * f for w, f in zip(wp, fs, strict=True))
-            f_p = fun(y_p)
+            y_base = y + dt * sum(w * f for w, f in zip(wc[1:], fs[:3], strict=True))
+            tau = dt * wc[0]
+            if self.implicit:
+                # y_c = y_base + tau [F(y_p) + J (y_c - y_p)]: the tension at the corrected
+                # edge, one field solve on the geometry of y_p (class Notes)
+                f_p = fun(y_p, tau, y_base - y_p)
+            else:
+                f_p = fun(y_p)
             nev += 1
             if not np.all(np.isfinite(f_p)):
                 raise FloatingPointError("non-finite stage derivative")
-            y_c = y + dt * (wc[0] * f_p + sum(w * f for w, f in zip(wc[1:], fs[:3], strict=True)))
+            y_c = y_base + tau * f_p
             err_vec = cc / (cp - cc) * (y_c - y_p)
             err = scaled_error(err_vec, atol + rtol * scale, self.norm)
             factor = self.max_factor if err == 0 else self.safety * err ** (-1.0 / 5.0)
