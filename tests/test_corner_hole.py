@@ -515,7 +515,11 @@ class _CrossingMesher(_Sim):
     def change_topology(self, new, event, earlier=()):  # noqa: ANN001, ANN201
         self.changes.append((new, [*earlier, event]))
         if len(self.changes) == 1:
-            return "meshing the new domain failed: the edge crossed a mirror line"
+            from monolayer.freeboundary.remeshing import EdgeProblem
+
+            return EdgeProblem(
+                "meshing the new domain failed: the edge crossed a mirror line", "mirror"
+            )
         return None
 
 
@@ -543,3 +547,39 @@ def test_a_finger_tip_closer_to_a_mirror_than_the_new_mesh_resolves_meets_it() -
     (_, tried), (_, made) = sim.changes
     assert [e["kind"] for e in tried] == ["sulcus sealed"]
     assert [e["kind"] for e in made] == ["sulcus sealed", event.kind]
+
+
+def test_a_meshing_failure_is_resolved_by_its_kind_not_its_wording() -> None:
+    """The diagnoses carry a kind (remeshing.EdgeProblem): the mirror and self crossings a
+    near contact resolves are told by it, through the rebuild's InvalidEdgeError and the
+    message change_topology returns; a bare message with the same words is not acted on."""
+    from monolayer.freeboundary.edge import EdgeCurve
+    from monolayer.freeboundary.remeshing import (
+        EdgeProblem,
+        InvalidEdgeError,
+        edge_problem,
+        problem_kind,
+        rebuild,
+    )
+    from monolayer.freeboundary.topology import _unmeshable, strip_boundary_problem
+
+    crossing = EdgeCurve(np.array([[0.0, 1.0], [-0.2, 1.5], [1.0, 1.2], [2.0, 1.0]]), 2.0)
+    problem = edge_problem(crossing)
+    assert problem.kind == "mirror" and "crossed a mirror line" in problem
+    assert strip_boundary_problem(StripBoundary(crossing), 0.1).kind == "mirror"
+    assert problem.prefixed("piece1: ").kind == "mirror"
+    with pytest.raises(InvalidEdgeError) as info:
+        rebuild(
+            EdgeCurve.cosine(1.0, 0.1),
+            0.1,
+            build=lambda curve: curve,
+            edge_of=lambda built: built,
+            problem=lambda curve: EdgeProblem("the curved edge went across x = 0", "mirror"),
+        )
+    assert problem_kind(info.value) == "mirror"
+    assert _unmeshable(EdgeProblem(f"meshing the new domain failed: {info.value}", "mirror"))
+    assert _unmeshable(EdgeProblem("hole1 intersects itself", "self"))
+    assert not _unmeshable("the edge crossed a mirror line")  # (words alone)
+    assert not _unmeshable(EdgeProblem("hole1 touches the outer edge", "outer"))
+    with pytest.raises(ValueError, match="kind must be one of"):
+        EdgeProblem("?", "sideways")

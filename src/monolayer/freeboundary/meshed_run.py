@@ -26,7 +26,13 @@ from monolayer.freeboundary.discretisation import Discretisation, InvalidMeshErr
 from monolayer.freeboundary.edge import EdgeCurve
 from monolayer.freeboundary.geometry import Strip
 from monolayer.freeboundary.motion import rate_transfer
-from monolayer.freeboundary.remeshing import edge_problem, rebuild, remesh_reason
+from monolayer.freeboundary.remeshing import (
+    EdgeProblem,
+    edge_problem,
+    problem_kind,
+    rebuild,
+    remesh_reason,
+)
 from monolayer.freeboundary.result import (
     DIAGNOSTICS,
     RunStatus,
@@ -414,14 +420,16 @@ class MeshedRun:
         """Go on in the domain ``new`` (a merge of the edge): mesh it, record ``event``
         (after the ``earlier`` events of the same step that led to it).
 
-        Returns ``None``, or why the new domain could not be meshed (the run then stops
-        with the last good state kept).
+        Returns ``None``, or why the new domain could not be meshed (an
+        :class:`~monolayer.freeboundary.remeshing.EdgeProblem` of the failure's kind; the run
+        then stops with the last good state kept).
         """
         try:
             self._remesh(new)
         except Exception as exc:  # noqa: BLE001 - netgen raises its own NgException
             kinds = " then ".join(e["kind"] for e in [*earlier, event])
-            return f"{kinds} at t = {self.t:.6g}: meshing the new domain failed: {exc}"
+            text = f"{kinds} at t = {self.t:.6g}: meshing the new domain failed: {exc}"
+            return EdgeProblem(text, problem_kind(exc))
         self.state.events = [*self.state.events, *map(dict, earlier), dict(event)]
         # the new edge has a fresh corner where it was reconnected: a step of the size that
         # suited the old one is rejected about twice; a quarter of it is not (measured on the

@@ -18,7 +18,62 @@ from numpy.typing import NDArray
 
 from monolayer.freeboundary.edge import EdgeCurve
 
-__all__ = ["edge_problem", "largest_turn", "remesh_reason", "rebuild", "smoothed"]
+__all__ = [
+    "EdgeProblem",
+    "InvalidEdgeError",
+    "PROBLEM_KINDS",
+    "edge_problem",
+    "largest_turn",
+    "problem_kind",
+    "remesh_reason",
+    "rebuild",
+    "smoothed",
+]
+
+#: Kinds of :class:`EdgeProblem`: an edge across a mirror line, an edge across itself (what
+#: a contact of the edge with the mirror or with itself resolves), a hole at the outer edge
+#: (it opens to the outside), anything else (the run stops with the diagnosis).
+PROBLEM_KINDS = ("mirror", "self", "outer", "other")
+
+
+class EdgeProblem(str):
+    """Why the solver cannot go on with an edge: the text of the diagnosis (what a user
+    reads), with its ``kind`` (:data:`PROBLEM_KINDS`, what the code resolving it reads).
+
+    A ``str``, so it is shown, joined and stored as the diagnosis always was; the code acts
+    on the kind and never on the wording.
+    """
+
+    kind: str
+
+    def __new__(cls, text: str, kind: str = "other") -> EdgeProblem:
+        if kind not in PROBLEM_KINDS:
+            raise ValueError(f"kind must be one of {PROBLEM_KINDS}, got {kind!r}")
+        problem = super().__new__(cls, text)
+        problem.kind = kind
+        return problem
+
+    def prefixed(self, prefix: str) -> EdgeProblem:
+        """The same problem, its text after ``prefix`` (e.g. the name of the edge)."""
+        return EdgeProblem(prefix + str(self), self.kind)
+
+
+class InvalidEdgeError(RuntimeError):
+    """A rebuilt mesh, or the resampled edge it is built from, has an :class:`EdgeProblem`
+    (``kind`` is the problem's)."""
+
+    def __init__(self, context: str, problem: str) -> None:
+        super().__init__(f"{context}: {problem}")
+        self.kind = problem_kind(problem)
+
+
+def problem_kind(problem: object) -> str:
+    """The kind of a diagnosis (an :class:`EdgeProblem`, an :class:`InvalidEdgeError`, or a
+    message that :meth:`~monolayer.freeboundary.meshed_run.MeshedRun.change_topology`
+    returned); ``"other"`` for anything without one."""
+    kind = getattr(problem, "kind", "other")
+    return kind if kind in PROBLEM_KINDS else "other"
+
 
 #: Remeshing grades the edge points by curvature: at most this turning (radians) between
 #: neighbouring points, down to 1/REFINE of the spacing (EdgeCurve.resampled).
@@ -57,14 +112,15 @@ def largest_turn(points: NDArray[np.float64]) -> tuple[float, float]:
     return float(turn[i]), float(min(length[i], length[i + 1]))
 
 
-def edge_problem(curve: EdgeCurve) -> str | None:
+def edge_problem(curve: EdgeCurve) -> EdgeProblem | None:
     """Diagnosis of an edge the solver cannot continue with, or ``None``."""
     tol = 1e-9 * curve.width
     x = curve.x
     if np.any(x < -tol) or np.any(x > curve.width + tol):
-        return "the edge crossed a mirror line (a sulcus closing at the mirror)"
+        text = "the edge crossed a mirror line (a sulcus closing at the mirror)"
+        return EdgeProblem(text, "mirror")
     if not curve.is_graph() and curve.self_intersects():
-        return "the edge intersects itself (fingers or a sulcus touching)"
+        return EdgeProblem("the edge intersects itself (fingers or a sulcus touching)", "self")
     return None
 
 
@@ -131,11 +187,11 @@ def rebuild(
         try:
             wrong = problem(curve)
             if wrong is not None:
-                raise RuntimeError(f"the resampled edge is invalid: {wrong}")
+                raise InvalidEdgeError("the resampled edge is invalid", wrong)
             new = build(curve)
             wrong = problem(edge_of(new))
             if wrong is not None:
-                raise RuntimeError(f"the new mesh's edge is invalid: {wrong}")
+                raise InvalidEdgeError("the new mesh's edge is invalid", wrong)
             return new
         except Exception as exc:
             failure = exc

@@ -37,6 +37,7 @@ from monolayer.freeboundary.inputs import estimated_elements
 from monolayer.freeboundary.layout import BoundaryLayout
 from monolayer.freeboundary.mesh import MeshSpec, _native_stdout_captured, occ_points, occ_spline
 from monolayer.freeboundary.motion import ALEMotion
+from monolayer.freeboundary.remeshing import EdgeProblem
 from monolayer.parameters import Parameters
 
 __all__ = [
@@ -346,9 +347,9 @@ def boundary_problem(boundary: Boundary) -> str | None:
     for name, c in boundary.items():
         what = "the outer edge" if name == "edge" else "the hole's edge"
         if not c.in_wedge():
-            return f"{what} crossed a mirror line"
+            return EdgeProblem(f"{what} crossed a mirror line", "mirror")
         if c.self_intersects():
-            return f"{what} intersects itself (fingers or a sulcus touching)"
+            return EdgeProblem(f"{what} intersects itself (fingers or a sulcus touching)", "self")
     if "hole" in boundary:
         inner, outer = boundary["hole"], boundary["edge"]
         if np.max(inner.radius) >= np.min(outer.radius) and _crossing(outer.loop(), inner.loop()):

@@ -61,6 +61,7 @@ from scipy.spatial import cKDTree
 
 from monolayer.freeboundary.curves import BoundaryCurve, _onto_line, loop_crossings, signed_area
 from monolayer.freeboundary.edge import EdgeCurve
+from monolayer.freeboundary.remeshing import EdgeProblem, problem_kind
 
 __all__ = [
     "MergeOnContact",
@@ -1332,7 +1333,7 @@ def strip_boundary_problem(boundary: StripBoundary, h_edge: float) -> str | None
     for name, sheet in zip(boundary.sheet_names, boundary.sheets, strict=True):
         problem = edge_problem(sheet)
         if problem is not None:
-            return problem if name == "edge" else f"{name}: {problem}"
+            return problem if name == "edge" else problem.prefixed(f"{name}: ")
     sheets = np.vstack([e.points for e in boundary.sheets])
     names = boundary.sheet_names
     for n, (a, b) in enumerate(zip(boundary.sheets[:-1], boundary.sheets[1:], strict=True)):
@@ -1341,23 +1342,26 @@ def strip_boundary_problem(boundary: StripBoundary, h_edge: float) -> str | None
             return f"{names[n]} touches {names[n + 1]} (the pieces of the sheet were not rejoined)"
     for name, h in list(boundary.items())[len(boundary.sheets) :]:
         if loop_crossings(h.polygon()):  # (a cut hole closed along its mirror lines)
-            return f"{name} intersects itself"
+            return EdgeProblem(f"{name} intersects itself", "self")
         if (
             not h.in_wedge()
             or np.any(h.points[:, 0] < -1e-9)
             or np.any(h.points[:, 0] > boundary.width + 1e-9)
         ):
-            return f"{name} crossed a mirror line"
+            return EdgeProblem(f"{name} crossed a mirror line", "mirror")
         inner = h.points if h.closed else h.points[1:-1]
         if np.min(inner[:, 1]) <= 0:
             return f"{name} reached the midline y = 0"
         d, _ = cKDTree(sheets).query(h.points)
         if np.min(d) < 0.5 * h_edge:
-            return f"{name} touches the outer edge (a hole opening to the outside is not handled)"
+            return EdgeProblem(
+                f"{name} touches the outer edge (a hole opening to the outside is not handled)",
+                "outer",
+            )
     others = [sheets, *(h.points for h in boundary.holes)]
     for k, island in enumerate(boundary.islands, start=1):
         if island.self_intersects():
-            return f"island{k} intersects itself"
+            return EdgeProblem(f"island{k} intersects itself", "self")
         if np.any(island.points[:, 0] < 0) or np.any(island.points[:, 0] > boundary.width):
             return f"island{k} reached a mirror line (not handled)"
         if np.min(island.points[:, 1]) <= 0:
@@ -1385,7 +1389,7 @@ def _refused(boundary: StripBoundary, h_edge: float) -> str | None:
     try:
         fine = boundary.resampled(spacing=SPACINGS[0] * h_edge, max_turn=MAX_TURN, refine=REFINE)
     except ValueError as exc:
-        return str(exc)
+        return EdgeProblem(str(exc))
     return strip_boundary_problem(fine, h_edge)
 
 
@@ -1414,8 +1418,8 @@ UNMESHABLE_DISTANCE = 2.0
 
 def _unmeshable(problem: str) -> bool:
     """Whether a refusal or meshing failure is an edge that crossed a mirror or itself (what
-    a contact within :data:`UNMESHABLE_DISTANCE` resolves)."""
-    return "crossed a mirror line" in problem or "intersects itself" in problem
+    a contact within :data:`UNMESHABLE_DISTANCE` resolves): by its kind, not its wording."""
+    return problem_kind(problem) in ("mirror", "self")
 
 
 #: Contacts of the outer edge that a merge resolves.
@@ -1520,7 +1524,7 @@ class MergeOnContact:
             if refused is None:
                 break
             follow = None
-            if "touches the outer edge" in refused:  # (closer once resampled: open it now)
+            if problem_kind(refused) == "outer":  # (closer once resampled: open it now)
                 follow = self._reaching_sheets(new, t, h, floor, distance=2.0)
             elif _unmeshable(refused):
                 # (an edge closer to a mirror or to itself than its resampling resolves)
