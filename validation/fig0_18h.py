@@ -5,7 +5,8 @@ Run the case first (``monolayer simulate examples/fig0.toml --out DIR``), then
 ``validation/results/fig0_18h.json``, the time reached and the status, the changes of
 topology by kind, the mean front against the flat front of the base flow, the fingers (a
 robust count per wavelength 2 pi/k, their lengths as the prominences of the crests of the
-edge profile, in um) and the edge speeds in um/h, at the output times of every 3 h.
+edge profile, in um; their tilt from the front's normal y, in degrees) and the edge speeds
+in um/h, at the output times of every 3 h.
 """
 
 from __future__ import annotations
@@ -39,6 +40,58 @@ def finger_lengths(profile: np.ndarray, threshold: float) -> np.ndarray:
     return np.sort(prom[prom > threshold])[::-1]
 
 
+def _wall_crossing(pts: np.ndarray, start: int, step: int, level: float) -> np.ndarray | None:
+    """Where the curve, walked from point ``start`` by ``step`` (+1 or -1), first goes below
+    ``level`` (linear between the two points); ``None`` if it ends first."""
+    j = start
+    while 0 <= j + step < len(pts):
+        a, b = pts[j], pts[j + step]
+        if b[1] < level:
+            f = (a[1] - level) / (a[1] - b[1])
+            return a + f * (b - a)
+        j += step
+    return None
+
+
+def finger_tilts(profile: np.ndarray, threshold: float) -> list[tuple[float, float, float]]:
+    """``(prominence, width, tilt in degrees)`` of every crest of the outer edge that
+    stands more than ``threshold`` above its cols and lies inside the half-cell (a crest on
+    a mirror line is upright by the symmetry); the width is the distance between its walls
+    at half its prominence.
+
+    The finger's axis is the line through the midpoints of its two walls, at the levels from
+    15 % to 70 % of its prominence below its tip (each wall found by walking along the edge
+    from the tip, so overhanging walls count); the tilt is the angle of that axis from
+    the y direction, the front's normal and the direction the fingers start in (positive:
+    leaning towards x = W).
+    """
+    y = profile[:, 1]
+    n = len(y)
+    period = np.concatenate([y[::-1], y[1:-1]])
+    prom_period = periodic_prominences(period)
+    prom = np.append(prom_period[n - 1 : 2 * n - 2], prom_period[0])  # (profile index m)
+    out = []
+    for m in np.flatnonzero(prom > threshold):
+        if m == 0 or m == n - 1:
+            continue
+        mids, widths = [], []
+        for f in np.linspace(0.15, 0.7, 12):
+            level = y[m] - f * prom[m]
+            left = _wall_crossing(profile, m, -1, level)
+            right = _wall_crossing(profile, m, +1, level)
+            if left is None or right is None:  # (the finger's base reaches a mirror)
+                break
+            mids.append(0.5 * (left + right))
+            widths.append(float(np.linalg.norm(right - left)))
+        if len(mids) < 12:
+            continue
+        mids_arr = np.array(mids)
+        slope = np.polyfit(mids_arr[:, 1], mids_arr[:, 0], 1)[0]  # dx/dy of the axis
+        width = float(np.interp(0.5, np.linspace(0.15, 0.7, 12), widths))
+        out.append((float(prom[m]), width, float(np.degrees(np.arctan(slope)))))
+    return out
+
+
 def main(run_dir: str) -> dict:
     ds = xr.open_dataset(Path(run_dir) / "timeseries.nc")
     a = ds.attrs
@@ -67,6 +120,9 @@ def main(run_dir: str) -> dict:
             if profile is not None
             else np.zeros(0)
         )
+        # (a tilt is an axis's direction: measured on fingers at least as long as wide)
+        inner = finger_tilts(profile, FINGER_PROMINENCE * relief) if profile is not None else []
+        tilts = np.array([a for p, w, a in inner if p >= w])
         rows.append(
             {
                 "t": float(t[i]),
@@ -78,6 +134,11 @@ def main(run_dir: str) -> dict:
                 "mean_wavenumber": float(k_mean.values[i]),
                 "finger_length_um_median": float(np.median(lengths)) if lengths.size else None,
                 "finger_length_um_max": float(lengths.max()) if lengths.size else None,
+                "inner_fingers_length_width_um": [
+                    [round(p * ell, 1), round(w * ell, 1)] for p, w, _ in inner
+                ],
+                "finger_tilt_deg": [round(float(a), 1) for a in tilts],
+                "finger_tilt_deg_mean_abs": float(np.mean(np.abs(tilts))) if tilts.size else None,
                 "n_holes": float(ds["n_holes"].values[i]),
                 "n_pieces": float(ds["n_pieces"].values[i]) if "n_pieces" in ds else 1.0,
                 "speed_max_um_h": float(ds["speed_max"].values[i] * ell / hours),
