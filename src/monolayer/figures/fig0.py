@@ -115,6 +115,13 @@ def plot(d: dict) -> Figure:
         ax.set_xlabel(r"$\tilde x$ (µm)")
         ax.set_ylabel(r"$\tilde y$ (µm)")
         panel_label(ax, letter)
+    # true-aspect panels are as tall as a row allows: the figure is made as wide as they
+    # are (with the colour bar and labels), not wider (a 12-inch page left half of it blank)
+    x0, x1 = axes[0].get_xlim()
+    y0, y1 = axes[0].get_ylim()
+    if y1 > y0:
+        row_height = 1.75  # inches of axes per row at a 4.8-inch figure height
+        fig.set_size_inches(min(12.0, max(6.0, row_height * (x1 - x0) / (y1 - y0) + 1.4)), 4.8)
     if rec.usable and rec.t_last < 0.99 * d["t_end"]:
         note(
             axes[0],
