@@ -286,3 +286,39 @@ def test_two_holes_that_meet_merge_into_one() -> None:
     d = Discretisation(new.edge, Parameters(2.0, 1.0, -1.0), MeshSpec(0.05, 0.2), holes=new.holes)
     tissue = abs(signed_area(np.vstack([edge.points, [[W, 0.0], [0.0, 0.0]]])))
     assert d.area() == pytest.approx(tissue - abs(signed_area(hole.points)), rel=1e-3)
+
+
+def test_a_z_fold_thinner_than_the_mesh_is_cut_out_before_remeshing():
+    """A Z-fold (the edge doubling back twice within 2 h_edge, 1e-5 thick: what a sulcus
+    sealed at a corner left on the Fig. 4(d) run) is cut out, leaving the edge running
+    forward; a sulcus narrower than the spacing (one reversal) and a zigzag as tall as the
+    mesh are kept."""
+    from monolayer.freeboundary.edge import EdgeCurve
+    from monolayer.freeboundary.remeshing import (
+        FOLD_LENGTH,
+        FOLD_THICKNESS,
+        largest_turn,
+        unfold_points,
+        unfolded,
+    )
+
+    h = 0.03125
+    arc, thick = FOLD_LENGTH * h, FOLD_THICKNESS * h
+    x = [0.0, 0.016, 0.033, 0.045, 0.057, 0.042, 0.026, 0.031, 0.037, 0.052, 0.068, 0.084]
+    y = 1.0 - 1e-6 * np.arange(len(x))
+    z_fold = np.column_stack([x, y])
+    out = unfold_points(z_fold, arc, thick)
+    assert np.all(np.diff(out[:, 0]) > 0)  # runs forward
+    assert len(out) < len(z_fold) and np.array_equal(out[[0, -1]], z_fold[[0, -1]])
+    edge = EdgeCurve(np.vstack([z_fold, [[0.5, 1.0], [1.0, 1.0]]]), 1.0)
+    assert largest_turn(edge.points)[0] > np.radians(179)
+    assert largest_turn(unfolded(edge, arc, thick).points)[0] < np.radians(90)
+    sulcus = np.array([[0.0, 1.0], [0.3, 1.0], [0.5, 0.2], [0.5001, 0.2], [0.52, 1.0], [1.0, 1.0]])
+    assert np.array_equal(unfold_points(sulcus, arc, thick), sulcus)
+    tall = np.column_stack([x, 1.0 + 0.5 * h * (np.arange(len(x)) % 2)])  # (no reversal)
+    zig = np.array([[0.0, 1.0], [0.02, 1.0], [0.06, 1.0], [0.02, 1.005], [0.06, 1.01], [0.1, 1.01]])
+    assert np.array_equal(unfold_points(tall, arc, thick), tall)
+    assert largest_turn(zig)[0] > np.radians(165)
+    assert np.array_equal(unfold_points(zig, arc, thick), zig)  # (0.01 = 0.32 h thick)
+    same = EdgeCurve.cosine(1.0, 0.1)
+    assert unfolded(same, arc, thick) is same

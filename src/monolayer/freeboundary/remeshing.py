@@ -10,6 +10,7 @@ mesher fails, and checked so that a remesh never creates a crossing edge.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from typing import TypeVar
 
@@ -178,6 +179,7 @@ def rebuild(
     """
     attempts = [(factor, 0) for factor in SPACINGS] + [(SPACINGS[0], n) for n in SMOOTHING]
     failure: Exception = RuntimeError("no remeshing attempt")
+    current = unfolded(current, FOLD_LENGTH * h_edge, FOLD_THICKNESS * h_edge)
     for attempt, (factor, passes) in enumerate(attempts):
         curve = current.resampled(spacing=factor * h_edge, max_turn=MAX_TURN, refine=REFINE)
         if passes:
@@ -198,6 +200,83 @@ def rebuild(
             if attempt == len(attempts) - 1:
                 raise
     raise failure
+
+
+#: A fold of the edge is cut out where it doubles back twice within this arc length (in
+#: h_edge) and stays within FOLD_THICKNESS of the line it came in on: a Z of three
+#: overlapping passes, far thinner than the mesh (the Fig. 4(d) run,
+#: Lambda = 8, k = 0.1, at t = 113.02: a sulcus sealed at the corner of x = 0 left a Z
+#: 0.03 long and 1e-5 thick, meshed into slivers of quality 7e-4, and the next remesh
+#: failed with a non-finite velocity).
+FOLD_LENGTH = 2.0
+FOLD_THICKNESS = 0.1
+
+#: A turn of more than this (radians) at a point is a reversal of the edge's direction.
+FOLD_TURN = math.radians(150.0)
+
+
+def unfold_points(
+    points: NDArray[np.float64], max_arc: float, thickness: float
+) -> NDArray[np.float64]:
+    """``points`` with every Z-fold cut out: where the polyline reverses at point ``i``
+    (turn > :data:`FOLD_TURN`) and reverses back at a point ``j`` within ``max_arc`` of arc
+    length, all the points between within ``thickness`` of the line it came in on, the
+    points from ``i`` to ``j`` are dropped, and so are the points after ``j``
+    that lie behind point ``i - 1`` along the direction the edge had there; the edge then
+    runs on from the first point ahead of it. A single reversal (the bottom of a sulcus
+    narrower than the spacing) is kept. The end points are never dropped.
+    """
+    p = np.asarray(points, dtype=float)
+    if len(p) < 5:
+        return p
+    seg = np.diff(p, axis=0)
+    length = np.linalg.norm(seg, axis=1)
+    a, b = seg[:-1], seg[1:]
+    turn = np.abs(np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], (a * b).sum(axis=1)))
+    reversals = np.flatnonzero(turn > FOLD_TURN) + 1  # point indices
+    if len(reversals) < 2:
+        return p
+    arc = np.concatenate([[0.0], np.cumsum(length)])
+    keep = np.ones(len(p), dtype=bool)
+    r = 0
+    while r < len(reversals) - 1:
+        i, j = int(reversals[r]), int(reversals[r + 1])
+        if arc[j] - arc[i] > max_arc or i < 2 or j > len(p) - 2:
+            r += 1
+            continue
+        base = p[i - 1]
+        ahead = seg[i - 2] / max(length[i - 2], 1e-300)  # the direction into the fold
+        off = p[i : j + 1] - base
+        if np.max(np.abs(off[:, 0] * ahead[1] - off[:, 1] * ahead[0])) > thickness:
+            r += 1  # (not thin: a real shape at the mesh scale)
+            continue
+        k = j + 1
+        while k < len(p) - 1 and np.dot(p[k] - base, ahead) <= 0.0:
+            k += 1
+        keep[i:k] = False
+        r += 2
+        while r < len(reversals) and reversals[r] < k:
+            r += 1
+    return p[keep]
+
+
+def unfolded(curve: C, max_arc: float, thickness: float) -> C:
+    """``curve`` (an :class:`EdgeCurve`, or the sheets of a strip boundary) with its
+    Z-folds cut out (:func:`unfold_points`); the same object where it has none."""
+    from monolayer.freeboundary.topology import StripBoundary
+
+    def one(edge: EdgeCurve) -> EdgeCurve:
+        q = unfold_points(edge.points, max_arc, thickness)
+        return edge if len(q) == len(edge.points) else EdgeCurve(q, edge.width, edge.ends)
+
+    if isinstance(curve, EdgeCurve):
+        return one(curve)  # type: ignore[return-value]
+    if isinstance(curve, StripBoundary):
+        sheets = tuple(one(e) for e in curve.sheets)
+        if all(new is old for new, old in zip(sheets, curve.sheets, strict=True)):
+            return curve
+        return curve.with_sheets(sheets)  # type: ignore[return-value]
+    return curve
 
 
 def smoothed(curve: C, passes: int) -> C | None:
