@@ -99,14 +99,17 @@ D = TypeVar("D")
 C = TypeVar("C")
 
 
+def turning_angles(points: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Unsigned turning angle (radians) at every inner point of a polyline."""
+    seg = np.diff(points, axis=0)
+    a, b = seg[:-1], seg[1:]
+    return np.abs(np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], (a * b).sum(axis=1)))
+
+
 def largest_turn(points: NDArray[np.float64]) -> tuple[float, float]:
     """Largest turning angle between consecutive segments and the shorter segment there."""
-    seg = np.diff(points, axis=0)
-    length = np.linalg.norm(seg, axis=1)
-    a, b = seg[:-1], seg[1:]
-    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    dot = (a * b).sum(axis=1)
-    turn = np.abs(np.arctan2(cross, dot))
+    length = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    turn = turning_angles(points)
     if not len(turn):
         return 0.0, 0.0
     i = int(np.argmax(turn))
@@ -231,9 +234,7 @@ def unfold_points(
         return p
     seg = np.diff(p, axis=0)
     length = np.linalg.norm(seg, axis=1)
-    a, b = seg[:-1], seg[1:]
-    turn = np.abs(np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], (a * b).sum(axis=1)))
-    reversals = np.flatnonzero(turn > FOLD_TURN) + 1  # point indices
+    reversals = np.flatnonzero(turning_angles(p) > FOLD_TURN) + 1  # point indices
     if len(reversals) < 2:
         return p
     arc = np.concatenate([[0.0], np.cumsum(length)])
@@ -260,39 +261,41 @@ def unfold_points(
     return p[keep]
 
 
+def _on_sheets(curve: C, change: Callable[[EdgeCurve], EdgeCurve]) -> C | None:
+    """``change`` applied to a strip edge, or to each sheet of a strip boundary (the same
+    object where no sheet changed); ``None`` for any other curve."""
+    from monolayer.freeboundary.topology import StripBoundary
+
+    if isinstance(curve, EdgeCurve):
+        return change(curve)  # type: ignore[return-value]
+    if isinstance(curve, StripBoundary):
+        sheets = tuple(change(e) for e in curve.sheets)
+        if all(new is old for new, old in zip(sheets, curve.sheets, strict=True)):
+            return curve
+        return curve.with_sheets(sheets)  # type: ignore[return-value]
+    return None
+
+
 def unfolded(curve: C, max_arc: float, thickness: float) -> C:
     """``curve`` (an :class:`EdgeCurve`, or the sheets of a strip boundary) with its
     Z-folds cut out (:func:`unfold_points`); the same object where it has none."""
-    from monolayer.freeboundary.topology import StripBoundary
 
     def one(edge: EdgeCurve) -> EdgeCurve:
         q = unfold_points(edge.points, max_arc, thickness)
         return edge if len(q) == len(edge.points) else EdgeCurve(q, edge.width, edge.ends)
 
-    if isinstance(curve, EdgeCurve):
-        return one(curve)  # type: ignore[return-value]
-    if isinstance(curve, StripBoundary):
-        sheets = tuple(one(e) for e in curve.sheets)
-        if all(new is old for new, old in zip(sheets, curve.sheets, strict=True)):
-            return curve
-        return curve.with_sheets(sheets)  # type: ignore[return-value]
-    return curve
+    out = _on_sheets(curve, one)
+    return curve if out is None else out
 
 
 def smoothed(curve: C, passes: int) -> C | None:
     """``curve`` after ``passes`` of the filter :math:`(x_{i-1} + 2x_i + x_{i+1})/4` on its
     inner points (the ends stay on the mirrors), or ``None`` if not a strip edge."""
-    from monolayer.freeboundary.topology import StripBoundary
 
-    def smooth(points: NDArray[np.float64]) -> NDArray[np.float64]:
-        q = np.array(points, dtype=float)
+    def smooth(edge: EdgeCurve) -> EdgeCurve:
+        q = np.array(edge.points, dtype=float)
         for _ in range(passes):
             q[1:-1] = 0.25 * q[:-2] + 0.5 * q[1:-1] + 0.25 * q[2:]
-        return q
+        return EdgeCurve(q, edge.width, edge.ends)
 
-    if isinstance(curve, EdgeCurve):
-        return EdgeCurve(smooth(curve.points), curve.width, curve.ends)  # type: ignore[return-value]
-    if isinstance(curve, StripBoundary):
-        sheets = tuple(EdgeCurve(smooth(e.points), e.width, e.ends) for e in curve.sheets)
-        return curve.with_sheets(sheets)  # type: ignore[return-value]
-    return None
+    return _on_sheets(curve, smooth)
