@@ -47,7 +47,7 @@ from numba import njit, prange
 from numpy.typing import ArrayLike, NDArray
 
 from monolayer.baseflow import edge_speed_point
-from monolayer.numerics.scalar import T_divided1, coth1, expm1_1, tanh1, tanhc1
+from monolayer.numerics.scalar import T1, T_divided1, coth1, expm1_1, tanh1, tanhc1
 
 __all__ = ["growth_rate", "edge_response"]
 
@@ -60,6 +60,8 @@ _FLAG_LAM = 0.05
 _RADIUS = 1e-2
 _NCIRCLE = 8
 _JIT = {"cache": True, "nogil": True}
+# Below k L0 = _K_SERIES the growth rate is its k -> 0 limit to round-off (_omega_point).
+_K_SERIES = 1e-10
 
 
 @njit(**_JIT)
@@ -89,10 +91,6 @@ def edge_response(k, L, lam2, beta, alpha):
     K = np.sqrt(k * k + lam2)
     s1sq = k * k + 0.5 * beta
     s2sq = k * k + beta
-    s1 = np.sqrt(s1sq)
-    s2 = np.sqrt(s2sq)
-    t1 = tanh1(s1 * L)
-    t2 = tanh1(s2 * L)
     lam_coth = 1.0 / (tanhc1(lam * L) * L)  # p0'(L) = Lambda coth(Lambda L)
     cothK = coth1(K * L)
 
@@ -108,7 +106,7 @@ def edge_response(k, L, lam2, beta, alpha):
 
     # -P in x, -Q in y (traction of the perturbed polarity)
     bx, by, bL = _particular(
-        K, -k + 0.0 * K, lam_coth * cothK, k, beta, s1sq, s2sq, (1.0 - eK) / (1.0 + eK)
+        K, -k + 0.0 * K, lam_coth * cothK, k, beta, s1sq, s2sq, tanh1(K * L)
     )
     # alpha (p0 P)' in x; alpha k p0 P + 2 alpha (p0 Q)' in y, exponents K + Lambda, K - Lambda
     x2, y2, l2 = _particular(
@@ -140,10 +138,12 @@ def edge_response(k, L, lam2, beta, alpha):
     # In the 2x2 edge system beta factors out of numerator and denominator through
     #   s1 t2 - s2 t1 = -(beta/2) s1 s2 T[s2^2, s1^2],   T(s) = tanh(sqrt(s) L)/sqrt(s),
     # which removes the degeneracy s1 = s2 at beta = 0 (docs/linear.md).
+    # Divided by s2, with tanh(s L)/s = T(s^2): no 0/0 or underflow of s^2 as k -> 0.
     T12 = T_divided1(s2sq, s1sq, L)
-    den_h = t2 + k * k * s2 * T12
-    Rx = -0.5 * k * s2 * T12 / den_h
-    Ry = 0.5 * t1 * t2 / (s1 * den_h)
+    T2 = T1(s2sq, L)
+    den_h = T2 + k * k * T12
+    Rx = -0.5 * k * T12 / den_h
+    Ry = 0.5 * T1(s1sq, L) * T2 / den_h
     R0 = bL - Rx * bx - Ry * by
     return R0, Rx, Ry
 
@@ -185,6 +185,12 @@ def _edge_response_regular(k, L, lam2, beta, alpha):
 
 @njit(**_JIT)
 def _omega_point(k, L, Lambda, beta, alpha, Ca):
+    # omega is even and analytic in k: omega(k) = omega(0) + omega_2 k^2 + O(k^4), with
+    # |omega_2| of order L^2 (no length of the problem exceeds L). Below k L = _K_SERIES the
+    # k^2 term is under 1e-20 of the O(1) terms, so the two-term series is its first term,
+    # read off the closed form at k L = _K_SERIES (where it keeps every digit: the
+    # particular solutions' denominators ~ k^4 underflow only below k L ~ 1e-77).
+    k = max(k, _K_SERIES / L)
     R0, Rx, Ry = _edge_response_regular(k, L, Lambda * Lambda, beta, alpha)
     u0 = edge_speed_point(L, Lambda, beta, alpha)
     lam_coth = 1.0 / (tanhc1(Lambda * L) * L)

@@ -69,11 +69,15 @@ def _factorial(n):
 
 @njit(**_JIT)
 def tanh1(z):
-    """tanh(z) without overflow for large Re z (exactly 1 in double precision beyond 20)."""
+    """tanh(z) without overflow for large Re z (exactly 1 in double precision beyond 20).
+
+    ``-expm1(-2z)/(1 + e^{-2z})``: the numerator ``1 - e^{-2z}`` written as an ``expm1``
+    keeps every digit for small ``|z|`` (``(1 - e)/(1 + e)`` loses ``log10(1/|z|)`` of them,
+    all of them below ``|z| = 1e-16``).
+    """
     if z.real > 20.0:
         return 1.0 + 0.0 * z.imag  # (z may be inf; 0 * inf is nan)
-    e = np.exp(-2.0 * z)
-    return (1.0 - e) / (1.0 + e)
+    return -expm1_1(-2.0 * z) / (1.0 + np.exp(-2.0 * z))
 
 
 @njit(**_JIT)
