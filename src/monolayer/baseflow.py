@@ -38,6 +38,7 @@ from numba import njit, vectorize
 from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import solve_ivp
 
+from monolayer.numerics.jitcache import CACHE
 from monolayer.numerics.scalar import T1, T_divided1, coth1, expm1_1, lam_coth1, sinhc1
 from monolayer.numerics.special import divided_difference, sinhc, tanhc
 from monolayer.parameters import Parameters
@@ -78,7 +79,7 @@ def _scale(a: NDArray, b: NDArray, L: NDArray) -> NDArray:
     return np.maximum(np.abs(a), np.abs(b)) + 1.0 / L**2
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=CACHE, nogil=True)
 def _coefficients1(L, Lambda):
     """:math:`\\Lambda\\coth(\\Lambda L)` and
     :math:`\\Lambda^2\\cosh(2\\Lambda L)/\\sinh^2(\\Lambda L)` (scalar, overflow-free)."""
@@ -91,12 +92,12 @@ def _coefficients1(L, Lambda):
     return lam_coth, c2
 
 
-@vectorize(["float64(float64, float64)"], cache=True)
+@vectorize(["float64(float64, float64)"], cache=CACHE)
 def _lam_coth(L, Lambda):
     return _coefficients1(L, Lambda)[0]
 
 
-@vectorize(["float64(float64, float64)"], cache=True)
+@vectorize(["float64(float64, float64)"], cache=CACHE)
 def _c2(L, Lambda):
     return _coefficients1(L, Lambda)[1]
 
@@ -194,7 +195,7 @@ def base_flow(
     return polarity_profile(y, L0, Lambda), u0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=CACHE, nogil=True)
 def _edge_speed_scaled1(L, Lambda, beta):
     """:math:`u_0(L_0) = (e_0 + \\alpha e_1)/s`: traction part, per-unit-alpha part, scale.
 
@@ -231,43 +232,43 @@ def _edge_speed_scaled1(L, Lambda, beta):
     return E0, E1, 1.0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=CACHE, nogil=True)
 def _edge_speed_parts1(L, Lambda, beta):
     """:math:`u_0(L_0) = E_0 + \\alpha E_1`: traction part and per-unit-alpha part (scalar)."""
     e0, e1, s = _edge_speed_scaled1(L, Lambda, beta)
     return e0 / s, e1 / s
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=CACHE, nogil=True)
 def _alpha_c1(L, Lambda, beta):
     """:math:`\\alpha_c = -E_0/E_1` from the scaled parts (no underflow for huge Lambda)."""
     e0, e1, _ = _edge_speed_scaled1(L, Lambda, beta)
     return -e0 / e1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=CACHE, nogil=True)
 def edge_speed_point(L, Lambda, beta, alpha):
     """Scalar compiled :func:`edge_speed`."""
     e0, e1, s = _edge_speed_scaled1(L, Lambda, beta)
     return (e0 + alpha * e1) / s
 
 
-@vectorize(["float64(float64, float64, float64)"], cache=True)
+@vectorize(["float64(float64, float64, float64)"], cache=CACHE)
 def _E0(L, Lambda, beta):
     return _edge_speed_parts1(L, Lambda, beta)[0]
 
 
-@vectorize(["float64(float64, float64, float64)"], cache=True)
+@vectorize(["float64(float64, float64, float64)"], cache=CACHE)
 def _E1(L, Lambda, beta):
     return _edge_speed_parts1(L, Lambda, beta)[1]
 
 
-@vectorize(["float64(float64, float64, float64)"], cache=True)
+@vectorize(["float64(float64, float64, float64)"], cache=CACHE)
 def _alpha_c(L, Lambda, beta):
     return _alpha_c1(L, Lambda, beta)
 
 
-@vectorize(["float64(float64, float64, float64, float64)"], cache=True)
+@vectorize(["float64(float64, float64, float64, float64)"], cache=CACHE)
 def _edge_speed(L, Lambda, beta, alpha):
     return edge_speed_point(L, Lambda, beta, alpha)
 

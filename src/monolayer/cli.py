@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 import warnings
+from typing import Any
 
 # Subcommand modules, in the order shown by ``monolayer --help``. A module that is missing
 # (a feature not installed yet) is skipped silently so the rest of the CLI keeps working.
@@ -30,8 +32,19 @@ class UsageError(ValueError):
     """Bad command-line input: reported as one line on stderr, exit code 2."""
 
 
+#: An argument that starts like a negative number is a value, never an option: ``-1e-3``,
+#: ``-.5``, ``-inf``, and the ranges and lists ``-1:1:3``, ``-2,-1`` (argparse alone takes
+#: only ``-1`` and ``-1.5`` for numbers, and ``--alpha -1e-3`` would be an unknown option).
+NEGATIVE_VALUE = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)
+
+
 class _Parser(argparse.ArgumentParser):
-    """argparse with its usage errors as one line (``PROG: error: ... (see --help)``)."""
+    """argparse with its usage errors as one line (``PROG: error: ... (see --help)``), and
+    negative numbers in any form (:data:`NEGATIVE_VALUE`) taken as values."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = NEGATIVE_VALUE
 
     def error(self, message: str) -> None:  # type: ignore[override]
         text = " ".join(message.split())
@@ -79,6 +92,13 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except OSError as exc:  # FileNotFoundError, PermissionError, IsADirectoryError, ...
         _error(args.command, _os_message(exc))
+        return 2
+    except ArithmeticError as exc:  # a float error of an extreme input, never a traceback
+        _error(
+            args.command,
+            f"{type(exc).__name__} ({exc}): the inputs are outside the range "
+            "the computation can handle",
+        )
         return 2
     except MemoryError:
         _error(args.command, "out of memory (lower the grid sizes or --max-points)")

@@ -47,6 +47,7 @@ from numba import njit, prange
 from numpy.typing import ArrayLike, NDArray
 
 from monolayer.baseflow import edge_speed_point
+from monolayer.numerics.jitcache import CACHE
 from monolayer.numerics.scalar import T1, T_divided1, coth1, expm1_1, tanh1, tanhc1
 
 __all__ = ["growth_rate", "edge_response"]
@@ -59,7 +60,7 @@ _FLAG_RES = 1e-3
 _FLAG_LAM = 0.05
 _RADIUS = 1e-2
 _NCIRCLE = 8
-_JIT = {"cache": True, "nogil": True}
+_JIT = {"cache": CACHE, "nogil": True}
 # Below k L0 = _K_SERIES the growth rate is its k -> 0 limit to round-off (_omega_point).
 _K_SERIES = 1e-10
 
@@ -105,9 +106,7 @@ def edge_response(k, L, lam2, beta, alpha):
     ak = alpha * k
 
     # -P in x, -Q in y (traction of the perturbed polarity)
-    bx, by, bL = _particular(
-        K, -k + 0.0 * K, lam_coth * cothK, k, beta, s1sq, s2sq, tanh1(K * L)
-    )
+    bx, by, bL = _particular(K, -k + 0.0 * K, lam_coth * cothK, k, beta, s1sq, s2sq, tanh1(K * L))
     # alpha (p0 P)' in x; alpha k p0 P + 2 alpha (p0 Q)' in y, exponents K + Lambda, K - Lambda
     x2, y2, l2 = _particular(
         m_p,

@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from monolayer.numerics.jitcache import CACHE
+
 __all__ = [
     "tanhc1",
     "sinhc1",
@@ -22,7 +24,7 @@ __all__ = [
     "T_divided1",
 ]
 
-_JIT = {"cache": True, "nogil": True, "fastmath": False}
+_JIT = {"cache": CACHE, "nogil": True, "fastmath": False}
 
 # 5-point Gauss-Legendre rule on [0, 1].
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(5)

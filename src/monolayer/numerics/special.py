@@ -16,6 +16,7 @@ import numpy as np
 from numba import vectorize
 from numpy.typing import ArrayLike, NDArray
 
+from monolayer.numerics.jitcache import CACHE
 from monolayer.numerics.scalar import sinhc1, tanhc1
 
 __all__ = [
@@ -27,8 +28,8 @@ __all__ = [
 ]
 
 # NumPy ufuncs of the compiled scalar kernels: one implementation of each series/branch.
-_sinhc = vectorize(["float64(float64)", "complex128(complex128)"], cache=True)(sinhc1.py_func)
-_tanhc = vectorize(["float64(float64)", "complex128(complex128)"], cache=True)(tanhc1.py_func)
+_sinhc = vectorize(["float64(float64)", "complex128(complex128)"], cache=CACHE)(sinhc1.py_func)
+_tanhc = vectorize(["float64(float64)", "complex128(complex128)"], cache=CACHE)(tanhc1.py_func)
 
 
 def sinhc(z: ArrayLike) -> NDArray:
