@@ -1,0 +1,198 @@
+"""The discrete tissue domain cut out of a background mesh by a level-set function.
+
+Given :math:`\\phi` (a CoefficientFunction or a GridFunction on the background mesh), the
+domain :math:`\\Omega_h` and its edge :math:`\\Gamma_h` are built as in isoparametric
+unfitted FEM (Lehrenfeld 2016, ngsxfem's ``LevelSetMeshAdaptation``):
+
+1. :math:`\\phi` is interpolated into P\\ :sub:`order` (:math:`\\phi_h`) and into P1
+   (:math:`\\hat\\phi_h`); the zero level of :math:`\\hat\\phi_h` is straight in every
+   element, which makes the cut quadrature exact;
+2. a P\\ :sub:`order` deformation :math:`\\Theta_h` of the cut elements maps the zero level
+   of :math:`\\hat\\phi_h` onto that of :math:`\\phi_h` (geometry error
+   :math:`O(h^{order+1})`), and every integral below is taken on the deformed elements. On
+   the mirror lines the deformation is kept tangential (``boundary_tangential``), so the
+   edge ends on them;
+3. elements are sorted by :math:`\\hat\\phi_h`: *active* (some part in
+   :math:`\\Omega_h`), *cut* (crossed by :math:`\\Gamma_h`); the **ghost-penalty facets** are
+   the interior facets between two active elements of which at least one is cut.
+
+The discrete outward normal is :math:`\\mathbf n_h = \\nabla\\hat\\phi_h/|\\nabla\\hat\\phi_h|`
+evaluated on the deformed elements, i.e. the normal of the curved edge.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from monolayer.levelset._xfem import lsetcurv, xfem
+from monolayer.levelset.background import BackgroundMesh
+
+__all__ = ["CutGeometry", "OutsideBackgroundError"]
+
+#: Largest deformation of the isoparametric mapping, relative to the mesh size (ngsxfem's
+#: ``threshold``); the deformation is O(h^2) for a resolved edge, far below it.
+DEFORMATION_THRESHOLD = 0.1
+
+
+class OutsideBackgroundError(ValueError):
+    """The tissue reaches a far side of the background mesh (where no condition holds)."""
+
+
+@dataclass(eq=False)
+class CutGeometry:
+    """:math:`\\Omega_h = \\{\\hat\\phi_h\\circ\\Theta_h^{-1} < 0\\}` on a background mesh.
+
+    Parameters
+    ----------
+    background : BackgroundMesh
+        The fixed mesh and its mirror lines.
+    phi : ngsolve.CoefficientFunction or ngsolve.GridFunction
+        Level-set function, negative in the tissue.
+    order : int
+        Order of :math:`\\phi_h` and of the deformation :math:`\\Theta_h` (the fields use the
+        same order).
+
+    Raises
+    ------
+    OutsideBackgroundError
+        If :math:`\\hat\\phi_h \\le 0` at a vertex of a far side of the background.
+    ValueError
+        If the tissue is empty.
+    """
+
+    background: BackgroundMesh
+    phi: object
+    order: int = 2
+
+    def __post_init__(self) -> None:
+        import ngsolve as ngs
+
+        X = xfem()
+        mesh = self.background.mesh
+        self.order = int(self.order)
+        if self.order < 1:
+            raise ValueError(f"order must be >= 1, got {self.order}")
+        self.adaptation = lsetcurv().LevelSetMeshAdaptation(
+            mesh,
+            order=self.order,
+            threshold=DEFORMATION_THRESHOLD,
+            discontinuous_qn=True,
+            boundary_tangential=self.background.mirror_pattern or False,
+        )
+        self.deformation = self.adaptation.CalcDeformation(self.phi)
+        self.lset_p1 = self.adaptation.lset_p1
+        self._check_far_sides()
+        self.cut_info = X.CutInfo(mesh, self.lset_p1)
+        self.active = ngs.BitArray(self.cut_info.GetElementsOfType(X.HASNEG))
+        self.cut = ngs.BitArray(self.cut_info.GetElementsOfType(X.IF))
+        if self.active.NumSet() == 0:
+            raise ValueError("the level set is positive everywhere: the tissue is empty")
+        self.ghost_facets = X.GetFacetsWithNeighborTypes(
+            mesh, a=self.active, b=self.cut, use_and=True
+        )
+
+    # --- integration measures and the normal ---------------------------------------------
+    @property
+    def mesh(self):  # noqa: ANN201
+        return self.background.mesh
+
+    @property
+    def edge_quadrature(self) -> int:
+        """Quadrature order of edge integrals, :math:`2\\,order + 2`."""
+        return 2 * self.order + 2
+
+    @property
+    def dx(self):  # noqa: ANN201
+        """Volume measure of :math:`\\Omega_h` (cut elements integrated on their part)."""
+        X = xfem()
+        return X.dCut(
+            self.lset_p1, X.NEG, definedonelements=self.active, deformation=self.deformation
+        )
+
+    def dx_order(self, order: int):  # noqa: ANN201
+        """:attr:`dx` with quadrature of the given order (for errors of smooth data)."""
+        X = xfem()
+        return X.dCut(
+            self.lset_p1,
+            X.NEG,
+            order=int(order),
+            definedonelements=self.active,
+            deformation=self.deformation,
+        )
+
+    @property
+    def ds(self):  # noqa: ANN201
+        """Line measure of the free edge :math:`\\Gamma_h`, quadrature of order
+        :attr:`edge_quadrature` (the mapped edge is not polynomial)."""
+        X = xfem()
+        return X.dCut(
+            self.lset_p1,
+            X.IF,
+            order=self.edge_quadrature,
+            definedonelements=self.cut,
+            deformation=self.deformation,
+        )
+
+    @property
+    def dw(self):  # noqa: ANN201
+        """Facet-patch measure of the ghost-penalty facets."""
+        return xfem().dFacetPatch(definedonelements=self.ghost_facets, deformation=self.deformation)
+
+    @property
+    def normal(self):  # noqa: ANN201
+        """:math:`\\mathbf n_h = \\nabla\\hat\\phi_h/|\\nabla\\hat\\phi_h|` (outward on
+        the edge)."""
+        import ngsolve as ngs
+
+        g = ngs.grad(self.lset_p1)
+        return g / ngs.Norm(g)
+
+    # --- diagnostics ----------------------------------------------------------------------
+    def integrate(self, cf, where: str = "domain") -> float:  # noqa: ANN001
+        """:math:`\\int_{\\Omega_h} f\\,dx` (``where="domain"``) or :math:`\\int_{\\Gamma_h} f\\,ds`
+        (``where="edge"``) on the curved geometry."""
+        import ngsolve as ngs
+
+        measure = {"domain": self.dx_order(self.edge_quadrature), "edge": self.ds}.get(where)
+        if measure is None:
+            raise ValueError(f"where must be 'domain' or 'edge', got {where!r}")
+        return float(ngs.Integrate(ngs.CF(cf) * measure, self.mesh))
+
+    def area(self) -> float:
+        """:math:`|\\Omega_h|`."""
+        return self.integrate(1.0, "domain")
+
+    def edge_length(self) -> float:
+        """:math:`|\\Gamma_h|`."""
+        return self.integrate(1.0, "edge")
+
+    @property
+    def n_active(self) -> int:
+        """Number of active elements (those with a part in the tissue)."""
+        return int(self.active.NumSet())
+
+    def _check_far_sides(self) -> None:
+        bg = self.background
+        if not bg.far:
+            return
+        mesh = bg.mesh
+        region = mesh.Boundaries("|".join(bg.far))
+        mask = np.array(list(region.Mask()), dtype=bool)
+        import ngsolve as ngs
+
+        vertices = {v.nr for el in mesh.Elements(ngs.BND) if mask[el.index] for v in el.vertices}
+        values = self.lset_p1.vec.FV().NumPy()[sorted(vertices)]
+        if values.size and values.min() <= 0.0:
+            raise OutsideBackgroundError(
+                f"the tissue reaches a far side ({'/'.join(bg.far)}) of the background mesh "
+                f"(min phi there {values.min():.3g}); enlarge the background"
+            )
+
+    def __repr__(self) -> str:
+        return (
+            f"CutGeometry(order={self.order}, {self.n_active} active of {self.mesh.ne} "
+            f"triangles, {int(self.cut.NumSet())} cut, {int(self.ghost_facets.NumSet())} "
+            f"ghost-penalty facets)"
+        )
