@@ -154,6 +154,15 @@ class MeshTable(Table):
     max_elements: int = option(
         2_000_000, "refuse a mesh estimated to have more triangles than this", positive
     )
+    conserve_area: bool = option(
+        True, "a remeshed domain keeps the old one's area (edge shifted normally by ~1e-7)"
+    )
+    area_warning: float = option(
+        1e-3,
+        "warn once when remeshing and changes of topology have changed the area by more\n"
+        "# than this fraction of it (the area budget: area_numerical)",
+        positive,
+    )
     tangential: str = option(
         "lagrangian",
         'edge nodes move with u ("lagrangian"), or "vertical", "normal"',
@@ -433,6 +442,8 @@ class RunConfig:
             "dt_max": opt(tm.dt_max),
             "dt_min": opt(tm.dt_min),
             "remesh_quality": float(self.mesh.remesh_quality),
+            "conserve_area": bool(self.mesh.conserve_area),
+            "area_warning": float(self.mesh.area_warning),
             "tangential": self.mesh.tangential,
             "max_elements": int(self.mesh.max_elements),
             "linear_solver": self.solver.linear,

@@ -278,6 +278,31 @@ class Discretisation:
 
         return float(ngs.Integrate(ngs.CoefficientFunction(1.0), self.mesh))
 
+    def edge_flux(self) -> float:
+        """:math:`Q = \\oint_\\Gamma u\\cdot n\\,ds` over the free edges of the solved
+        fields on the current mesh: the rate of change of the area (the mirror lines carry
+        no flux, :math:`u\\cdot n = 0` there)."""
+        import ngsolve as ngs
+
+        free = self.mesh.Boundaries(self.layout.free_names)
+        return float(ngs.Integrate(self._un * ngs.ds(definedon=free), self.mesh))
+
+    def perimeter(self) -> float:
+        """Length of the free edges of the current domain."""
+        import ngsolve as ngs
+
+        free = self.mesh.Boundaries(self.layout.free_names)
+        return float(
+            ngs.Integrate(ngs.CoefficientFunction(1.0) * ngs.ds(definedon=free), self.mesh)
+        )
+
+    def area_at(self, y: NDArray[np.float64]) -> float:
+        """The area of the domain at state ``y`` (the mesh is left as it was)."""
+        if self._current is not None and np.array_equal(y, self._current):
+            return self.area()
+        with self.displaced(y):
+            return self.area()
+
     def min_quality(self) -> float:
         return float(self.motion.quality().min())
 

@@ -10,6 +10,7 @@ mesh degrades (:meth:`_remesh_if_needed`, :meth:`_remesh`), rebuilding it from a
 from __future__ import annotations
 
 import json
+import math
 import time
 import warnings
 from collections.abc import Mapping, Sequence
@@ -21,6 +22,7 @@ from numpy.typing import NDArray
 
 from monolayer._version import __version__
 from monolayer.freeboundary import diagnostics as diag
+from monolayer.freeboundary.area_budget import AreaBudget
 from monolayer.freeboundary.curves import Boundary
 from monolayer.freeboundary.discretisation import Discretisation, InvalidMeshError
 from monolayer.freeboundary.edge import EdgeCurve
@@ -84,6 +86,8 @@ class MeshedRun:
     tangential: str
     linear_solver: str
     remesh_quality: float
+    area_warning: float
+    conserve_area: bool
     rtol: float
     atol: float
     dt_initial: float | None
@@ -241,6 +245,10 @@ class MeshedRun:
                 stacklevel=3,
             )
         st.y, st.f = y, f
+        if st.area_budget is None:  # (a checkpoint without one: the budget starts here)
+            st.area_budget = AreaBudget.started(
+                st.t, self._disc.area() * self._copies, self._edge_flux()
+            )
         restore = getattr(self.stepper, "set_state", None)
         if callable(restore) and st.stepper_state:
             restore(st.stepper_state)
@@ -333,9 +341,56 @@ class MeshedRun:
         snap.stepper_state = history() if callable(history) else {}
         self._accepted = (self._disc, snap)
 
+    # --- the area budget (area_budget.py) --------------------------------------------------
+    @property
+    def _copies(self) -> int:
+        """Copies of the meshed domain in the whole monolayer (the wedges of a disc)."""
+        return int(self.geometry.copies) if self.shaped else 1
+
+    def _edge_flux(self, disc: Discretisation | None = None) -> float:
+        """:math:`\\oint u\\cdot n\\,ds` of the solved fields, in the units of ``area``."""
+        return (disc or self._disc).edge_flux() * self._copies
+
+    def _budget_row(self, row: dict[str, float], flux: float | None = None) -> dict[str, float]:
+        """``row`` with the area budget's diagnostics added (``flux``: the flux integral of an
+        interpolated output; default, the last accepted state's)."""
+        budget = self.state.area_budget
+        assert budget is not None
+        return {**row, **budget.row(row["area"], flux)}
+
+    def _advance_budget(self) -> None:
+        """Take the accepted state into the area budget (or start it)."""
+        st = self.state
+        Q = self._edge_flux()
+        if st.area_budget is None:
+            st.area_budget = AreaBudget.started(st.t, self._disc.area() * self._copies, Q)
+        else:
+            st.area_budget.advance(st.t, Q)
+
+    def area_stats(self) -> dict[str, Any]:
+        """The run's area budget in its statistics: the largest ``|area_numerical|`` and
+        ``|area_residual|`` over the accepted steps and outputs, relative to the area, and
+        the area changed by each operation."""
+        rows = [*self.state.rows, *self.state.out_rows]
+
+        def largest(key: str) -> float:
+            rel = [abs(r[key]) / abs(r["area"]) for r in rows if key in r and r["area"]]
+            rel = [v for v in rel if math.isfinite(v)]
+            return max(rel) if rel else 0.0
+
+        budget = self.state.area_budget
+        return {
+            "area_numerical_max": largest("area_numerical"),
+            "area_residual_max": largest("area_residual"),
+            "area_by_operation": dict(budget.by_operation) if budget is not None else {},
+            "area_conserved": dict(budget.conserved) if budget is not None else {},
+        }
+
     def _record(self, dt: float) -> None:
         st = self.state
-        row = {"t": st.t, "dt": dt, **self.diagnostics()}
+        self._advance_budget()
+        row = self._budget_row({"t": st.t, "dt": dt, **self.diagnostics()})
+        st.area_budget.warn_if_large(row["area"], self.area_warning, st.t)  # type: ignore[union-attr]
         st.rows.append(row)
         outs = self._outs
         if outs is None or outs.matches(st.t):
@@ -353,10 +408,15 @@ class MeshedRun:
         if self._outs is None:
             return
         d = self._disc
-        for t_out in map(float, self._outs.between(t_old, st.t)):
+        times = list(map(float, self._outs.between(t_old, st.t)))
+        budget = st.area_budget
+        Q_new = self._edge_flux() if times else 0.0  # (the fields are solved at the new state)
+        for t_out in times:
             y, rate = hermite_interpolant(y_old, f_old, st.y, st.f, dt, (t_out - t_old) / dt)
+            flux = budget.flux_at(st.t, Q_new, t_out)  # type: ignore[union-attr]
             with d.displaced(y):
-                st.out_rows.append({"t": t_out, "dt": dt, **self.diagnostics(rate)})
+                row = {"t": t_out, "dt": dt, **self.diagnostics(rate)}
+                st.out_rows.append(self._budget_row(row, flux))
                 st.edges[t_out] = d.edge_curve().points
 
     def _remesh_if_needed(self) -> tuple[int, str] | None:
@@ -385,10 +445,16 @@ class MeshedRun:
         self._keep()
         return None
 
-    def _remesh(self, curve: EdgeCurve | Boundary | StripBoundary | None = None) -> None:
-        """A new mesh from the current edge (or from ``curve``: a change of topology); the
-        displacement restarts at zero."""
+    def _remesh(
+        self,
+        curve: EdgeCurve | Boundary | StripBoundary | None = None,
+        operation: str = "remesh",
+    ) -> tuple[float, float]:
+        """A new mesh from the current edge (or from ``curve``: a change of topology, of kind
+        ``operation``); the displacement restarts at zero. Returns the area before and after,
+        which the area budget books under ``operation``."""
         old, y_old = self._disc, self.state.y
+        area_before = old.area_at(y_old) * self._copies
         try:
             built = rebuild(
                 old.edge_curve() if curve is None else curve,
@@ -410,6 +476,33 @@ class MeshedRun:
         st.remeshes += 1
         st.evaluations += 1
         st.scale = self._error_scale(self._disc.edge0.points)
+        area_after = self._disc.area() * self._copies
+        if curve is None and self.conserve_area:
+            area_after = self._conserve_area(area_before, area_after)
+        if st.area_budget is not None:
+            st.area_budget.mesh_changed(
+                operation, area_before, area_after, self._edge_flux(), topology=curve is not None
+            )
+            st.area_budget.warn_if_large(area_after, self.area_warning, st.t)
+        return area_before, area_after
+
+    def _conserve_area(self, area_before: float, area_after: float) -> float:
+        """Give the new mesh the old one's area: its edges start displaced by
+        :math:`\\delta\\,n`, :math:`\\delta = (A_{before} - A_{after})/P` (:math:`P` the free
+        edges' length), far below the discretisation error (the resampled edge is a spline
+        through points of the old one). Returns the new area; the change made is summed in
+        ``st.area_budget.by_operation["remesh (conserved)"]`` (booked as zero change)."""
+        d, st = self._disc, self.state
+        delta = (area_before - area_after) / (d.perimeter() * self._copies)
+        if delta == 0.0:
+            return area_after
+        y = d.motion.normal_state(delta)
+        st.y, st.f = y, d.rhs(y)
+        st.evaluations += 1
+        if st.area_budget is not None:
+            book = st.area_budget.conserved
+            book["remesh"] = book.get("remesh", 0.0) + (area_before - area_after)
+        return d.area() * self._copies
 
     def change_topology(
         self,
@@ -425,12 +518,21 @@ class MeshedRun:
         then stops with the last good state kept).
         """
         try:
-            self._remesh(new)
+            before, after = self._remesh(new, operation=str(event["kind"]))
         except Exception as exc:  # noqa: BLE001 - netgen raises its own NgException
             kinds = " then ".join(e["kind"] for e in [*earlier, event])
             text = f"{kinds} at t = {self.t:.6g}: meshing the new domain failed: {exc}"
             return EdgeProblem(text, problem_kind(exc))
-        self.state.events = [*self.state.events, *map(dict, earlier), dict(event)]
+        # the events of one step share one new mesh: each carries that mesh's area change
+        # (booked in the budget under the last one's kind) and how many events shared it
+        area = {
+            "area_before": before,
+            "area_after": after,
+            "area_change": after - before,
+            "events_in_step": len(earlier) + 1,
+        }
+        group = [{**e, **area} for e in [*earlier, event]]
+        self.state.events = [*self.state.events, *group]
         # the new edge has a fresh corner where it was reconnected: a step of the size that
         # suited the old one is rejected about twice; a quarter of it is not (measured on the
         # k = 1 pinch of validation/topology_convergence.py: 22 -> 5 rejected steps at

@@ -148,6 +148,17 @@ class ALEMotion:
         arr[self.state_index] = rate
         return self.edge_values(self._rate_n, name)
 
+    def normal_state(self, delta: float) -> NDArray[np.float64]:
+        """The state of a uniform normal displacement :math:`\\delta\\,\\mathbf n` of every
+        free edge of the undeformed mesh (its P2 interpolant; the mirror components fixed)."""
+        import ngsolve as ngs
+
+        self.mesh.UnsetDeformation()
+        gf = ngs.GridFunction(self.V)
+        gf.Set(delta * ngs.specialcf.normal(2), ngs.BND, definedon=self._edge)
+        self.mesh.SetDeformation(self.d)
+        return np.array(gf.vec.FV().NumPy()[self.state_index], dtype=float)
+
     # --- state <-> values at the edge's sample points ---------------------------------------
     def sample_values(self, state: NDArray[np.float64]) -> NDArray[np.float64]:
         """The edge field of a state vector (a displacement or a rate) at the ordered sample

@@ -16,6 +16,7 @@ import numpy as np
 import xarray as xr
 from numpy.typing import NDArray
 
+from monolayer.freeboundary.area_budget import AREA_DIAGNOSTICS
 from monolayer.freeboundary.edge import EdgeCurve
 
 __all__ = ["RunStatus", "SimulationResult", "SimulationError", "DIAGNOSTICS", "status_name"]
@@ -38,6 +39,7 @@ DIAGNOSTICS = {
     "n_islands": "pieces of tissue pinched off (topology changes)",
     "island_area": "their total area (not in L_mean)",
     "n_pieces": "pieces of the sheet reaching the mirrors (> 1 once split at the midline)",
+    **AREA_DIAGNOSTICS,
 }
 
 

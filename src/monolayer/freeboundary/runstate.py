@@ -18,6 +18,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from monolayer.freeboundary.area_budget import AreaBudget
+
 __all__ = ["RunState", "CHECKPOINT_KEYS"]
 
 #: Entries of a checkpoint (:meth:`RunState.to_checkpoint`), besides optional extras.
@@ -89,6 +91,9 @@ class RunState:
         with the same one).
     polygon_builds : int
         How many more meshes to try with the polygon mesher first (after OCC failed).
+    area_budget : AreaBudget or None
+        The area budget (flux integral, area changed by mesh operations) to this state;
+        ``None`` before the first record.
     """
 
     t: float = 0.0
@@ -111,11 +116,14 @@ class RunState:
     events: list[dict[str, Any]] = field(default_factory=list)
     mesher: str = "occ"
     polygon_builds: int = 0
+    area_budget: AreaBudget | None = None
 
     def snapshot(self) -> RunState:
         """A copy of the scalars with the arrays and histories shared (they are replaced,
-        not mutated, by the run loop; the histories only grow)."""
-        return replace(self)
+        not mutated, by the run loop; the histories only grow); the area budget, which the
+        run updates in place, is copied."""
+        budget = None if self.area_budget is None else self.area_budget.copy()
+        return replace(self, area_budget=budget)
 
     def to_checkpoint(self) -> dict[str, Any]:
         """The state as arrays, scalars, strings and dicts (for ``save_checkpoint``)."""
@@ -143,6 +151,7 @@ class RunState:
             "events": json.dumps(self.events),
             "mesher": self.mesher,
             "polygon_builds": int(self.polygon_builds),
+            **({} if self.area_budget is None else {"area_budget": self.area_budget.to_json()}),
         }
 
     @classmethod
@@ -179,6 +188,12 @@ class RunState:
                 events=list(json.loads(str(state.get("events", "[]")))),
                 mesher=str(state.get("mesher", "occ")),
                 polygon_builds=int(state.get("polygon_builds", 0)),
+                # (a checkpoint written before the budget existed has none: it starts anew)
+                area_budget=(
+                    AreaBudget.from_json(str(state["area_budget"]))
+                    if "area_budget" in state
+                    else None
+                ),
             )
         except (TypeError, ValueError, KeyError) as exc:
             raise ValueError(f"checkpoint is malformed: {exc}") from None

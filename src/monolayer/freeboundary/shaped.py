@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from monolayer.freeboundary.area_budget import AREA_DIAGNOSTICS
 from monolayer.freeboundary.curves import (
     Boundary,
     BoundaryCurve,
@@ -67,6 +68,7 @@ SHAPED_DIAGNOSTICS = {
     "min_quality": "smallest element shape quality (1 equilateral, <= 0 inverted)",
     "n_nodes": "mesh vertices",
     "remeshes": "remeshes so far",
+    **AREA_DIAGNOSTICS,
 }
 
 #: Points of an initial edge per element length h_edge (the mesher resamples finer curves).

@@ -177,6 +177,15 @@ class Simulation(MeshedRun):
         size has collapsed).
     remesh_quality : float
         Remesh when the smallest element quality drops below this.
+    conserve_area : bool
+        Give each remeshed domain (no change of topology) the area of the one it replaces,
+        by a uniform normal displacement of its edges far below the discretisation error
+        (``[mesh] conserve_area``, default true). Without it a remesh adds or removes about
+        1e-7 of the area (the resampled edge is a spline through the old edge's points).
+    area_warning : float
+        Warn once when remeshing and changes of topology have changed the tissue's area by
+        more than this fraction of it (``area_numerical`` of the area budget,
+        :mod:`~monolayer.freeboundary.area_budget`). Default ``1e-3``.
     tangential : {"lagrangian", "vertical", "normal"}
         Tangential motion of the edge nodes (the normal speed is always :math:`u\\cdot n`):
         with the material velocity (default: nodes are material points of the edge); vertical
@@ -226,6 +235,8 @@ class Simulation(MeshedRun):
         dt_max: float | None = None,
         dt_min: float | None = None,
         remesh_quality: float = MeshTable.remesh_quality,
+        conserve_area: bool = MeshTable.conserve_area,
+        area_warning: float = MeshTable.area_warning,
         tangential: str = MeshTable.tangential,
         linear_solver: str = SolverTable.linear,
         interpolate_outputs: bool | None = None,
@@ -272,6 +283,11 @@ class Simulation(MeshedRun):
         self.rtol, self.atol = float(rtol), float(atol)
         self.dt_initial, self.dt_max, self.dt_min = dt_initial, dt_max, dt_min
         self.remesh_quality = float(remesh_quality)
+        require_real("area_warning", area_warning)
+        self.area_warning = float(area_warning)
+        if not isinstance(conserve_area, bool):
+            raise TypeError(f"conserve_area must be true or false, got {conserve_area!r}")
+        self.conserve_area = conserve_area
         self.tangential = tangential
         self.linear_solver = linear_solver
         dense = bool(getattr(self.stepper, "dense_output", False))
@@ -692,6 +708,7 @@ class Simulation(MeshedRun):
             "n_nodes_final": disc.n_nodes,
             "timings": {**st.timings, "meshing": st.mesh_time},
             "stepper": self.stepper.name,
+            **self.area_stats(),
         }
         attrs = self.attrs()
         result = SimulationResult(
