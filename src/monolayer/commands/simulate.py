@@ -395,7 +395,9 @@ def _run_locked(
     print(
         f"monolayer simulate: {result.message}; {s.get('steps')} steps "
         f"({s.get('rejected')} rejected), {s.get('remeshes')} remeshes, "
-        f"{time.perf_counter() - t0:.1f} s; output in {out}",
+        f"{time.perf_counter() - t0:.1f} s; area budget: numerical "
+        f"{s.get('area_numerical_max', 0.0):.2g}, residual {s.get('area_residual_max', 0.0):.2g} "
+        f"of the area; output in {out}",
         file=log,
     )
     # the contacts of a run that was told to go on ([contact] mode = "record")
