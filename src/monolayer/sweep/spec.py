@@ -252,6 +252,20 @@ def expand_range(spec: Mapping[str, Any], *, limit: int | None = None) -> list[f
     return [start + i * step if integral else _round(start + i * step) for i in range(count)]
 
 
+def _range_length(spec: Mapping[str, Any]) -> int:
+    """The number of values of a range table, without building them (0 where the table is
+    malformed: :func:`expand_range` then says what is wrong)."""
+    start, stop = spec.get("start"), spec.get("stop")
+    if not (_is_real(start) and _is_real(stop) and math.isfinite(start) and math.isfinite(stop)):
+        return 0
+    num, step = spec.get("num"), spec.get("step")
+    if isinstance(num, int) and not isinstance(num, bool) and step is None:
+        return max(num, 0)
+    if _is_real(step) and num is None and step != 0 and math.isfinite(step):
+        return max(math.floor((stop - start) / step + 1e-9) + 1, 0)
+    return 0
+
+
 # ---------------------------------------------------------------------------------------
 
 
@@ -391,6 +405,14 @@ def _validate(table: dict[str, Any], loc: _Locator, *, max_jobs: int | None = No
             raise loc.error(f"parameter {name!r} is both fixed and swept", "swept", name)
         if isinstance(spec, dict):
             try:
+                # every value of a range is at least one job: a range longer than the job
+                # limit is refused before its values are built (1e7 of them take ~20 s)
+                check_size(
+                    "the range (a job per value)",
+                    (_range_length(spec),),
+                    job_limit(max_jobs),
+                    option="--max-jobs",
+                )
                 values = expand_range(spec)
             except ValueError as exc:
                 raise loc.error(f"swept parameter {name!r}: {exc}", "swept", name) from None
