@@ -27,8 +27,10 @@ the interpolated edge velocity and :math:`u\\cdot n` between the edge nodes.
 The flux is integrated over each accepted step with the interpolating polynomial of
 :math:`Q` through the last four accepted states (the variable-step Adams-Moulton rule of
 order 4, the order of the default stepper ``abm4``): local error :math:`O(\\Delta t^5)`.
-After a change of topology :math:`Q` jumps (the edge is new), and the rule restarts from the
-new state with the points it has (trapezoidal, then order 3, then 4).
+At the start, and after a change of topology (where :math:`Q` jumps: the edge is new), the
+rule has fewer points: until it has four, the whole stretch since the (re)start is integrated
+again at every step with the polynomial through all its points, so that the integral at the
+fourth point is of order 4 as well (the three rows before it carry the provisional values).
 """
 
 from __future__ import annotations
@@ -111,6 +113,11 @@ class AreaBudget:
     conserved : dict of str to float
         The area changes that an operation made and then undid (a remesh whose new edge is
         displaced normally to the old area), summed by operation: not in ``numerical``.
+    startup : bool
+        Whether ``history`` is still the whole stretch since the (re)start (fewer than
+        :data:`QUADRATURE_POINTS` points), integrated anew from ``flux_start`` each step.
+    flux_start : float
+        ``flux`` at the (re)start of the quadrature.
     """
 
     area0: float = math.nan
@@ -120,6 +127,8 @@ class AreaBudget:
     history: list[tuple[float, float]] = field(default_factory=list)
     warned: bool = False
     conserved: dict[str, float] = field(default_factory=dict)
+    startup: bool = True
+    flux_start: float = 0.0
 
     @classmethod
     def started(cls, t: float, area: float, Q: float) -> AreaBudget:
@@ -136,26 +145,34 @@ class AreaBudget:
             list(self.history),
             self.warned,
             dict(self.conserved),
+            self.startup,
+            self.flux_start,
         )
 
     # --- the flux --------------------------------------------------------------------------
-    def _integral(self, t: float, Q: float, upto: float) -> float:
+    def _flux_to(self, t_new: float, Q_new: float, upto: float) -> float:
+        """The flux integral at ``upto`` in the step to ``(t_new, Q_new)``."""
         if not self.history:
             raise RuntimeError("the area budget has no starting state")
-        pts = [*self.history[-(QUADRATURE_POINTS - 1) :], (float(t), float(Q))]
+        pts = [*self.history[-(QUADRATURE_POINTS - 1) :], (float(t_new), float(Q_new))]
         times, values = zip(*pts, strict=True)
-        return interpolatory_integral(times, values, self.history[-1][0], upto)
+        if self.startup:  # the whole stretch since the (re)start, with all its points
+            return self.flux_start + interpolatory_integral(times, values, times[0], upto)
+        return self.flux + interpolatory_integral(times, values, self.history[-1][0], upto)
 
     def flux_at(self, t_new: float, Q_new: float, t: float) -> float:
         """``area_flux`` at a time ``t`` inside the step to ``(t_new, Q_new)`` (not taken)."""
-        return self.flux + self._integral(t_new, Q_new, t)
+        return self._flux_to(t_new, Q_new, t)
 
     def advance(self, t: float, Q: float) -> None:
         """Take the accepted step to time ``t``, where the edge flux is ``Q``."""
         if t <= self.history[-1][0]:
             raise ValueError(f"the budget is at t = {self.history[-1][0]!r}, not before {t!r}")
-        self.flux += self._integral(t, Q, t)
-        self.history = [*self.history[-(QUADRATURE_POINTS - 2) :], (float(t), float(Q))]
+        self.flux = self._flux_to(t, Q, t)
+        points = [*self.history, (float(t), float(Q))]
+        if len(points) >= QUADRATURE_POINTS:
+            self.startup = False
+        self.history = points[-(QUADRATURE_POINTS - 1) :]
 
     # --- the mesh operations ---------------------------------------------------------------
     def mesh_changed(
@@ -168,7 +185,10 @@ class AreaBudget:
         self.numerical += change
         self.by_operation[operation] = self.by_operation.get(operation, 0.0) + change
         t = self.history[-1][0]
-        self.history = [(t, float(Q))] if topology else [*self.history[:-1], (t, float(Q))]
+        if topology:
+            self.history, self.startup, self.flux_start = [(t, float(Q))], True, self.flux
+        else:
+            self.history = [*self.history[:-1], (t, float(Q))]
         return change
 
     # --- what the run reports --------------------------------------------------------------
@@ -215,6 +235,8 @@ class AreaBudget:
                 "history": self.history,
                 "warned": self.warned,
                 "conserved": self.conserved,
+                "startup": self.startup,
+                "flux_start": self.flux_start,
             }
         )
 
@@ -230,7 +252,9 @@ class AreaBudget:
                 by_operation={str(k): float(v) for k, v in dict(d["by_operation"]).items()},
                 history=[(float(t), float(q)) for t, q in d["history"]],
                 warned=bool(d["warned"]),
-                conserved={str(k): float(v) for k, v in dict(d.get("conserved", {})).items()},
+                conserved={str(k): float(v) for k, v in dict(d["conserved"]).items()},
+                startup=bool(d["startup"]),
+                flux_start=float(d["flux_start"]),
             )
         except (TypeError, ValueError, KeyError) as exc:
             raise ValueError(f"area budget is malformed: {exc}") from None
