@@ -550,6 +550,8 @@ def parse_config(
             raise loc.error("output", "output_times", f"has more than {MAX_OUTPUTS} times")
         if min(times) < 0 or max(times) > t_end * (1 + 1e-12):
             raise loc.error("output", "output_times", f"must lie in [0, t_end = {t_end:g}]")
+    _refuse_conflicts(data, loc)
+    _check_steps(tm, out, t_end, loc)
     cfg = RunConfig(
         params=params,
         physical=physical,
@@ -558,7 +560,7 @@ def parse_config(
         text=text,
         **tables,  # type: ignore[arg-type]
     )
-    from monolayer.freeboundary.inputs import check_resolution, initial_edge
+    from monolayer.freeboundary.inputs import check_resolution, check_seeded_modes, initial_edge
 
     geo: GeometryTable = tables["geometry"]  # type: ignore[assignment]
     if geo.kind == "strip":
@@ -591,7 +593,85 @@ def parse_config(
         check_resolution(spec, curve, cfg.mesh.max_elements)
     except ValueError as exc:
         raise loc.error("mesh", None, str(exc)) from None
+    _check_layer(cfg, loc)
+    if cfg.edge_points is None:
+        try:
+            check_seeded_modes(
+                float(ini.k),
+                {int(m): float(a) for m, a in ini.modes.items()},
+                int(ini.random_modes),
+                spec.h_edge,
+            )
+        except ValueError as exc:
+            raise loc.error("initial", None, str(exc)) from None
     return cfg
+
+
+def _check_layer(cfg: RunConfig, loc: Where) -> None:
+    """The polarity layer 1/Lambda against h_edge (:func:`~.inputs.check_polarity_layer`)."""
+    from monolayer.freeboundary.inputs import check_polarity_layer
+
+    h_edge = cfg.mesh_spec.h_edge
+    where = "h_edge" if cfg.mesh.h_edge != "auto" else 'h_edge ("auto")'
+    try:
+        check_polarity_layer(cfg.params.Lambda, h_edge, where)
+    except ValueError as exc:
+        raise loc.error("mesh", None, str(exc)) from None
+
+
+def _check_steps(tm: TimeTable, out: OutputTable, t_end: float, loc: Where) -> None:
+    """Step bounds against each other, and the run's time span against the step floor."""
+    from monolayer.freeboundary.inputs import check_step_bounds, check_time_span
+
+    def opt(value: float) -> float | None:
+        return float(value) if value > 0 else None
+
+    dt_initial, dt_max, dt_min = opt(tm.dt_initial), opt(tm.dt_max), opt(tm.dt_min)
+    try:
+        check_step_bounds(dt_initial, dt_max, dt_min)
+    except ValueError as exc:
+        raise loc.error("time", None, str(exc)) from None
+    times = out.output_times or np.linspace(0.0, t_end, out.n_outputs)
+    try:
+        check_time_span(float(t_end), times, dt_min, dt_max)
+    except ValueError as exc:
+        raise loc.error("time", None, str(exc)) from None
+
+
+#: Keys that replace others, refused together: ``(table, key, replaced keys, why)``.
+_REPLACES = (
+    ("time", "t_end_hours", ("t_end",), "t_end_hours replaces t_end"),
+    ("output", "output_times", ("n_outputs",), "output_times replaces n_outputs"),
+    (
+        "initial",
+        "edge_file",
+        ("amplitude", "modes", "random_modes", "random_amplitude", "seed"),
+        "edge_file replaces the cosine edge",
+    ),
+)
+
+
+def _refuse_conflicts(data: Mapping[str, Any], loc: Where) -> None:
+    """Two keys given that cannot both hold: say which and why, never pick one silently."""
+    for table, key, others, why in _REPLACES:
+        raw = data.get(table) or {}
+        if not isinstance(raw, dict) or not raw.get(key):
+            continue  # absent, or its default ("", [], 0: it replaces nothing)
+        given = [o for o in others if o in raw]
+        if given:
+            raise loc.error(
+                table, key, f"and {table}.{given[0]} are both given ({why}); keep one of them"
+            )
+    contact = data.get("contact") or {}
+    if isinstance(contact, dict) and "stop" in contact and "mode" in contact:
+        mode, stop = contact["mode"], contact["stop"]
+        if (stop is False and mode != "record") or (stop is True and mode == "record"):
+            raise loc.error(
+                "contact",
+                "stop",
+                f"= {str(stop).lower()} contradicts contact.mode = {mode!r} (stop = false "
+                'means mode = "record"); keep mode only',
+            )
 
 
 def _check_shaped(cfg: RunConfig, shape: Geometry, loc: Where) -> None:
@@ -618,6 +698,7 @@ def _check_shaped(cfg: RunConfig, shape: Geometry, loc: Where) -> None:
         raise loc.error("geometry", None, str(exc)) from None
     except ValueError as exc:
         raise loc.error("mesh", None, str(exc)) from None
+    _check_layer(cfg, loc)
 
 
 def _nonempty(data: Mapping[str, Any], where: str) -> None:

@@ -17,13 +17,17 @@ from numpy.typing import ArrayLike
 from monolayer.freeboundary.discretisation import TANGENTIAL_MOTIONS
 from monolayer.freeboundary.edge import EdgeCurve
 from monolayer.freeboundary.equations import LINEAR_SOLVERS
-from monolayer.freeboundary.mesh import MeshSpec
+from monolayer.freeboundary.mesh import MeshSpec, default_edge_h
 from monolayer.freeboundary.stepping import ERROR_NORMS
 from monolayer.parameters import Parameters
 
 __all__ = [
     "check_arguments",
     "check_resolution",
+    "check_polarity_layer",
+    "check_seeded_modes",
+    "check_step_bounds",
+    "check_time_span",
     "estimated_elements",
     "initial_edge",
     "require_real",
@@ -35,6 +39,26 @@ __all__ = [
 #: Default limit of the estimated triangle count of a mesh (``[mesh] max_elements``). A P2
 #: run of 2e6 triangles has about 1.6e7 unknowns: minutes per step and tens of GB here.
 MAX_ELEMENTS = 2_000_000
+
+#: Largest ``h_edge * Lambda``: the polarity boundary layer of width ``1/Lambda`` must be at
+#: least half an edge element wide. Measured flat-front speed against
+#: :func:`monolayer.baseflow.edge_speed` (``beta = 0.5``, ``t = 0.1``, ``Lambda = 10, 30,
+#: 100``): relative error 1e-4 at ``h_edge Lambda = 0.5``, 1e-3 at 1, 0.3-0.8% at 1.5,
+#: 0.8-1.8% at 2, 2-4.6% at 3, 10% at 5 and 97% at 15 (twice the base-flow speed).
+MAX_H_LAMBDA = 2.0
+
+#: Fewest edge elements per wavelength ``2 pi / q`` of a seeded mode of wavenumber ``q``:
+#: the same rule as the half-cell of the fundamental (``h_edge <= (pi/k)/2``). A coarser mode
+#: is aliased by the edge nodes (mode ``m = 1e5`` at ``k = 1``, ``h_edge = 0.15``: a uniform
+#: shift of the edge).
+MIN_ELEMENTS_PER_WAVELENGTH = 4
+
+#: Most time steps a run may need at its largest step ``dt_max`` (``t_end / dt_max``): at
+#: 10 ms a step, the fastest here, 1e8 steps are eleven days.
+MAX_STEPS_ESTIMATE = 1e8
+
+#: The step floor when ``dt_min`` is not given: ``DT_FLOOR * max(1, t)`` (``Simulation``).
+DT_FLOOR = 1e-9
 
 
 def require_real(name: str, value: Any, *, low: float | None = 0.0, optional: bool = False) -> None:
@@ -105,6 +129,9 @@ def check_arguments(
         raise ValueError(f"remesh_quality must be in (0, 1), got {remesh_quality!r}")
     if mesh is not None and not isinstance(mesh, MeshSpec):
         raise TypeError(f"mesh must be a MeshSpec, got {type(mesh).__name__}")
+    check_step_bounds(dt_initial, dt_max, dt_min)
+    h_edge = mesh.h_edge if mesh is not None else default_edge_h(params.Lambda)
+    check_polarity_layer(params.Lambda, h_edge, "mesh.h_edge" if mesh is not None else "h_edge")
 
 
 def initial_edge(
@@ -183,4 +210,109 @@ def check_resolution(spec: MeshSpec, curve: EdgeCurve, max_elements: float = MAX
             f"the mesh would have about {n:.2g} triangles (h_edge = {spec.h_edge:g}, "
             f"h_bulk = {spec.h_bulk:g}, width {width:.4g}), more than max_elements = "
             f"{max_elements:.3g}; coarsen the mesh or raise [mesh] max_elements"
+        )
+
+
+def check_polarity_layer(Lambda: float, h_edge: float, where: str = "h_edge") -> None:
+    """Refuse an edge element wider than the polarity boundary layer allows.
+
+    The polarity decays from the edge over :math:`1/\\Lambda` (:math:`\\nabla^2 p =
+    \\Lambda^2 p`); with ``h_edge * Lambda > MAX_H_LAMBDA`` the finite elements cannot
+    represent the layer and the edge speed is wrong (:data:`MAX_H_LAMBDA`, measured).
+    """
+    if Lambda * h_edge > MAX_H_LAMBDA:
+        raise ValueError(
+            f"{where} = {h_edge:g} does not resolve the polarity layer of width 1/Lambda = "
+            f"{1 / Lambda:.3g} (Lambda = {Lambda:g}): h_edge * Lambda must be <= "
+            f"{MAX_H_LAMBDA:g}, i.e. h_edge <= {MAX_H_LAMBDA / Lambda:.3g} (a flat front at "
+            f"h_edge * Lambda = 15 moves at twice the base-flow speed)"
+        )
+
+
+def check_seeded_modes(
+    k: float, modes: Mapping[int, float] | None, random_modes: int, h_edge: float
+) -> None:
+    """Refuse a seeded mode ``cos(m k x)`` whose wavelength spans fewer than
+    :data:`MIN_ELEMENTS_PER_WAVELENGTH` edge elements (the mesh would alias it)."""
+    numbers_ = [int(m) for m, a in (modes or {}).items() if a != 0]
+    if random_modes:
+        numbers_.append(int(random_modes))
+    if not numbers_:
+        return
+    m = max(numbers_)
+    wavelength = 2.0 * math.pi / (m * k)
+    if wavelength < MIN_ELEMENTS_PER_WAVELENGTH * h_edge:
+        which = "random_modes" if m == random_modes and m not in (modes or {}) else "modes"
+        raise ValueError(
+            f"{which}: mode m = {m} (wavenumber m k = {m * k:.4g}, wavelength "
+            f"{wavelength:.3g}) is not resolved by h_edge = {h_edge:g}: it needs at least "
+            f"{MIN_ELEMENTS_PER_WAVELENGTH} edge elements per wavelength, i.e. m <= "
+            f"{math.floor(2.0 * math.pi / (MIN_ELEMENTS_PER_WAVELENGTH * h_edge * k))} or "
+            f"h_edge <= {wavelength / MIN_ELEMENTS_PER_WAVELENGTH:.3g}"
+        )
+
+
+def check_step_bounds(dt_initial: float | None, dt_max: float | None, dt_min: float | None) -> None:
+    """Refuse step bounds that contradict each other or the default step floor.
+
+    The run stops as failed when a step falls below ``dt_min`` (default
+    ``DT_FLOOR * max(1, t)``), so ``dt_max`` and ``dt_initial`` below the floor, or
+    ``dt_min > dt_max``, would end the first step in a "step size collapsed" failure.
+    """
+    floor = dt_min if dt_min is not None else DT_FLOOR
+    what = "dt_min" if dt_min is not None else f"the step floor {DT_FLOOR:g} (dt_min unset)"
+    if dt_max is not None and dt_max < floor:
+        raise ValueError(
+            f"dt_max = {dt_max:g} is below {what if dt_min is None else f'dt_min = {dt_min:g}'}"
+            ": every step would count as a collapse"
+        )
+    if dt_initial is not None and dt_initial < floor:
+        raise ValueError(
+            f"dt_initial = {dt_initial:g} is below "
+            f"{what if dt_min is None else f'dt_min = {dt_min:g}'}: the first step would "
+            "count as a collapse"
+        )
+    if dt_initial is not None and dt_max is not None and dt_initial > dt_max:
+        raise ValueError(f"dt_initial = {dt_initial:g} is above dt_max = {dt_max:g}")
+
+
+def check_time_span(
+    t_end: float,
+    output_times: ArrayLike,
+    dt_min: float | None,
+    dt_max: float | None,
+) -> None:
+    """Refuse a run time that the step floor cannot reach.
+
+    The integrator lands on the output times, so the shortest interval between two of them
+    (and ``t_end``) must be at least the step floor (``dt_min``, default
+    ``DT_FLOOR * max(1, t)``); and ``t_end / dt_max`` must stay below
+    :data:`MAX_STEPS_ESTIMATE` steps.
+    """
+    floor_end = dt_min if dt_min is not None else DT_FLOOR * max(1.0, t_end)
+    if t_end < floor_end:
+        floor = "dt_min" if dt_min is not None else f"the step floor {DT_FLOOR:g} max(1, t)"
+        raise ValueError(
+            f"t_end = {t_end:g} is shorter than {floor} = {floor_end:.3g}: its one step would "
+            "count as a collapse"
+        )
+    times = np.unique(np.concatenate([[0.0, t_end], np.asarray(output_times, float).ravel()]))
+    times = times[times <= t_end * (1 + 1e-12)]
+    gaps = np.diff(times)
+    floors = dt_min if dt_min is not None else DT_FLOOR * np.maximum(1.0, times[1:])
+    short = np.flatnonzero(gaps < floors)
+    if short.size:
+        i = int(short[0])
+        span = f"the output times {times[i]:g} and {times[i + 1]:g}"
+        floor = "dt_min" if dt_min is not None else f"the step floor {DT_FLOOR:g} max(1, t)"
+        raise ValueError(
+            f"{span}: an interval of {gaps[i]:.3g} is shorter than {floor} "
+            f"= {float(np.broadcast_to(floors, gaps.shape)[i]):.3g}; a step that short counts "
+            "as a collapse"
+        )
+    if dt_max is not None and t_end / dt_max > MAX_STEPS_ESTIMATE:
+        raise ValueError(
+            f"t_end / dt_max = {t_end:g} / {dt_max:g} = {t_end / dt_max:.3g} steps at least, "
+            f"more than {MAX_STEPS_ESTIMATE:.0e} (days of computing): raise dt_max or lower "
+            "t_end"
         )

@@ -45,6 +45,7 @@ from monolayer.freeboundary.geometry import Disc, Geometry, Ring, Strip
 from monolayer.freeboundary.inputs import (
     check_arguments,
     check_resolution,
+    check_seeded_modes,
     initial_edge,
     require_real,
 )
@@ -307,6 +308,8 @@ class Simulation(MeshedRun):
                 self.k, amplitude, modes, random_modes, random_amplitude, seed, edge
             )
             check_resolution(self.mesh_spec, self.initial_edge, max_elements)
+            if edge is None:
+                check_seeded_modes(self.k, modes, random_modes, self.mesh_spec.h_edge)
         else:
             if edge is not None:
                 raise ValueError("edge= gives the strip's initial edge; discs and rings take modes")
