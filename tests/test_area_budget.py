@@ -37,10 +37,12 @@ def test_interpolatory_integral_is_exact_for_cubics_on_uneven_points() -> None:
     assert interpolatory_integral(t[2:], line(t[2:]), a, b) == pytest.approx(exact, rel=1e-13)
 
 
-def test_flux_quadrature_converges_at_order_four_on_variable_steps() -> None:
+@pytest.mark.parametrize("points", [4, 5])
+def test_flux_quadrature_converges_at_its_order_on_variable_steps(points: int) -> None:
     """The budget's running integral of Q(t) = exp(t) sin(3t) over uneven steps (a pattern
     of step ratios repeated 2^level times, so neighbouring steps stay uneven as the steps
-    shrink): observed order 4 (local factors 13, 14.7, 15.4 from level 4 to 7)."""
+    shrink): observed order 4 with four points (local factors 13, 14.7, 15.4 from level 4
+    to 7), 5 with five (a run with rk45)."""
     pattern = np.array([1.0, 1.6, 0.7, 1.3, 0.9, 1.5, 0.6, 1.2])
 
     def Q(t: np.ndarray) -> np.ndarray:
@@ -52,13 +54,13 @@ def test_flux_quadrature_converges_at_order_four_on_variable_steps() -> None:
     for level in range(5, 8):
         dts = np.tile(pattern, 2**level)
         times = np.concatenate([[0.0], np.cumsum(dts)]) * T / dts.sum()
-        budget = AreaBudget.started(0.0, 1.0, float(Q(times[0])))
+        budget = AreaBudget.started(0.0, 1.0, float(Q(times[0])), points)
         for t in times[1:]:
             budget.advance(float(t), float(Q(t)))
         errors.append(abs(budget.flux - exact))
         steps.append(T / len(dts))
     slope = np.polyfit(np.log(steps), np.log(errors), 1)[0]
-    assert 3.8 < slope < 4.2, (errors, slope)
+    assert points - 0.2 < slope < points + 0.2, (errors, slope)
 
 
 def test_flux_between_steps_joins_the_step_integral() -> None:

@@ -151,11 +151,13 @@ def plot() -> None:
 
 def main(argv: list[str]) -> None:
     names = [a for a in argv if a in RUNS] or ([] if "--plot" in argv else list(RUNS))
-    results = json.loads(OUT.read_text()) if OUT.exists() else {}
     for name in names:
-        results[name] = run(name)
+        result = run(name)
+        # (read again just before writing: runs of other names may be going on beside)
+        results = json.loads(OUT.read_text()) if OUT.exists() else {}
+        results[name] = result
         OUT.write_text(json.dumps(results, indent=2) + "\n")
-        print(name, json.dumps(results[name], indent=2))
+        print(name, json.dumps(result, indent=2))
     plot()
 
 

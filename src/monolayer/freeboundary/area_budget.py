@@ -26,7 +26,8 @@ the interpolated edge velocity and :math:`u\\cdot n` between the edge nodes.
 
 The flux is integrated over each accepted step with the interpolating polynomial of
 :math:`Q` through the last four accepted states (the variable-step Adams-Moulton rule of
-order 4, the order of the default stepper ``abm4``): local error :math:`O(\\Delta t^5)`.
+order 4, the order of the default stepper ``abm4``): local error :math:`O(\\Delta t^5)`;
+with a stepper of higher order :math:`q` (``rk45``: 5), through the last :math:`q`.
 At the start, and after a change of topology (where :math:`Q` jumps: the edge is new), the
 rule has fewer points: until it has four, the whole stretch since the (re)start is integrated
 again at every step with the polynomial through all its points, so that the integral at the
@@ -46,7 +47,8 @@ from numpy.typing import ArrayLike
 
 __all__ = ["AreaBudget", "interpolatory_integral", "AREA_DIAGNOSTICS", "QUADRATURE_POINTS"]
 
-#: Points of the interpolating polynomial of the flux quadrature (degree 3: order 4).
+#: Points of the interpolating polynomial of the flux quadrature (degree 3: order 4); a run
+#: whose stepper is of higher order uses as many points as its order (rk45: 5).
 QUADRATURE_POINTS = 4
 
 #: The budget's diagnostics on the time series, with their descriptions.
@@ -107,7 +109,7 @@ class AreaBudget:
         ``numerical`` split by operation (``"remesh"`` or the kind of a change of topology).
     history : list of (t, Q)
         The accepted states the next step's quadrature uses (since the last change of
-        topology, at most :data:`QUADRATURE_POINTS` - 1).
+        topology, at most ``points - 1``).
     warned : bool
         Whether the run has already warned that ``numerical`` passed its threshold.
     conserved : dict of str to float
@@ -115,9 +117,11 @@ class AreaBudget:
         displaced normally to the old area), summed by operation: not in ``numerical``.
     startup : bool
         Whether ``history`` is still the whole stretch since the (re)start (fewer than
-        :data:`QUADRATURE_POINTS` points), integrated anew from ``flux_start`` each step.
+        ``points`` points), integrated anew from ``flux_start`` each step.
     flux_start : float
         ``flux`` at the (re)start of the quadrature.
+    points : int
+        Points of the quadrature's interpolating polynomial (its order).
     """
 
     area0: float = math.nan
@@ -129,11 +133,17 @@ class AreaBudget:
     conserved: dict[str, float] = field(default_factory=dict)
     startup: bool = True
     flux_start: float = 0.0
+    points: int = QUADRATURE_POINTS
 
     @classmethod
-    def started(cls, t: float, area: float, Q: float) -> AreaBudget:
-        """The budget of a run that starts at time ``t`` with this area and flux."""
-        return cls(area0=float(area), history=[(float(t), float(Q))])
+    def started(
+        cls, t: float, area: float, Q: float, points: int = QUADRATURE_POINTS
+    ) -> AreaBudget:
+        """The budget of a run that starts at time ``t`` with this area and flux (and a
+        quadrature of ``points`` points, at least 2)."""
+        if points < 2:
+            raise ValueError(f"the flux quadrature needs at least 2 points, got {points}")
+        return cls(area0=float(area), history=[(float(t), float(Q))], points=int(points))
 
     def copy(self) -> AreaBudget:
         """An independent copy (the run updates its budget in place)."""
@@ -147,6 +157,7 @@ class AreaBudget:
             dict(self.conserved),
             self.startup,
             self.flux_start,
+            self.points,
         )
 
     # --- the flux --------------------------------------------------------------------------
@@ -154,7 +165,7 @@ class AreaBudget:
         """The flux integral at ``upto`` in the step to ``(t_new, Q_new)``."""
         if not self.history:
             raise RuntimeError("the area budget has no starting state")
-        pts = [*self.history[-(QUADRATURE_POINTS - 1) :], (float(t_new), float(Q_new))]
+        pts = [*self.history[-(self.points - 1) :], (float(t_new), float(Q_new))]
         times, values = zip(*pts, strict=True)
         if self.startup:  # the whole stretch since the (re)start, with all its points
             return self.flux_start + interpolatory_integral(times, values, times[0], upto)
@@ -170,9 +181,9 @@ class AreaBudget:
             raise ValueError(f"the budget is at t = {self.history[-1][0]!r}, not before {t!r}")
         self.flux = self._flux_to(t, Q, t)
         points = [*self.history, (float(t), float(Q))]
-        if len(points) >= QUADRATURE_POINTS:
+        if len(points) >= self.points:
             self.startup = False
-        self.history = points[-(QUADRATURE_POINTS - 1) :]
+        self.history = points[-(self.points - 1) :]
 
     # --- the mesh operations ---------------------------------------------------------------
     def mesh_changed(
@@ -237,6 +248,7 @@ class AreaBudget:
                 "conserved": self.conserved,
                 "startup": self.startup,
                 "flux_start": self.flux_start,
+                "points": self.points,
             }
         )
 
@@ -255,6 +267,7 @@ class AreaBudget:
                 conserved={str(k): float(v) for k, v in dict(d["conserved"]).items()},
                 startup=bool(d["startup"]),
                 flux_start=float(d["flux_start"]),
+                points=int(d["points"]),
             )
         except (TypeError, ValueError, KeyError) as exc:
             raise ValueError(f"area budget is malformed: {exc}") from None

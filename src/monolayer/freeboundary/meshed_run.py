@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from monolayer._version import __version__
 from monolayer.freeboundary import diagnostics as diag
-from monolayer.freeboundary.area_budget import AreaBudget
+from monolayer.freeboundary.area_budget import QUADRATURE_POINTS, AreaBudget
 from monolayer.freeboundary.curves import Boundary
 from monolayer.freeboundary.discretisation import Discretisation, InvalidMeshError
 from monolayer.freeboundary.edge import EdgeCurve
@@ -246,8 +246,9 @@ class MeshedRun:
             )
         st.y, st.f = y, f
         if st.area_budget is None:  # (a checkpoint without one: the budget starts here)
+            area = self._disc.area() * self._copies
             st.area_budget = AreaBudget.started(
-                st.t, self._disc.area() * self._copies, self._edge_flux()
+                st.t, area, self._edge_flux(), self._quadrature_points
             )
         restore = getattr(self.stepper, "set_state", None)
         if callable(restore) and st.stepper_state:
@@ -347,6 +348,11 @@ class MeshedRun:
         """Copies of the meshed domain in the whole monolayer (the wedges of a disc)."""
         return int(self.geometry.copies) if self.shaped else 1
 
+    @property
+    def _quadrature_points(self) -> int:
+        """Points of the flux quadrature: its order is at least the stepper's."""
+        return max(QUADRATURE_POINTS, int(getattr(self.stepper, "order", QUADRATURE_POINTS)))
+
     def _edge_flux(self, disc: Discretisation | None = None) -> float:
         """:math:`\\oint u\\cdot n\\,ds` of the solved fields, in the units of ``area``."""
         return (disc or self._disc).edge_flux() * self._copies
@@ -363,7 +369,8 @@ class MeshedRun:
         st = self.state
         Q = self._edge_flux()
         if st.area_budget is None:
-            st.area_budget = AreaBudget.started(st.t, self._disc.area() * self._copies, Q)
+            area = self._disc.area() * self._copies
+            st.area_budget = AreaBudget.started(st.t, area, Q, self._quadrature_points)
         else:
             st.area_budget.advance(st.t, Q)
 
