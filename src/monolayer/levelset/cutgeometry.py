@@ -168,6 +168,33 @@ class CutGeometry:
         """:math:`|\\Gamma_h|`."""
         return self.integrate(1.0, "edge")
 
+    def edge_mode(self, m: int = 0) -> float:
+        """Cosine coefficient :math:`L_m` of a strip edge :math:`y = L(x)`, :math:`0 \\le x
+        \\le W`.
+
+        With :math:`n_y\\,ds = dx` on a graph,
+
+        .. math::
+
+            L_m = \\frac{2 - \\delta_{m0}}{W}\\int_0^W L(x)\\cos\\frac{m\\pi x}{W}\\,dx
+                = \\frac{2 - \\delta_{m0}}{W}\\int_{\\Gamma_h} y\\,n_y
+                  \\cos\\frac{m\\pi x}{W}\\,ds,
+
+        so :math:`L_0` is the mean position and, for :math:`L = L_0 + a\\cos kx` on the
+        half-cell :math:`W = \\pi/k`, :math:`L_1 = a`.
+        """
+        import math
+
+        import ngsolve as ngs
+
+        m = int(m)
+        if m < 0:
+            raise ValueError(f"m must be >= 0, got {m}")
+        W = self.background.width
+        weight = (1.0 if m == 0 else 2.0) / W
+        mode = ngs.cos(m * math.pi * ngs.x / W)
+        return weight * self.integrate(ngs.y * self.normal[1] * mode, "edge")
+
     @property
     def n_active(self) -> int:
         """Number of active elements (those with a part in the tissue)."""

@@ -1,0 +1,185 @@
+"""Time stepping of the level-set engine: the edge moves with the tissue's velocity.
+
+One evaluation of the right-hand side, :math:`\\phi \\mapsto \\mathbf w[\\phi]`, builds the
+cut geometry of :math:`\\phi` (:class:`~monolayer.levelset.cutgeometry.CutGeometry`),
+solves the polarity and the force balance on it
+(:class:`~monolayer.levelset.fields.CutFieldSolver`) and extends the velocity over the
+background (:func:`~monolayer.levelset.extension.extend_velocity`). A step of size
+:math:`\\Delta t` is Heun's method around the semi-Lagrangian transport
+(:func:`~monolayer.levelset.transport.semi_lagrangian_step`, :math:`SL(\\phi; \\mathbf w^a,
+\\mathbf w^b, \\Delta t)`):
+
+.. math::
+
+    \\mathbf w^n = \\mathbf w[\\phi^n], \\quad
+    \\phi^* = SL(\\phi^n; \\mathbf w^n, \\mathbf w^n, \\Delta t), \\quad
+    \\mathbf w^* = \\mathbf w[\\phi^*], \\quad
+    \\phi^{n+1} = SL(\\phi^n; \\mathbf w^n, \\mathbf w^*, \\Delta t),
+
+two field solves per step, second order in :math:`\\Delta t` (the departure points integrate
+the characteristic with the trapezoidal rule between :math:`\\mathbf w^n` and the predicted
+:math:`\\mathbf w^{n+1}`). The step is fixed; its error is measured against the base flow in
+``docs/levelset.md``. Every ``redistance_every`` steps :math:`\\phi` is reset to the signed
+distance to its zero level (:func:`~monolayer.levelset.redistance.redistance`).
+
+A run stops at ``t_end`` (``status`` 0), when the tissue reaches a far side of the
+background (1), or when a solve gives a non-finite edge speed (-1), like
+:func:`scipy.integrate.solve_ivp`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from monolayer.levelset.background import BackgroundMesh
+from monolayer.levelset.cutgeometry import CutGeometry, OutsideBackgroundError
+from monolayer.levelset.extension import extend_velocity
+from monolayer.levelset.fields import CutFields, CutFieldSolver
+from monolayer.levelset.redistance import redistance
+from monolayer.levelset.transport import NodalP2, semi_lagrangian_step
+from monolayer.parameters import Parameters
+
+__all__ = ["LevelSetEvolution", "EvolutionResult"]
+
+
+@dataclass
+class EvolutionResult:
+    """Diagnostics of a level-set run at the end of every step (and at ``t = 0``).
+
+    Attributes
+    ----------
+    t : ndarray
+        Times.
+    mean_position : ndarray
+        :math:`L_0 = |\\Omega_h|/W`, the mean edge position of a strip (area over width).
+    amplitude : ndarray
+        :math:`L_1`, the :math:`\\cos(\\pi x/W)` coefficient of the edge
+        (:meth:`CutGeometry.edge_mode`).
+    status : int
+        0 reached ``t_end``; 1 stopped (the tissue reached a far side); -1 failed.
+    message : str
+    solves : int
+        Field solves (two per step).
+    wall_time : float
+        Seconds.
+    """
+
+    t: NDArray[np.float64]
+    mean_position: NDArray[np.float64]
+    amplitude: NDArray[np.float64]
+    status: int = 0
+    message: str = ""
+    solves: int = 0
+    wall_time: float = 0.0
+
+    @property
+    def success(self) -> bool:
+        return self.status >= 0
+
+    def __repr__(self) -> str:
+        return (
+            f"EvolutionResult(status={self.status}, t_end={self.t[-1]:g}, "
+            f"{len(self.t) - 1} steps, {self.solves} solves, {self.wall_time:.1f} s: "
+            f"{self.message})"
+        )
+
+
+@dataclass(eq=False)
+class LevelSetEvolution:
+    """A tissue :math:`\\{\\phi < 0\\}` on a fixed background, advanced in time.
+
+    Parameters
+    ----------
+    params : Parameters
+    background : BackgroundMesh
+    phi0 : ngsolve.CoefficientFunction
+        Initial level-set function (interpolated into nodal P2).
+    order : int
+        Order of the fields and the geometry (the level set itself is P2).
+    redistance_every : int
+        Steps between redistancings (0: never).
+    """
+
+    params: Parameters
+    background: BackgroundMesh
+    phi0: object
+    order: int = 2
+    redistance_every: int = 5
+    t: float = 0.0
+    solves: int = field(default=0, init=False)
+
+    def __post_init__(self) -> None:
+        self.nodal = NodalP2(self.background)
+        self.phi = self.nodal.interpolate(self.phi0)
+        self.steps = 0
+        self._current: tuple[CutGeometry, CutFields, object] | None = None
+
+    def velocity(self, phi) -> tuple[CutGeometry, CutFields, object]:  # noqa: ANN001
+        """Geometry, fields and extended velocity :math:`\\mathbf w[\\phi]`."""
+        geometry = CutGeometry(self.background, phi, self.order)
+        fields = CutFieldSolver(geometry, self.params).solve()
+        self.solves += 1
+        speed = fields.mean_normal_velocity()
+        if not math.isfinite(speed):
+            raise FloatingPointError(f"non-finite edge speed at t = {self.t:g}")
+        return geometry, fields, extend_velocity(fields)
+
+    @property
+    def state(self) -> tuple[CutGeometry, CutFields, object]:
+        """Geometry, fields and extended velocity at the current :math:`\\phi`."""
+        if self._current is None:
+            self._current = self.velocity(self.phi)
+        return self._current
+
+    def step(self, dt: float) -> None:
+        """Advance by ``dt`` (Heun around the semi-Lagrangian step, module docstring)."""
+        _, _, w0 = self.state
+        predicted = semi_lagrangian_step(self.nodal, self.phi, w0, w0, dt)
+        _, _, w1 = self.velocity(predicted)
+        phi = semi_lagrangian_step(self.nodal, self.phi, w0, w1, dt)
+        self.steps += 1
+        if self.redistance_every and self.steps % self.redistance_every == 0:
+            phi = redistance(self.nodal, phi, CutGeometry(self.background, phi, self.order))
+        self.phi = phi
+        self.t += dt
+        self._current = None
+
+    def run(self, t_end: float, dt: float) -> EvolutionResult:
+        """Fixed steps of ``dt`` (the last one shortened) up to ``t_end``."""
+        if not (dt > 0 and math.isfinite(dt)):
+            raise ValueError(f"dt must be a finite number > 0, got {dt!r}")
+        start = time.perf_counter()
+        solves0 = self.solves
+        W = self.background.width
+        ts, L0, L1 = [], [], []
+        status, message = 0, f"reached t_end = {t_end:g}"
+
+        def record() -> None:
+            g = self.state[0]
+            ts.append(self.t)
+            L0.append(g.area() / W)
+            L1.append(g.edge_mode(1))
+
+        try:
+            record()
+            while self.t < t_end - 1e-12 * max(1.0, abs(t_end)):
+                self.step(min(dt, t_end - self.t))
+                record()
+        except OutsideBackgroundError as exc:
+            status, message = 1, f"stopped at t = {self.t:g}: {exc}"
+        except FloatingPointError as exc:
+            status, message = -1, str(exc)
+        return EvolutionResult(
+            np.array(ts),
+            np.array(L0),
+            np.array(L1),
+            status,
+            message,
+            self.solves - solves0,
+            time.perf_counter() - start,
+        )
