@@ -115,7 +115,9 @@ class LevelSetEvolution:
 
     def __post_init__(self) -> None:
         self.nodal = NodalP2(self.background)
-        self.phi = self.nodal.interpolate(self.phi0)
+        phi = self.nodal.interpolate(self.phi0)
+        # the closest-point extension needs a distance function: start from one
+        self.phi = redistance(self.nodal, phi, CutGeometry(self.background, phi, self.order))
         self.steps = 0
         self._current: tuple[CutGeometry, CutFields, object] | None = None
 
@@ -127,7 +129,7 @@ class LevelSetEvolution:
         speed = fields.mean_normal_velocity()
         if not math.isfinite(speed):
             raise FloatingPointError(f"non-finite edge speed at t = {self.t:g}")
-        return geometry, fields, extend_velocity(fields)
+        return geometry, fields, extend_velocity(fields, self.nodal, phi)
 
     @property
     def state(self) -> tuple[CutGeometry, CutFields, object]:

@@ -2,31 +2,71 @@
 
 The level set is transported by a velocity :math:`\\mathbf w` defined everywhere
 (:mod:`~monolayer.levelset.transport`) whose normal component on the edge is the tissue's,
-:math:`\\mathbf w\\cdot\\mathbf n = \\mathbf u\\cdot\\mathbf n` on :math:`\\Gamma`. The
-discrete :math:`\\mathbf u` already lives on every active element, i.e. a layer of cut
-elements beyond the edge, smoothly (the ghost penalty controls its jumps of derivatives
-there); it is kept on those dofs and continued harmonically over the rest of the background:
+:math:`\\mathbf w\\cdot\\mathbf n = \\mathbf u\\cdot\\mathbf n` on :math:`\\Gamma`. Two
+extensions:
 
-.. math::
+* :func:`extend_velocity` (**closest point**, the one the time stepper uses): with
+  :math:`\\phi` a signed distance, the closest edge point of :math:`\\mathbf x` is
+  :math:`\\mathbf x - \\phi\\nabla\\phi`, and
 
-    -\\nabla^2\\mathbf w = 0 \\ \\text{off the active elements}, \\qquad
-    \\mathbf w = \\mathbf u_h \\ \\text{on the active dofs},
+  .. math::
 
-with the mirror conditions (:math:`w_x = 0` on lines normal to x, :math:`w_y = 0` on lines
-normal to y) and natural conditions on the far sides. :math:`\\mathbf w` is continuous and
-P\\ :sub:`k`, equal to :math:`\\mathbf u_h` on the edge; it does not keep the level set a
-distance function (redistancing does, :mod:`~monolayer.levelset.redistance`).
+      \\mathbf w(\\mathbf x_i) = \\mathbf u_h(\\mathbf x_i - \\phi(\\mathbf x_i)
+      \\nabla\\phi(\\mathbf x_i))
+
+  at every P2 node, :math:`\\mathbf w` the P2 interpolant of these values. The extension is
+  constant along normals, so it keeps a distance function a distance function and is as
+  smooth across the edge as :math:`\\mathbf u_h` along it; the components normal to the
+  mirror lines are set to zero on them.
+* :func:`extend_harmonic`: :math:`\\mathbf u_h` kept on the active dofs (the ghost penalty
+  makes it a smooth continuation one layer of elements beyond the edge) and continued by
+  :math:`-\\nabla^2\\mathbf w = 0` over the rest of the background (mirror conditions,
+  natural conditions on the far sides). Its gradient jumps where the active elements end,
+  and transport by it folds those kinks into :math:`\\phi`: measured, the flat front then
+  lags the base flow by an error that grows with the number of steps (``docs/levelset.md``).
 """
 
 from __future__ import annotations
 
+import numpy as np
+
 from monolayer.levelset._xfem import xfem
 from monolayer.levelset.fields import CutFields
+from monolayer.levelset.transport import NodalP2, evaluate
 
-__all__ = ["extend_velocity"]
+__all__ = ["extend_velocity", "extend_harmonic"]
 
 
-def extend_velocity(fields: CutFields):  # noqa: ANN201 (ngsolve.GridFunction)
+def extend_velocity(fields: CutFields, nodal: NodalP2, phi):  # noqa: ANN001, ANN201
+    """Closest-point extension :math:`\\mathbf w(\\mathbf x) = \\mathbf u_h(\\mathbf x -
+    \\phi\\nabla\\phi)` (module docstring), as a vector CoefficientFunction of two P2
+    GridFunctions on ``nodal.space``."""
+    import ngsolve as ngs
+
+    bg = nodal.background
+    x = nodal.nodes
+    values = nodal.values(phi)
+    grad = evaluate(ngs.grad(phi), bg, x)
+    foot = x - values[:, None] * grad
+    u = evaluate(fields.u, bg, foot)
+    tol = 1e-12 * max(bg.width, bg.height)
+    on = {
+        "left": np.abs(x[:, 0]) < tol,
+        "right": np.abs(x[:, 0] - bg.width) < tol,
+        "bottom": np.abs(x[:, 1]) < tol,
+        "top": np.abs(x[:, 1] - bg.height) < tol,
+    }
+    for side in bg.mirrors:
+        u[on[side], 0 if side in ("left", "right") else 1] = 0.0
+    comps = []
+    for i in range(2):
+        gf = ngs.GridFunction(nodal.space, name=f"w{'xy'[i]}")
+        nodal.set(gf, u[:, i])
+        comps.append(gf)
+    return ngs.CF((comps[0], comps[1]))
+
+
+def extend_harmonic(fields: CutFields):  # noqa: ANN201 (ngsolve.GridFunction)
     """:math:`\\mathbf w`: ``fields.u`` on the active dofs, harmonic elsewhere."""
     import ngsolve as ngs
 
