@@ -31,6 +31,7 @@ import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
@@ -82,7 +83,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="output directory (overrides [output] directory)",
     )
     p.add_argument(
-        "--resume", action="store_true", help="continue from DIR/checkpoint.npz (same config)"
+        "--resume",
+        action="store_true",
+        help="continue from DIR/checkpoint.npz (same config; [time] max_steps, "
+        "wall_time_limit and t_end may be raised)",
+    )
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the run that DIR holds (a finished one, or one of another config); "
+        "without it such a folder is refused",
     )
     p.add_argument(
         "--checkpoint-steps",
@@ -136,6 +146,7 @@ def run(args: argparse.Namespace) -> int:
             cfg,
             args.output,
             resume=args.resume,
+            overwrite=args.overwrite,
             checkpoint_every_steps=args.checkpoint_steps,
             checkpoint_every_seconds=args.checkpoint_seconds,
             pictures=False if args.no_pictures else None,
@@ -159,6 +170,8 @@ def _check_options(args: argparse.Namespace) -> None:
             raise ValueError(f"{name} must be a finite number >= 0, got {value}")
     if args.output is not None and not str(args.output).strip():
         raise ValueError("--out must name a directory, got an empty string")
+    if args.resume and args.overwrite:
+        raise ValueError("--resume continues the run in DIR, --overwrite replaces it: give one")
 
 
 def check_output_folder(out: Path, cfg: Any) -> None:
@@ -179,6 +192,72 @@ def check_output_folder(out: Path, cfg: Any) -> None:
             raise OutputFolderError(
                 f"{str(out / name)!r} is a directory where the run writes a file"
             )
+
+
+def run_files(cfg: Any) -> list[str]:
+    """The files of ``cfg``'s run in its output folder (the ParaView pieces aside)."""
+    from monolayer.io.outputs import CHECKPOINT
+
+    opts = cfg.output
+    names = [opts.timeseries, opts.steps, opts.edges, CHECKPOINT]
+    if opts.vtk:
+        names.append(f"{opts.vtk}.pvd")
+    return [n for n in names if n]
+
+
+def check_folder_owner(out: Path, cfg: Any, *, resume: bool, overwrite: bool) -> None:
+    """Refuse a folder that holds another run's outputs, unless ``overwrite`` (or ``resume``,
+    which checks the checkpoint itself).
+
+    A folder is owned by one run: one that holds a finished run, an unfinished run of this
+    configuration (continue it with ``--resume``), a run of another configuration, or
+    outputs without a checkpoint is refused, so that no result is replaced without a word.
+    """
+    from monolayer.io.checkpoint import load_checkpoint
+    from monolayer.io.outputs import CHECKPOINT
+
+    if resume or overwrite or not out.is_dir():
+        return
+    found = [n for n in run_files(cfg) if (out / n).exists()]
+    if not found:
+        return
+    where = f"output folder {str(out)!r}"
+    try:
+        state, header = load_checkpoint(out / CHECKPOINT, with_metadata=True)
+        same = header.get("metadata", {}).get("config") == cfg.text
+        status = int(state.get("final_status", -1))
+    except Exception:  # noqa: BLE001 - no readable checkpoint: the outputs still belong to a run
+        raise OutputFolderError(
+            f"{where} holds the outputs of another run ({', '.join(found)}); choose another "
+            "--out, or give --overwrite to replace them"
+        ) from None
+    if not same:
+        raise OutputFolderError(
+            f"{where} holds a run of a different configuration; choose another --out, or "
+            "give --overwrite to replace it"
+        )
+    if status == 0:
+        raise OutputFolderError(
+            f"{where} holds a finished run of this configuration; give --overwrite to run it "
+            "again (or choose another --out)"
+        )
+    raise OutputFolderError(
+        f"{where} holds an unfinished run of this configuration: continue it with --resume, "
+        "or start again with --overwrite"
+    )
+
+
+def _clear_run(out: Path, cfg: Any) -> None:
+    """``--overwrite``: remove the outputs a new run writes (and the old field pieces)."""
+    import re
+
+    for name in run_files(cfg):
+        (out / name).unlink(missing_ok=True)
+    if cfg.output.vtk:
+        piece = re.compile(re.escape(cfg.output.vtk) + r"_\d{6}\.vtu")
+        for path in out.iterdir():
+            if piece.fullmatch(path.name) and path.is_file():
+                path.unlink()
 
 
 @contextmanager
@@ -224,7 +303,7 @@ def _check_field_series(out: Path, cfg: Any) -> None:
         ) from None
 
 
-def _resume_state(out: Path, text: str, config_name: str) -> dict[str, Any] | None:
+def _resume_state(out: Path, cfg: Any) -> dict[str, Any] | None:
     """The checkpoint to resume from (``None``: the run already reached ``t_end``)."""
     from monolayer.freeboundary.runstate import RunState
     from monolayer.io.checkpoint import CheckpointError, load_checkpoint
@@ -232,12 +311,18 @@ def _resume_state(out: Path, text: str, config_name: str) -> dict[str, Any] | No
 
     ckpt = out / CHECKPOINT
     state, header = load_checkpoint(ckpt, with_metadata=True)
-    if header.get("metadata", {}).get("config") != text:
-        raise CheckpointError(
-            f"{config_name!r} differs from the configuration of checkpoint {str(ckpt)!r}; "
-            "resume with the same file"
-        )
-    if int(state.get("final_status", -1)) == 0:  # reached t_end (a stop can go on)
+    old_text = header.get("metadata", {}).get("config")
+    extended = False
+    if old_text != cfg.text:
+        why = _resume_change(old_text, cfg, float(state.get("t", math.nan)))
+        if why:
+            raise CheckpointError(
+                f"{cfg.source!r} differs from the configuration of checkpoint {str(ckpt)!r} "
+                f"({why}); resume with the same file (only [time] max_steps, "
+                "wall_time_limit and t_end may be raised)"
+            )
+        extended = True
+    if int(state.get("final_status", -1)) == 0 and not extended:  # reached t_end
         return None
     try:
         RunState.from_checkpoint(state)
@@ -246,11 +331,63 @@ def _resume_state(out: Path, text: str, config_name: str) -> dict[str, Any] | No
     return state
 
 
+#: ``[time]`` keys that ``--resume`` may raise (``t_end_hours`` is ``t_end`` in hours).
+RAISABLE = ("max_steps", "wall_time_limit", "t_end", "t_end_hours")
+
+
+def _resume_change(old_text: Any, cfg: Any, t_now: float) -> str:
+    """Why the checkpoint's configuration ``old_text`` cannot be continued under ``cfg``
+    ("" if it can: the two differ only by a raise of :data:`RAISABLE` keys)."""
+    import tomllib
+    from dataclasses import replace
+
+    import numpy as np
+
+    from monolayer.freeboundary.config import parse_config
+
+    if not isinstance(old_text, str):
+        return "the checkpoint has no configuration"
+    base = Path(cfg.source).parent if cfg.source != "config" else None
+    try:
+        old = parse_config(tomllib.loads(old_text), where="checkpoint", base=base, text=old_text)
+    except (tomllib.TOMLDecodeError, ValueError) as exc:
+        return f"its configuration does not parse here: {exc}"
+    keep = {key: getattr(cfg.time, key) for key in RAISABLE}
+    for table in ("params", "physical", "geometry", "initial", "mesh", "solver", "contact"):
+        if getattr(old, table) != getattr(cfg, table):
+            return f"[{table if table != 'params' else 'parameters'}] differs"
+    if old.output != cfg.output:
+        return "[output] differs"
+    if replace(old.time, **keep) != cfg.time:
+        changed = [
+            f.name
+            for f in fields(cfg.time)
+            if getattr(old.time, f.name) != getattr(cfg.time, f.name) and f.name not in keep
+        ]
+        return f"time.{changed[0]} differs" if changed else "[time] differs"
+    a, b = old.edge_points, cfg.edge_points
+    if (a is None) != (b is None) or (a is not None and not np.array_equal(a, b)):
+        return "the initial edge file differs"
+
+    def limit(value: float) -> float:
+        return math.inf if value == 0 else float(value)
+
+    for key in ("max_steps", "wall_time_limit"):
+        if limit(getattr(cfg.time, key)) < limit(getattr(old.time, key)):
+            return f"time.{key} is lowered from {getattr(old.time, key)!r}"
+    if cfg.t_end < old.t_end:
+        return f"t_end is lowered from {old.t_end:g}"
+    if cfg.t_end != old.t_end and not cfg.t_end > t_now:
+        return f"t_end = {cfg.t_end:g} is not after the checkpoint's t = {t_now:g}"
+    return ""
+
+
 def run_config(
     config: Any,
     out_dir: str | Path | None = None,
     *,
     resume: bool = False,
+    overwrite: bool = False,
     checkpoint_every_steps: int | None = None,
     checkpoint_every_seconds: float | None = None,
     pictures: bool | None = None,
@@ -271,6 +408,9 @@ def run_config(
         directory).
     resume : bool
         Continue from ``out_dir/checkpoint.npz``.
+    overwrite : bool
+        Replace the run ``out_dir`` holds; without it a folder that holds another run's
+        outputs is refused (:func:`check_folder_owner`).
     checkpoint_every_steps, checkpoint_every_seconds : optional
         Checkpoint schedule (default: ``[output]`` of the config; 0 = off).
     pictures, movies : bool, optional
@@ -307,7 +447,8 @@ def run_config(
     opts = cfg.output
     out = Path(out_dir) if out_dir is not None else Path(opts.directory)
     check_output_folder(out, cfg)
-    state = _resume_state(out, cfg.text, cfg.source) if resume else None
+    check_folder_owner(out, cfg, resume=resume, overwrite=overwrite)
+    state = _resume_state(out, cfg) if resume else None
     if resume and state is None:
         print(f"monolayer simulate: {out} already finished; nothing to resume", file=log)
         return None
@@ -315,6 +456,8 @@ def run_config(
         _check_field_series(out, cfg)
     sim = Simulation.from_config(cfg)  # argument checks (mesh size, ...) before any file
     with output_lock(out):
+        if overwrite:
+            _clear_run(out, cfg)
         return _run_locked(
             sim, cfg, out, state, log, checkpoint_every_steps, checkpoint_every_seconds,
             pictures, movies, force_gif, progress, step_delay,

@@ -551,6 +551,7 @@ def parse_config(
         if min(times) < 0 or max(times) > t_end * (1 + 1e-12):
             raise loc.error("output", "output_times", f"must lie in [0, t_end = {t_end:g}]")
     _refuse_conflicts(data, loc)
+    _distinct_outputs(out, loc)
     _check_steps(tm, out, t_end, loc)
     cfg = RunConfig(
         params=params,
@@ -636,6 +637,31 @@ def _check_steps(tm: TimeTable, out: OutputTable, t_end: float, loc: Where) -> N
         check_time_span(float(t_end), times, dt_min, dt_max)
     except ValueError as exc:
         raise loc.error("time", None, str(exc)) from None
+
+
+#: Files of the output folder that no ``[output]`` name may take.
+_RESERVED_OUTPUTS = ("checkpoint.npz", ".monolayer.lock", "edges.png", "snapshot_final.png")
+
+
+def _distinct_outputs(out: OutputTable, loc: Where) -> None:
+    """Two outputs with one file name would overwrite each other: refuse it."""
+    named = {"timeseries": out.timeseries, "steps": out.steps, "edges": out.edges}
+    if out.vtk:
+        named["vtk"] = f"{out.vtk}.pvd"
+    seen: dict[str, str] = {}
+    for key, name in named.items():
+        if not name:
+            continue
+        if name in seen:
+            raise loc.error(
+                "output",
+                key,
+                f"= {name!r} is also output.{seen[name]}: two outputs would overwrite each "
+                "other; give them different file names",
+            )
+        if name in _RESERVED_OUTPUTS:
+            raise loc.error("output", key, f"= {name!r} is a file the run writes itself")
+        seen[name] = key
 
 
 #: Keys that replace others, refused together: ``(table, key, replaced keys, why)``.
