@@ -131,3 +131,10 @@ def test_run_stops_when_the_tissue_reaches_the_far_side() -> None:
     assert "far side" in res.message
     # L0 = 1/(1 - t/6) reaches the side y = 1.1 at t = 0.545, within the step refused
     assert res.t[-1] < 6 * (1 - 1 / 1.1) < res.t[-1] + 0.2
+
+
+def test_unknown_extension_is_refused() -> None:
+    with pytest.raises(ValueError, match="unknown extension"):
+        LevelSetEvolution(
+            Parameters(0.0, 0.0, 0.0), strip(10.0, 1.5, 0.2), flat_front(1.0), extension="x"
+        )

@@ -38,13 +38,16 @@ from numpy.typing import NDArray
 
 from monolayer.levelset.background import BackgroundMesh
 from monolayer.levelset.cutgeometry import CutGeometry, OutsideBackgroundError
-from monolayer.levelset.extension import extend_velocity
+from monolayer.levelset.extension import extend_harmonic, extend_velocity
 from monolayer.levelset.fields import CutFields, CutFieldSolver
 from monolayer.levelset.redistance import redistance
 from monolayer.levelset.transport import NodalP2, semi_lagrangian_step
 from monolayer.parameters import Parameters
 
-__all__ = ["LevelSetEvolution", "EvolutionResult"]
+__all__ = ["LevelSetEvolution", "EvolutionResult", "EXTENSIONS"]
+
+#: Velocity extensions by name (:mod:`~monolayer.levelset.extension`).
+EXTENSIONS = ("closest-point", "harmonic")
 
 
 @dataclass
@@ -103,6 +106,11 @@ class LevelSetEvolution:
         Order of the fields and the geometry (the level set itself is P2).
     redistance_every : int
         Steps between redistancings (0: never).
+    extension : str
+        Velocity extension, one of :data:`EXTENSIONS`: ``"closest-point"`` (the default,
+        :func:`~monolayer.levelset.extension.extend_velocity`) or ``"harmonic"``
+        (:func:`~monolayer.levelset.extension.extend_harmonic`, first order in time: kept for
+        comparison).
     """
 
     params: Parameters
@@ -110,10 +118,13 @@ class LevelSetEvolution:
     phi0: object
     order: int = 2
     redistance_every: int = 5
+    extension: str = "closest-point"
     t: float = 0.0
     solves: int = field(default=0, init=False)
 
     def __post_init__(self) -> None:
+        if self.extension not in EXTENSIONS:
+            raise ValueError(f"unknown extension {self.extension!r}; choose one of {EXTENSIONS}")
         self.nodal = NodalP2(self.background)
         phi = self.nodal.interpolate(self.phi0)
         # the closest-point extension needs a distance function: start from one
@@ -129,6 +140,8 @@ class LevelSetEvolution:
         speed = fields.mean_normal_velocity()
         if not math.isfinite(speed):
             raise FloatingPointError(f"non-finite edge speed at t = {self.t:g}")
+        if self.extension == "harmonic":
+            return geometry, fields, extend_harmonic(fields)
         return geometry, fields, extend_velocity(fields, self.nodal, phi)
 
     @property
