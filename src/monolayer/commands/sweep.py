@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
 DESCRIPTION = """\
 Run the jobs of a sweep file on a local Dask cluster (default), an existing Dask scheduler
@@ -49,6 +50,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--retry-failed", action="store_true", help="run failed jobs again")
     p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="run into a DIR that holds a different sweep (its results are replaced; stored "
+        "jobs with the same inputs are reused); without it such a folder is refused",
+    )
+    p.add_argument(
         "--status", action="store_true", help="report done / failed / pending jobs, run nothing"
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -68,6 +75,35 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def default_out(sweep_file: str | Path) -> Path:
     """``out/<stem>`` for ``SWEEP.toml`` (in the current directory)."""
     return Path("out") / Path(sweep_file).stem
+
+
+def check_sweep_folder(out: Path, spec: Any) -> None:
+    """Refuse a sweep folder that holds a different sweep (its ``sweep.toml``).
+
+    The same sweep again is the intended use (finished jobs are skipped); another one would
+    replace the folder's ``results.nc`` and ``sweep.toml`` without a word.
+    """
+    from monolayer.sweep.spec import load_sweep
+
+    stored = out / "sweep.toml"
+    if not stored.is_file():
+        return
+    where = f"output folder {str(out)!r}"
+    try:
+        old = load_sweep(stored, max_jobs=sys.maxsize)
+    except (ValueError, OSError, UnicodeDecodeError):
+        raise ValueError(
+            f"{where} holds a sweep whose sweep.toml does not parse; choose another --out, "
+            "or give --overwrite to replace it"
+        ) from None
+    fields = ("kind", "fixed", "swept", "combine", "format")
+    changed = [f for f in fields if getattr(old, f) != getattr(spec, f)]
+    if changed:
+        raise ValueError(
+            f"{where} holds a different sweep ({changed[0]} differs: kind {old.kind!r}, "
+            f"{' x '.join(f'{n} ({len(v)})' for n, v in old.swept.items()) or 'one point'}); "
+            "choose another --out, or give --overwrite to replace its results"
+        )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -120,6 +156,9 @@ def run(args: argparse.Namespace) -> int:
         if status.n_failed > 50:
             print(f"  ... and {status.n_failed - 50} more (variable 'error' of results.nc)")
         return 0
+
+    if not args.overwrite:
+        check_sweep_folder(out, spec)
 
     from monolayer.sweep.runner import run_sweep
 
