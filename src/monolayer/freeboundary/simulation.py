@@ -364,6 +364,8 @@ class Simulation(MeshedRun):
             ``bulk_growth``, and ``contact`` (``False``: no edge-contact check; ``True`` or
             a ``[contact]`` mapping: that check; default: the configuration's).
 
+        Notes
+        -----
         The ``[contact]`` check is attached as the stop condition ``"contact"``;
         :meth:`run` without arguments runs to the configuration's ``t_end`` with its output
         times.
