@@ -4,12 +4,12 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint bench clean browser
+.PHONY: demo test docs lint bench clean browser
 
 $(STAMP): pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[dev]"
+	$(BIN)/python -m pip install --quiet -e ".[dev,docs]"
 	touch $(STAMP)
 
 demo: $(STAMP)
@@ -32,6 +32,12 @@ browser:
 			"the browser test will fail (MONOLAYER_NO_BROWSER=1 skips it)"; \
 	fi
 
+# The documentation site in site/ (MkDocs, strict: a warning fails the build), with the
+# tutorials executed (tests/test_docs.py builds it without executing them, and
+# tests/test_tutorials.py runs them).
+docs: $(STAMP)
+	MONOLAYER_DOCS_EXECUTE=true $(BIN)/mkdocs build --strict
+
 lint: $(STAMP)
 	$(BIN)/ruff check . && $(BIN)/ruff format --check .
 
@@ -44,5 +50,5 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_explore.py
 
 clean:
-	rm -rf $(VENV) out .pytest_cache
+	rm -rf $(VENV) out .pytest_cache site .cache
 	find src -name "*.nbi" -delete -o -name "*.nbc" -delete
