@@ -52,7 +52,7 @@ _WHERE = {
 }
 
 
-def __getattr__(name: str):  # noqa: ANN202
+def __getattr__(name: str) -> object:
     if name in _WHERE:
         value = getattr(importlib.import_module(f"monolayer.levelset.{_WHERE[name]}"), name)
         globals()[name] = value

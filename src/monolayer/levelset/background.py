@@ -22,6 +22,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ngsolve import Mesh
 
 __all__ = ["BackgroundMesh", "rectangle", "strip", "quadrant", "SIDES"]
 
@@ -45,7 +49,7 @@ class BackgroundMesh:
         The sides that are mirror lines; the others are far sides.
     """
 
-    mesh: object
+    mesh: Mesh
     width: float
     height: float
     h: float

@@ -23,11 +23,16 @@ evaluated on the deformed elements, i.e. the normal of the curved edge.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from monolayer.levelset._xfem import lsetcurv, xfem
 from monolayer.levelset.background import BackgroundMesh
+
+if TYPE_CHECKING:
+    from ngsolve import CoefficientFunction, Mesh
+    from xfem import CutDifferentialSymbol, FacetPatchDifferentialSymbol
 
 __all__ = ["CutGeometry", "OutsideBackgroundError"]
 
@@ -63,7 +68,7 @@ class CutGeometry:
     """
 
     background: BackgroundMesh
-    phi: object
+    phi: CoefficientFunction
     order: int = 2
 
     def __post_init__(self) -> None:
@@ -95,7 +100,7 @@ class CutGeometry:
 
     # --- integration measures and the normal ---------------------------------------------
     @property
-    def mesh(self):  # noqa: ANN201
+    def mesh(self) -> Mesh:
         return self.background.mesh
 
     @property
@@ -104,14 +109,14 @@ class CutGeometry:
         return 2 * self.order + 2
 
     @property
-    def dx(self):  # noqa: ANN201
+    def dx(self) -> CutDifferentialSymbol:
         """Volume measure of :math:`\\Omega_h` (cut elements integrated on their part)."""
         X = xfem()
         return X.dCut(
             self.lset_p1, X.NEG, definedonelements=self.active, deformation=self.deformation
         )
 
-    def dx_order(self, order: int):  # noqa: ANN201
+    def dx_order(self, order: int) -> CutDifferentialSymbol:
         """:attr:`dx` with quadrature of the given order (for errors of smooth data)."""
         X = xfem()
         return X.dCut(
@@ -123,7 +128,7 @@ class CutGeometry:
         )
 
     @property
-    def ds(self):  # noqa: ANN201
+    def ds(self) -> CutDifferentialSymbol:
         """Line measure of the free edge :math:`\\Gamma_h`, quadrature of order
         :attr:`edge_quadrature` (the mapped edge is not polynomial)."""
         X = xfem()
@@ -136,12 +141,12 @@ class CutGeometry:
         )
 
     @property
-    def dw(self):  # noqa: ANN201
+    def dw(self) -> FacetPatchDifferentialSymbol:
         """Facet-patch measure of the ghost-penalty facets."""
         return xfem().dFacetPatch(definedonelements=self.ghost_facets, deformation=self.deformation)
 
     @property
-    def normal(self):  # noqa: ANN201
+    def normal(self) -> CoefficientFunction:
         """:math:`\\mathbf n_h = \\nabla\\hat\\phi_h/|\\nabla\\hat\\phi_h|` (outward on
         the edge)."""
         import ngsolve as ngs
@@ -150,7 +155,7 @@ class CutGeometry:
         return g / ngs.Norm(g)
 
     # --- diagnostics ----------------------------------------------------------------------
-    def integrate(self, cf, where: str = "domain") -> float:  # noqa: ANN001
+    def integrate(self, cf: CoefficientFunction | float, where: str = "domain") -> float:
         """:math:`\\int_{\\Omega_h} f\\,dx` (``where="domain"``) or :math:`\\int_{\\Gamma_h} f\\,ds`
         (``where="edge"``) on the curved geometry."""
         import ngsolve as ngs

@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,6 +44,9 @@ from monolayer.levelset.fields import CutFields, CutFieldSolver
 from monolayer.levelset.redistance import redistance
 from monolayer.levelset.transport import NodalP2, semi_lagrangian_step
 from monolayer.parameters import Parameters
+
+if TYPE_CHECKING:
+    from ngsolve import CoefficientFunction, GridFunction
 
 __all__ = ["LevelSetEvolution", "EvolutionResult", "EXTENSIONS"]
 
@@ -115,7 +119,7 @@ class LevelSetEvolution:
 
     params: Parameters
     background: BackgroundMesh
-    phi0: object
+    phi0: CoefficientFunction
     order: int = 2
     redistance_every: int = 5
     extension: str = "closest-point"
@@ -130,9 +134,9 @@ class LevelSetEvolution:
         # the closest-point extension needs a distance function: start from one
         self.phi = redistance(self.nodal, phi, CutGeometry(self.background, phi, self.order))
         self.steps = 0
-        self._current: tuple[CutGeometry, CutFields, object] | None = None
+        self._current: tuple[CutGeometry, CutFields, CoefficientFunction] | None = None
 
-    def velocity(self, phi) -> tuple[CutGeometry, CutFields, object]:  # noqa: ANN001
+    def velocity(self, phi: GridFunction) -> tuple[CutGeometry, CutFields, CoefficientFunction]:
         """Geometry, fields and extended velocity :math:`\\mathbf w[\\phi]`."""
         geometry = CutGeometry(self.background, phi, self.order)
         fields = CutFieldSolver(geometry, self.params).solve()
@@ -145,7 +149,7 @@ class LevelSetEvolution:
         return geometry, fields, extend_velocity(fields, self.nodal, phi)
 
     @property
-    def state(self) -> tuple[CutGeometry, CutFields, object]:
+    def state(self) -> tuple[CutGeometry, CutFields, CoefficientFunction]:
         """Geometry, fields and extended velocity at the current :math:`\\phi`."""
         if self._current is None:
             self._current = self.velocity(self.phi)

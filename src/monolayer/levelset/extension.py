@@ -28,16 +28,21 @@ extensions:
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from monolayer.levelset._xfem import xfem
 from monolayer.levelset.fields import CutFields
 from monolayer.levelset.transport import NodalP2, evaluate
 
+if TYPE_CHECKING:
+    from ngsolve import CoefficientFunction, GridFunction
+
 __all__ = ["extend_velocity", "extend_harmonic"]
 
 
-def extend_velocity(fields: CutFields, nodal: NodalP2, phi):  # noqa: ANN001, ANN201
+def extend_velocity(fields: CutFields, nodal: NodalP2, phi: GridFunction) -> CoefficientFunction:
     """Closest-point extension :math:`\\mathbf w(\\mathbf x) = \\mathbf u_h(\\mathbf x -
     \\phi\\nabla\\phi)` (module docstring), as a vector CoefficientFunction of two P2
     GridFunctions on ``nodal.space``."""
@@ -66,7 +71,7 @@ def extend_velocity(fields: CutFields, nodal: NodalP2, phi):  # noqa: ANN001, AN
     return ngs.CF((comps[0], comps[1]))
 
 
-def extend_harmonic(fields: CutFields):  # noqa: ANN201 (ngsolve.GridFunction)
+def extend_harmonic(fields: CutFields) -> GridFunction:
     """:math:`\\mathbf w`: ``fields.u`` on the active dofs, harmonic elsewhere."""
     import ngsolve as ngs
 

@@ -68,9 +68,14 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
+from monolayer.levelset.background import BackgroundMesh
 from monolayer.levelset.cutgeometry import CutGeometry
 from monolayer.parameters import Parameters
+
+if TYPE_CHECKING:
+    from ngsolve import BilinearForm, BitArray, CoefficientFunction, FESpace, GridFunction
 
 __all__ = ["CutFields", "CutFieldSolver", "solve_fields", "NITSCHE", "GHOST_PENALTY"]
 
@@ -101,25 +106,25 @@ class CutFields:
 
     geometry: CutGeometry
     params: Parameters
-    px: object
-    py: object
-    u: object
+    px: GridFunction
+    py: GridFunction
+    u: GridFunction
     ndof: dict[str, int] = field(default_factory=dict)
     timings: dict[str, float] = field(default_factory=dict)
 
     @property
-    def p(self):  # noqa: ANN201
+    def p(self) -> CoefficientFunction:
         """:math:`\\mathbf p = (p_x, p_y)` as a CoefficientFunction."""
         import ngsolve as ngs
 
         return ngs.CF((self.px, self.py))
 
     @property
-    def normal_velocity(self):  # noqa: ANN201
+    def normal_velocity(self) -> CoefficientFunction:
         """:math:`u_n = \\mathbf u\\cdot\\mathbf n_h` (meaningful on the edge)."""
         return self.u * self.geometry.normal
 
-    def edge_mean(self, cf) -> float:  # noqa: ANN001
+    def edge_mean(self, cf: CoefficientFunction) -> float:
         """Mean of ``cf`` over the edge, :math:`|\\Gamma_h|^{-1}\\int_{\\Gamma_h} f\\,ds`."""
         g = self.geometry
         return g.integrate(cf, "edge") / g.edge_length()
@@ -154,7 +159,9 @@ class CutFields:
         mode = ngs.cos(m * math.pi * ngs.x / W)
         return weight * self.geometry.integrate(self.normal_velocity * mode, "edge")
 
-    def l2_error(self, cf, exact, order: int = 8) -> float:  # noqa: ANN001
+    def l2_error(
+        self, cf: CoefficientFunction, exact: CoefficientFunction, order: int = 8
+    ) -> float:
         """:math:`\\|f - f_{exact}\\|_{L^2(\\Omega_h)}` with quadrature of order ``order``."""
         import ngsolve as ngs
 
@@ -200,7 +207,7 @@ class CutFieldSolver:
         self.nitsche = float(nitsche) * geometry.order**2
         self.ghost_penalty = float(ghost_penalty)
 
-    def _restricted(self, space):  # noqa: ANN001, ANN202
+    def _restricted(self, space: FESpace) -> BilinearForm:
         from monolayer.levelset._xfem import xfem
 
         g = self.geometry
@@ -211,7 +218,7 @@ class CutFieldSolver:
             check_unused=False,
         )
 
-    def _free(self, space):  # noqa: ANN001, ANN202
+    def _free(self, space: FESpace) -> BitArray:
         from monolayer.levelset._xfem import xfem
 
         return xfem().GetDofsOfElements(space, self.geometry.active) & space.FreeDofs()
@@ -298,8 +305,8 @@ class CutFieldSolver:
 
 def solve_fields(
     params: Parameters,
-    background,  # noqa: ANN001 (BackgroundMesh)
-    phi,  # noqa: ANN001 (ngsolve.CoefficientFunction or GridFunction)
+    background: BackgroundMesh,
+    phi: CoefficientFunction,
     order: int = 2,
     nitsche: float = NITSCHE,
     ghost_penalty: float = GHOST_PENALTY,

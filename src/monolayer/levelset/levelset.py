@@ -24,9 +24,13 @@ arrays of points (foot points by Newton's method), against which redistancing is
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+if TYPE_CHECKING:
+    from ngsolve import CoefficientFunction
 
 __all__ = ["flat_front", "cosine_front", "disc", "cosine_front_distance"]
 
@@ -40,14 +44,14 @@ def _finite(name: str, value: float, positive: bool = False) -> float:
     return v
 
 
-def flat_front(L0: float):  # noqa: ANN201 (an ngsolve.CoefficientFunction)
+def flat_front(L0: float) -> CoefficientFunction:
     """:math:`\\phi = y - L_0`: the flat front of half-width :math:`L_0`."""
     import ngsolve as ngs
 
     return ngs.y - _finite("L0", L0, positive=True)
 
 
-def cosine_front(L0: float, amplitude: float, k: float):  # noqa: ANN201
+def cosine_front(L0: float, amplitude: float, k: float) -> CoefficientFunction:
     """:math:`\\phi = (y - L_0 - a\\cos kx)/\\sqrt{1 + (a k \\sin kx)^2}`.
 
     The strip edge :math:`y = L_0 + a\\cos kx` (crest at :math:`x = 0` for :math:`a > 0`;
@@ -62,7 +66,7 @@ def cosine_front(L0: float, amplitude: float, k: float):  # noqa: ANN201
     return (ngs.y - L0 - a * ngs.cos(k * ngs.x)) / ngs.sqrt(1.0 + slope * slope)
 
 
-def disc(R: float, centre: tuple[float, float] = (0.0, 0.0)):  # noqa: ANN201
+def disc(R: float, centre: tuple[float, float] = (0.0, 0.0)) -> CoefficientFunction:
     """:math:`\\phi = |\\mathbf x - \\mathbf c| - R`: the disc of radius ``R``."""
     import ngsolve as ngs
 

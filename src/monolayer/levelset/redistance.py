@@ -24,12 +24,17 @@ edge and to its mirror image (the points are reflected across every mirror side)
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from monolayer.levelset.cutgeometry import CutGeometry
 from monolayer.levelset.transport import NodalP2, evaluate
+
+if TYPE_CHECKING:
+    from ngsolve import CoefficientFunction, GridFunction
 
 __all__ = ["edge_points", "redistance", "SAMPLES"]
 
@@ -61,11 +66,11 @@ def edge_points(geometry: CutGeometry, samples: int = SAMPLES) -> NDArray[np.flo
             segs.append(ends)
     if not segs:
         return np.zeros((0, samples + 1, 2))
-    segs = np.array(segs)  # (n, 2, 2)
+    ends_ = np.array(segs)  # (n, 2, 2)
     s = np.linspace(0.0, 1.0, int(samples) + 1)[None, :, None]
-    flat = (1 - s) * segs[:, :1, :] + s * segs[:, 1:, :]  # (n, samples + 1, 2)
+    flat = (1 - s) * ends_[:, :1, :] + s * ends_[:, 1:, :]  # (n, samples + 1, 2)
     pts = flat.reshape(-1, 2)
-    # the deformation is continuous: points on element edges may be looked up in either
+    # (the deformation is continuous: a point on an element edge may be looked up in either)
     moved = pts + evaluate(geometry.deformation, geometry.background, pts)
     return moved.reshape(flat.shape)
 
@@ -113,7 +118,9 @@ def _distance_to_polylines(x: NDArray[np.float64], lines: NDArray[np.float64]) -
     return best
 
 
-def redistance(nodal: NodalP2, phi, geometry: CutGeometry, samples: int = SAMPLES):  # noqa: ANN001, ANN201
+def redistance(
+    nodal: NodalP2, phi: CoefficientFunction, geometry: CutGeometry, samples: int = SAMPLES
+) -> GridFunction:
     """The signed distance to the discrete edge of ``geometry`` (built from ``phi``), as a
     new P2 GridFunction on ``nodal.space`` (module docstring)."""
     import ngsolve as ngs

@@ -18,9 +18,9 @@ node :math:`\\mathbf x_i` of the P2 space (vertices and edge midpoints)
     \\mathbf X_i = \\mathbf x_i - \\tfrac{\\Delta t}{2}\\big(\\mathbf w^{n+1}(\\mathbf x_i)
       + \\mathbf w^n(\\mathbf x_i - \\Delta t\\,\\mathbf w^{n+1}(\\mathbf x_i))\\big)
 
-(the trapezoidal rule on the characteristic through :math:`\\mathbf x_i` backwards in time:
-second order in :math:`\\Delta t`; with :math:`\\mathbf w^{n+1} = \\mathbf w^n` it is the
-midpoint-free explicit variant), and :math:`\\phi^{n+1}` is the P2 interpolant of these
+(the trapezoidal rule on the characteristic through :math:`\\mathbf x_i` backwards in time,
+second order in :math:`\\Delta t`; with :math:`\\mathbf w^{n+1} = \\mathbf w^n` it is
+Heun's method in the frozen field), and :math:`\\phi^{n+1}` is the P2 interpolant of these
 values. It is unconditionally stable; its error is :math:`O(\\Delta t^2)` from the
 characteristics plus :math:`O(h^3)` per step from the interpolation. Departure points
 outside the background are reflected across mirror lines (:math:`\\phi` is even across
@@ -34,10 +34,15 @@ bubble's value :math:`b_e(\\mathbf m_e)` at the midpoint measured once per mesh.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import NDArray
 
 from monolayer.levelset.background import SIDES, BackgroundMesh
+
+if TYPE_CHECKING:
+    from ngsolve import CoefficientFunction, GridFunction
 
 __all__ = ["NodalP2", "evaluate", "semi_lagrangian_step"]
 
@@ -83,7 +88,7 @@ class NodalP2:
     def n_vertices(self) -> int:
         return len(self._vdofs)
 
-    def set(self, gf, values: NDArray[np.float64]) -> None:  # noqa: ANN001
+    def set(self, gf: GridFunction, values: NDArray[np.float64]) -> None:
         """Make ``gf`` (on :attr:`space`) the P2 interpolant of nodal ``values``."""
         values = np.asarray(values, dtype=float)
         nv = self.n_vertices
@@ -93,11 +98,11 @@ class NodalP2:
         linear = 0.5 * (vv[self._ends[:, 0]] + vv[self._ends[:, 1]])
         arr[self._edofs] = (vm - linear) / self._bubble
 
-    def values(self, cf) -> NDArray[np.float64]:  # noqa: ANN001
+    def values(self, cf: CoefficientFunction) -> NDArray[np.float64]:
         """Values of a CoefficientFunction (or GridFunction) at :attr:`nodes`."""
         return evaluate(cf, self.background, self.nodes)
 
-    def interpolate(self, cf):  # noqa: ANN001, ANN201
+    def interpolate(self, cf: CoefficientFunction) -> GridFunction:
         """The P2 interpolant of ``cf`` at the nodes, as a new GridFunction."""
         import ngsolve as ngs
 
@@ -124,7 +129,9 @@ def _fold(points: NDArray[np.float64], background: BackgroundMesh) -> NDArray[np
     return pts
 
 
-def evaluate(cf, background: BackgroundMesh, points: NDArray[np.float64]) -> NDArray:  # noqa: ANN001
+def evaluate(
+    cf: CoefficientFunction, background: BackgroundMesh, points: NDArray[np.float64]
+) -> NDArray:
     """Values of ``cf`` at ``points`` (shape (n, 2)), folded into the background rectangle.
 
     Returns shape (n,) for a scalar, (n, d) for a d-vector.
@@ -137,13 +144,31 @@ def evaluate(cf, background: BackgroundMesh, points: NDArray[np.float64]) -> NDA
 
 def semi_lagrangian_step(
     nodal: NodalP2,
-    phi,  # noqa: ANN001 (ngsolve.GridFunction on nodal.space)
-    w_old,  # noqa: ANN001 (vector CoefficientFunction/GridFunction: w at t_n)
-    w_new,  # noqa: ANN001 (w at t_{n+1}; w_old again for the first-order predictor)
+    phi: GridFunction,
+    w_old: CoefficientFunction,
+    w_new: CoefficientFunction,
     dt: float,
-):  # noqa: ANN201
-    """:math:`\\phi^{n+1}` from :math:`\\phi^n` by the trapezoidal characteristic (module
-    docstring); returns a new GridFunction, ``phi`` is unchanged."""
+) -> GridFunction:
+    """:math:`\\phi^{n+1}` from :math:`\\phi^n` by the trapezoidal characteristic.
+
+    Parameters
+    ----------
+    nodal : NodalP2
+        Nodes of the P2 space of ``phi``.
+    phi : ngsolve.GridFunction
+        :math:`\\phi^n` on ``nodal.space`` (unchanged).
+    w_old, w_new : ngsolve.CoefficientFunction
+        Vector velocities :math:`\\mathbf w^n` and :math:`\\mathbf w^{n+1}` on the whole
+        background; ``w_new = w_old`` gives Heun's method on the frozen field (the
+        predictor of :class:`~monolayer.levelset.evolution.LevelSetEvolution`).
+    dt : float
+        Step.
+
+    Returns
+    -------
+    ngsolve.GridFunction
+        :math:`\\phi^{n+1}`, the P2 interpolant of :math:`\\phi^n` at the departure points.
+    """
     import ngsolve as ngs
 
     bg = nodal.background
