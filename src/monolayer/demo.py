@@ -41,7 +41,7 @@ def run_simulation(out: Path, config: Path, summary: dict) -> None:
     from monolayer.linear.amplitude import perturbation_amplitude
 
     run_dir = out / "demo_run"
-    code = cli_main(["simulate", str(config), "--out", str(run_dir)])
+    code = cli_main(["simulate", str(config), "--out", str(run_dir), "--overwrite"])
     summary["simulation_exit_code"] = code
     ts_path = run_dir / "timeseries.nc"
     if not ts_path.is_file():
