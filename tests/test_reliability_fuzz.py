@@ -143,6 +143,13 @@ CONFIGS = [
         _patch(TINY, "time", "dt_max = 1e-3\ndt_initial = 1e-2"),
         ["dt_initial", "dt_max"],
     ),
+    (
+        "dt_max-below-floor-before-t_end",
+        TINY.replace("t_end = 0.2", "t_end = 20.0").replace(
+            "[time]\n", "[time]\ndt_max = 1.5e-8\n"
+        ),
+        ["dt_max = 1.5e-08", "t_end = 20", "set dt_min"],
+    ),
     ("t_end-1e-300", TINY.replace("t_end = 0.2", "t_end = 1e-300"), ["t_end = 1e-300", "floor"]),
     (
         "t_end-below-dt_min",

@@ -234,12 +234,12 @@ def check_seeded_modes(
 ) -> None:
     """Refuse a seeded mode ``cos(m k x)`` whose wavelength spans fewer than
     :data:`MIN_ELEMENTS_PER_WAVELENGTH` edge elements (the mesh would alias it)."""
-    numbers_ = [int(m) for m, a in (modes or {}).items() if a != 0]
+    seeded = [int(m) for m, a in (modes or {}).items() if a != 0]
     if random_modes:
-        numbers_.append(int(random_modes))
-    if not numbers_:
+        seeded.append(int(random_modes))
+    if not seeded:
         return
-    m = max(numbers_)
+    m = max(seeded)
     wavelength = 2.0 * math.pi / (m * k)
     if wavelength < MIN_ELEMENTS_PER_WAVELENGTH * h_edge:
         which = "random_modes" if m == random_modes and m not in (modes or {}) else "modes"
@@ -284,10 +284,10 @@ def check_time_span(
 ) -> None:
     """Refuse a run time that the step floor cannot reach.
 
-    The integrator lands on the output times, so the shortest interval between two of them
-    (and ``t_end``) must be at least the step floor (``dt_min``, default
-    ``DT_FLOOR * max(1, t)``); and ``t_end / dt_max`` must stay below
-    :data:`MAX_STEPS_ESTIMATE` steps.
+    The integrator lands on the output times, so ``t_end`` and the shortest interval between
+    two output times must be at least the step floor (``dt_min``, default
+    ``DT_FLOOR * max(1, t)``, which ``dt_max`` must not fall below before ``t_end``); and
+    ``t_end / dt_max`` must stay below :data:`MAX_STEPS_ESTIMATE` steps.
     """
     floor_end = dt_min if dt_min is not None else DT_FLOOR * max(1.0, t_end)
     if t_end < floor_end:
@@ -295,6 +295,12 @@ def check_time_span(
         raise ValueError(
             f"t_end = {t_end:g} is shorter than {floor} = {floor_end:.3g}: its one step would "
             "count as a collapse"
+        )
+    if dt_min is None and dt_max is not None and dt_max < floor_end:
+        raise ValueError(
+            f"dt_max = {dt_max:g} is below the step floor {DT_FLOOR:g} max(1, t) = "
+            f"{floor_end:.3g} at t_end = {t_end:g}: the steps would count as a collapse "
+            "before t_end; set dt_min"
         )
     times = np.unique(np.concatenate([[0.0, t_end], np.asarray(output_times, float).ravel()]))
     times = times[times <= t_end * (1 + 1e-12)]
