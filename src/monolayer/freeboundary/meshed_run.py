@@ -500,10 +500,15 @@ class MeshedRun:
         through points of the old one). Returns the new area; the change made is summed in
         ``st.area_budget.by_operation["remesh (conserved)"]`` (booked as zero change)."""
         d, st = self._disc, self.state
-        delta = (area_before - area_after) / (d.perimeter() * self._copies)
+        perimeter = d.perimeter() * self._copies
+        delta = (area_before - area_after) / perimeter
         if delta == 0.0:
             return area_after
         y = d.motion.normal_state(delta)
+        # a second (Newton) correction: the interpolated normal of a curved edge moves the
+        # area by delta * P only to about 1e-4 relative (Fig. 0: 1.6e-8 a remesh left)
+        d.set_state(y, check=False)
+        y = y + d.motion.normal_state((area_before - d.area() * self._copies) / perimeter)
         st.y, st.f = y, d.rhs(y)
         st.evaluations += 1
         if st.area_budget is not None:
