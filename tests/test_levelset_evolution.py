@@ -138,3 +138,29 @@ def test_unknown_extension_is_refused() -> None:
         LevelSetEvolution(
             Parameters(0.0, 0.0, 0.0), strip(10.0, 1.5, 0.2), flat_front(1.0), extension="x"
         )
+
+
+def heun(f, y0: float, t_end: float, n: int) -> float:  # noqa: ANN001
+    """Heun's method for dy/dt = f(y), n steps."""
+    y, dt = y0, t_end / n
+    for _ in range(n):
+        ys = y + dt * f(y)
+        y = y + 0.5 * dt * (f(y) + f(ys))
+    return y
+
+
+@pytest.mark.parametrize("P", [(0.0, 0.0, 0.0, 0.0), (1.0, 0.5, -0.5, 0.1)])
+def test_disc_run_follows_the_radial_kinematics(P: tuple[float, ...]) -> None:
+    """A quarter disc from R = 1 to t = 2 in 5 steps: its radius sqrt(4 A / pi) is the one
+    Heun's method gives for dR/dt = u(R) of the radial closed form, i.e. the run's error is
+    the time-stepping error of its ODE; the spatial part is much smaller."""
+    from monolayer import radial
+    from monolayer.levelset import disc, quadrant
+
+    run = LevelSetEvolution(Parameters(*P), quadrant(1.6, 0.1), disc(1.0))
+    res = run.run(2.0, 0.4)
+    R = math.sqrt(4 * res.area[-1] / math.pi)
+    exact = float(radial.radius([0.0, 2.0], 1.0, *P).R[-1])
+    stepped = heun(lambda r: float(radial.edge_speed(r, *P)), 1.0, 2.0, 5)
+    assert abs(exact - 1.0) > 0.02  # the edge moves by many times the error below
+    assert abs(R - stepped) < 1e-5  # Heun's own error is 7e-4 (P0) and 1.6e-5 (P1)

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import NDArray
 
 from monolayer.levelset._xfem import lsetcurv, xfem
 from monolayer.levelset.background import BackgroundMesh
@@ -153,6 +154,25 @@ class CutGeometry:
 
         g = ngs.grad(self.lset_p1)
         return g / ngs.Norm(g)
+
+    def to_reference(self, points: NDArray[np.float64], iterations: int = 3) -> NDArray:
+        """:math:`\\Theta_h^{-1}` at physical ``points`` (shape (n, 2)).
+
+        The fields live on the deformed cut elements: the value of a field at the physical
+        point :math:`\\mathbf y` is its background GridFunction at
+        :math:`\\mathbf z = \\Theta_h^{-1}(\\mathbf y)`, found by the fixed point
+        :math:`\\mathbf z \\leftarrow \\mathbf y - \\mathbf d(\\mathbf z)` (:math:`\\mathbf d`
+        the deformation, :math:`O(h^{2})` with gradient :math:`O(h)`: each iteration gains
+        a factor :math:`O(h)`). Without it a field evaluated on a curved edge is off by
+        :math:`|\\mathbf d||\\nabla u| = O(h^2)`.
+        """
+        from monolayer.levelset.transport import evaluate
+
+        y = np.asarray(points, dtype=float).reshape(-1, 2)
+        z = y.copy()
+        for _ in range(int(iterations)):
+            z = y - evaluate(self.deformation, self.background, z)
+        return z
 
     # --- diagnostics ----------------------------------------------------------------------
     def integrate(self, cf: CoefficientFunction | float, where: str = "domain") -> float:

@@ -67,6 +67,9 @@ class EvolutionResult:
     amplitude : ndarray
         :math:`L_1`, the :math:`\\cos(\\pi x/W)` coefficient of the edge
         (:meth:`CutGeometry.edge_mode`).
+    area, edge_length : ndarray
+        :math:`|\\Omega_h|` and :math:`|\\Gamma_h|` (any shape: for a quarter disc,
+        :math:`R = \\sqrt{4|\\Omega_h|/\\pi}`).
     status : int
         0 reached ``t_end``; 1 stopped (the tissue reached a far side); -1 failed.
     message : str
@@ -79,6 +82,8 @@ class EvolutionResult:
     t: NDArray[np.float64]
     mean_position: NDArray[np.float64]
     amplitude: NDArray[np.float64]
+    area: NDArray[np.float64]
+    edge_length: NDArray[np.float64]
     status: int = 0
     message: str = ""
     solves: int = 0
@@ -175,13 +180,19 @@ class LevelSetEvolution:
         start = time.perf_counter()
         solves0 = self.solves
         W = self.background.width
-        ts, L0, L1 = [], [], []
+        ts: list[float] = []
+        L0: list[float] = []
+        L1: list[float] = []
+        areas: list[float] = []
+        lengths: list[float] = []
         status, message = 0, f"reached t_end = {t_end:g}"
 
         def record() -> None:
             g = self.state[0]
             ts.append(self.t)
-            L0.append(g.area() / W)
+            areas.append(g.area())
+            lengths.append(g.edge_length())
+            L0.append(areas[-1] / W)
             L1.append(g.edge_mode(1))
 
         try:
@@ -197,6 +208,8 @@ class LevelSetEvolution:
             np.array(ts),
             np.array(L0),
             np.array(L1),
+            np.array(areas),
+            np.array(lengths),
             status,
             message,
             self.solves - solves0,

@@ -14,7 +14,10 @@ extensions:
       \\mathbf w(\\mathbf x_i) = \\mathbf u_h(\\mathbf x_i - \\phi(\\mathbf x_i)
       \\nabla\\phi(\\mathbf x_i))
 
-  at every P2 node, :math:`\\mathbf w` the P2 interpolant of these values. The extension is
+  at every P2 node, :math:`\\mathbf w` the P2 interpolant of these values; :math:`\\mathbf
+  u_h` is evaluated through the inverse of the isoparametric deformation
+  (:meth:`CutGeometry.to_reference`), without which the extension is wrong by
+  :math:`O(h^2)` on a curved edge. The extension is
   constant along normals, so it keeps a distance function a distance function and is as
   smooth across the edge as :math:`\\mathbf u_h` along it; the components normal to the
   mirror lines are set to zero on them.
@@ -53,7 +56,7 @@ def extend_velocity(fields: CutFields, nodal: NodalP2, phi: GridFunction) -> Coe
     values = nodal.values(phi)
     grad = evaluate(ngs.grad(phi), bg, x)
     foot = x - values[:, None] * grad
-    u = evaluate(fields.u, bg, foot)
+    u = evaluate(fields.u, bg, fields.geometry.to_reference(foot))
     tol = 1e-12 * max(bg.width, bg.height)
     on = {
         "left": np.abs(x[:, 0]) < tol,

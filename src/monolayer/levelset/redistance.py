@@ -39,7 +39,7 @@ if TYPE_CHECKING:
 __all__ = ["edge_points", "redistance", "SAMPLES"]
 
 #: Points per cut element on the sampled edge (segments per element).
-SAMPLES = 16
+SAMPLES = 64
 
 
 def edge_points(geometry: CutGeometry, samples: int = SAMPLES) -> NDArray[np.float64]:
