@@ -120,7 +120,7 @@ def test_cosine_mode_grows_at_the_linear_rate() -> None:
     linear = ml.perturbation_amplitude(k, res.t, *P).amplitude[:, 0]
     ratio = res.amplitude / res.amplitude[0]
     assert linear[-1] > 1.4
-    assert np.abs(ratio / linear - 1).max() < 2e-3
+    assert np.abs(ratio / linear - 1).max() < 5e-4
     assert np.abs(res.mean_position - ml.front_position(res.t, *P).L0).max() < 1e-4
 
 

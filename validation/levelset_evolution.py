@@ -10,6 +10,9 @@ transported semi-Lagrangianly by the extended velocity, with Heun's method in ti
   meshes (the observed order in dt);
 * a cosine edge 1 + 0.01 cos kx to t = 2 against ``monolayer.perturbation_amplitude``
   (the amplitude ratio L1(t)/L1(0)), for two (k, parameters) and two steps;
+* a quarter disc from R = 1 to t = 2 against ``monolayer.radial.radius`` and against Heun's
+  method applied to the radial ODE dR/dt = u(R) with the same steps (the time-stepping
+  error alone);
 * the cost of one field solve (geometry, polarity, velocity, extension) on a background of
   the size of the paper's Fig. 0 case (Lambda = 8, k = 3.2, h = 0.02).
 
@@ -85,6 +88,39 @@ def mode_table() -> None:
             )
 
 
+def heun(f, y0: float, t_end: float, n: int) -> float:  # noqa: ANN001
+    y, dt = y0, t_end / n
+    for _ in range(n):
+        ys = y + dt * f(y)
+        y = y + 0.5 * dt * (f(y) + f(ys))
+    return y
+
+
+def disc_table() -> None:
+    from monolayer import radial
+    from monolayer.levelset import disc, quadrant
+
+    print("\nQuarter disc from R = 1 to t = 2: R = sqrt(4 area / pi)\n")
+    print(
+        "| Lambda, beta, alpha, Ca | h | dt | R - R_exact | R - R_Heun | R_Heun - R_exact "
+        "| wall [s] |"
+    )
+    print("|---|---|---|---|---|---|---|")
+    for P in ((0.0, 0.0, 0.0, 0.0), (1.0, 0.5, -0.5, 0.1)):
+        exact = float(radial.radius([0.0, T_END], 1.0, *P).R[-1])
+        for h, dt in ((0.1, 0.4), (0.1, 0.2), (0.1, 0.1), (0.05, 0.2)):
+            res = LevelSetEvolution(Parameters(*P), quadrant(1.6, h), disc(1.0)).run(T_END, dt)
+            R = math.sqrt(4 * res.area[-1] / math.pi)
+            stepped = heun(
+                lambda r, P=P: float(radial.edge_speed(r, *P)), 1.0, T_END, round(T_END / dt)
+            )
+            print(
+                f"| {P} | {h:g} | {dt:g} | {R - exact:.2e} | {R - stepped:.2e} | "
+                f"{stepped - exact:.2e} | {res.wall_time:.1f} |",
+                flush=True,
+            )
+
+
 def cost_table() -> None:
     k, P = 3.2, Parameters(8.0, 1.5, -1.4)
     print(f"\nOne field solve, k = {k:g}, {P}, edge 1 + 1e-3 cos kx, background height 1.6\n")
@@ -114,6 +150,7 @@ def main() -> None:
     ngs.SetNumThreads(1)
     flat_table()
     mode_table()
+    disc_table()
     cost_table()
     print()
 

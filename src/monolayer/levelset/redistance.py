@@ -17,8 +17,9 @@ the exact distance to the polyline through the mapped points (nearest samples by
 then the segments on either side of each), and :math:`\\phi` is the P2 interpolant of these
 values. The polyline's chords differ from the curved edge by at most
 :math:`\\kappa\\,\\delta^2/8` with :math:`\\delta \\approx h/\\text{samples}`, which bounds the
-displacement of the edge by a redistancing (:math:`10^{-6}` for :math:`h = 0.05`,
-``samples`` = 16, :math:`\\kappa = 1`). Near a mirror line the distance is the one to the
+displacement of the edge by a redistancing (:math:`8\\cdot 10^{-8}` for :math:`h = 0.05`,
+``samples`` = 64, :math:`\\kappa = 1`; measured on the disc: the area moves by
+:math:`1\\cdot 10^{-7}` at :math:`h = 0.05`, as much as the P2 interpolation itself). Near a mirror line the distance is the one to the
 edge and to its mirror image (the points are reflected across every mirror side).
 """
 
