@@ -164,3 +164,20 @@ def test_disc_run_follows_the_radial_kinematics(P: tuple[float, ...]) -> None:
     stepped = heun(lambda r: float(radial.edge_speed(r, *P)), 1.0, 2.0, 5)
     assert abs(exact - 1.0) > 0.02  # the edge moves by many times the error below
     assert abs(R - stepped) < 1e-5  # Heun's own error is 7e-4 (P0) and 1.6e-5 (P1)
+
+
+def test_adaptive_step_error_is_proportional_to_tol() -> None:
+    """Lambda = beta = alpha = 0: L0 = 1/(1 - t/6) doubles its speed by t = 2. The Heun-Euler
+    estimate keeps the global error below tol and proportional to it, with steps that shrink
+    as the front speeds up."""
+    tols, err = (1e-3, 1e-4), []
+    for tol in tols:
+        run = LevelSetEvolution(Parameters(0.0, 0.0, 0.0), strip(10.0, 2.0, 0.1), flat_front(1.0))
+        res = run.run(2.0, 0.05, tol=tol)
+        assert res.status == 0
+        exact = ml.front_position(res.t, 0.0, 0.0, 0.0).L0
+        err.append(np.abs(res.mean_position - exact).max())
+        steps = np.diff(res.t)[:-1]  # (the last step is cut to land on t_end)
+        assert steps[-1] < steps[1]
+    assert max(e / t for e, t in zip(err, tols, strict=True)) < 1.0
+    assert slope(np.array(tols), np.array(err)) == pytest.approx(1.0, abs=0.15)

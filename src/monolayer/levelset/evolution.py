@@ -18,8 +18,11 @@ background (:func:`~monolayer.levelset.extension.extend_velocity`). A step of si
 
 two field solves per step, second order in :math:`\\Delta t` (the departure points integrate
 the characteristic with the trapezoidal rule between :math:`\\mathbf w^n` and the predicted
-:math:`\\mathbf w^{n+1}`). The step is fixed; its error is measured against the base flow in
-``docs/levelset.md``. Every ``redistance_every`` steps :math:`\\phi` is reset to the signed
+:math:`\\mathbf w^{n+1}`). The step is fixed (its error is measured against the base flow
+in ``docs/levelset.md``) or adaptive: the predictor is a first-order solution, and the
+distance between its edge and the corrector's is the error estimate of an embedded
+Heun-Euler pair (:meth:`LevelSetEvolution.attempt`), at no extra solve. Every
+``redistance_every`` steps :math:`\\phi` is reset to the signed
 distance to its zero level (:func:`~monolayer.levelset.redistance.redistance`).
 
 A run stops at ``t_end`` (``status`` 0), when the tissue reaches a far side of the
@@ -48,7 +51,11 @@ from monolayer.parameters import Parameters
 if TYPE_CHECKING:
     from ngsolve import CoefficientFunction, GridFunction
 
-__all__ = ["LevelSetEvolution", "EvolutionResult", "EXTENSIONS"]
+__all__ = ["LevelSetEvolution", "EvolutionResult", "EXTENSIONS", "ERROR_BAND"]
+
+#: The error estimate of a step is taken over the nodes within this many mesh sizes of the
+#: new edge.
+ERROR_BAND = 3.0
 
 #: Velocity extensions by name (:mod:`~monolayer.levelset.extension`).
 EXTENSIONS = ("closest-point", "harmonic")
@@ -74,9 +81,11 @@ class EvolutionResult:
         0 reached ``t_end``; 1 stopped (the tissue reached a far side); -1 failed.
     message : str
     solves : int
-        Field solves (two per step).
+        Field solves (two per attempted step, and one for each recorded state).
     wall_time : float
         Seconds.
+    rejected : int
+        Rejected steps (adaptive stepping).
     """
 
     t: NDArray[np.float64]
@@ -88,6 +97,7 @@ class EvolutionResult:
     message: str = ""
     solves: int = 0
     wall_time: float = 0.0
+    rejected: int = 0
 
     @property
     def success(self) -> bool:
@@ -96,7 +106,8 @@ class EvolutionResult:
     def __repr__(self) -> str:
         return (
             f"EvolutionResult(status={self.status}, t_end={self.t[-1]:g}, "
-            f"{len(self.t) - 1} steps, {self.solves} solves, {self.wall_time:.1f} s: "
+            f"{len(self.t) - 1} steps ({self.rejected} rejected), {self.solves} solves, "
+            f"{self.wall_time:.1f} s: "
             f"{self.message})"
         )
 
@@ -160,12 +171,27 @@ class LevelSetEvolution:
             self._current = self.velocity(self.phi)
         return self._current
 
-    def step(self, dt: float) -> None:
-        """Advance by ``dt`` (Heun around the semi-Lagrangian step, module docstring)."""
+    def attempt(self, dt: float) -> tuple[GridFunction, float]:
+        """One Heun step of ``dt`` from the current state, not yet accepted.
+
+        Returns :math:`\\phi^{n+1}` and the error estimate
+        :math:`e = \\max |\\phi^* - \\phi^{n+1}|` over the nodes within
+        :data:`ERROR_BAND` mesh sizes of the new edge: with :math:`\\phi` a distance, the
+        distance between the edges of the predictor (first order in :math:`\\Delta t`: the
+        velocity frozen at :math:`t_n`) and of the corrector (second order), the local
+        error of the predictor, :math:`O(\\Delta t^2)`.
+        """
         _, _, w0 = self.state
         predicted = semi_lagrangian_step(self.nodal, self.phi, w0, w0, dt)
         _, _, w1 = self.velocity(predicted)
         phi = semi_lagrangian_step(self.nodal, self.phi, w0, w1, dt)
+        band = np.abs(self.nodal.nodal_values(phi)) < ERROR_BAND * self.background.h
+        diff = self.nodal.nodal_values(predicted) - self.nodal.nodal_values(phi)
+        error = float(np.abs(diff[band]).max()) if band.any() else 0.0
+        return phi, error
+
+    def accept(self, phi: GridFunction, dt: float) -> None:
+        """Make ``phi`` the state at :math:`t + \\Delta t` (redistanced on schedule)."""
         self.steps += 1
         if self.redistance_every and self.steps % self.redistance_every == 0:
             phi = redistance(self.nodal, phi, CutGeometry(self.background, phi, self.order))
@@ -173,10 +199,32 @@ class LevelSetEvolution:
         self.t += dt
         self._current = None
 
-    def run(self, t_end: float, dt: float) -> EvolutionResult:
-        """Fixed steps of ``dt`` (the last one shortened) up to ``t_end``."""
+    def step(self, dt: float) -> None:
+        """Advance by ``dt`` (Heun around the semi-Lagrangian step, module docstring)."""
+        phi, _ = self.attempt(dt)
+        self.accept(phi, dt)
+
+    def run(self, t_end: float, dt: float, tol: float | None = None) -> EvolutionResult:
+        """Advance to ``t_end``: fixed steps of ``dt``, or adaptive steps from ``dt``.
+
+        Parameters
+        ----------
+        t_end : float
+            Final time (the last step is shortened to land on it).
+        dt : float
+            The step (fixed), or the first step (adaptive).
+        tol : float, optional
+            Adaptive stepping: a step is accepted when its error estimate
+            (:meth:`attempt`, a distance between edges) is at most ``tol``; the next step
+            is :math:`\\Delta t \\min(2, \\max(0.2, 0.9\\sqrt{tol/e}))` (the estimate is
+            :math:`O(\\Delta t^2)`), after a rejection at most the rejected one. Each
+            attempt costs two field solves.
+        """
         if not (dt > 0 and math.isfinite(dt)):
             raise ValueError(f"dt must be a finite number > 0, got {dt!r}")
+        if tol is not None and not (tol > 0 and math.isfinite(tol)):
+            raise ValueError(f"tol must be a finite number > 0, got {tol!r}")
+        rejected = 0
         start = time.perf_counter()
         solves0 = self.solves
         W = self.background.width
@@ -198,8 +246,20 @@ class LevelSetEvolution:
         try:
             record()
             while self.t < t_end - 1e-12 * max(1.0, abs(t_end)):
-                self.step(min(dt, t_end - self.t))
-                record()
+                step = min(dt, t_end - self.t)
+                phi, error = self.attempt(step)
+                if tol is None:
+                    self.accept(phi, step)
+                    record()
+                    continue
+                factor = 2.0 if error == 0 else min(2.0, max(0.2, 0.9 * math.sqrt(tol / error)))
+                if error <= tol:
+                    self.accept(phi, step)
+                    record()
+                    dt = step * factor
+                else:
+                    rejected += 1
+                    dt = step * min(factor, 1.0)
         except OutsideBackgroundError as exc:
             status, message = 1, f"stopped at t = {self.t:g}: {exc}"
         except FloatingPointError as exc:
@@ -214,4 +274,5 @@ class LevelSetEvolution:
             message,
             self.solves - solves0,
             time.perf_counter() - start,
+            rejected,
         )

@@ -19,8 +19,9 @@ values. The polyline's chords differ from the curved edge by at most
 :math:`\\kappa\\,\\delta^2/8` with :math:`\\delta \\approx h/\\text{samples}`, which bounds the
 displacement of the edge by a redistancing (:math:`8\\cdot 10^{-8}` for :math:`h = 0.05`,
 ``samples`` = 64, :math:`\\kappa = 1`; measured on the disc: the area moves by
-:math:`1\\cdot 10^{-7}` at :math:`h = 0.05`, as much as the P2 interpolation itself). Near a mirror line the distance is the one to the
-edge and to its mirror image (the points are reflected across every mirror side).
+:math:`1\\cdot 10^{-7}` at :math:`h = 0.05`, as much as the P2 interpolation itself).
+Near a mirror line the distance is the one to the edge and to its mirror image (the points
+are reflected across every mirror side).
 """
 
 from __future__ import annotations

@@ -98,6 +98,14 @@ class NodalP2:
         linear = 0.5 * (vv[self._ends[:, 0]] + vv[self._ends[:, 1]])
         arr[self._edofs] = (vm - linear) / self._bubble
 
+    def nodal_values(self, gf: GridFunction) -> NDArray[np.float64]:
+        """Values of a GridFunction on :attr:`space` at :attr:`nodes`, from its coefficients
+        (the inverse of :meth:`set`; no point location)."""
+        arr = gf.vec.FV().NumPy()
+        vv = arr[self._vdofs]
+        linear = 0.5 * (vv[self._ends[:, 0]] + vv[self._ends[:, 1]])
+        return np.concatenate([vv, linear + arr[self._edofs] * self._bubble])
+
     def values(self, cf: CoefficientFunction) -> NDArray[np.float64]:
         """Values of a CoefficientFunction (or GridFunction) at :attr:`nodes`."""
         return evaluate(cf, self.background, self.nodes)
