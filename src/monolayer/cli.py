@@ -25,6 +25,8 @@ COMMAND_MODULES = (
     "monolayer.commands.sweep",
     "monolayer.commands.figures",
     "monolayer.commands.explore",
+    "monolayer.examples",
+    "monolayer.demo",
 )
 
 

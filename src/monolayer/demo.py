@@ -1,8 +1,9 @@
-"""Flagship demo (``make demo``): a finger grows on a spreading front, against linear theory.
+"""Flagship demo (``monolayer demo``, ``make demo``): a finger grows on a spreading front,
+against linear theory.
 
-Writes to ``--out`` (default ``out/``):
+Writes to ``--out`` (default ``out/`` in the current folder):
 
-* ``demo_run/``: a free-boundary simulation of ``examples/demo.toml`` (Lambda = 1,
+* ``demo_run/``: a free-boundary simulation of the example ``demo.toml`` (Lambda = 1,
   beta = 0.1, k = 0.5, L1(0) = 0.02 to t = 9) run through ``monolayer simulate --out``:
   ``timeseries.nc``, ``fields.pvd``, pictures and the movie;
 * ``nonlinear_vs_linear.png``: L1(t) of the simulation against the linear theory
@@ -12,7 +13,9 @@ Writes to ``--out`` (default ``out/``):
 * ``dispersion.png``: omega_S(k) for the cases of Fig. 3a and the (k_S,m, omega_S,m) points;
 * ``summary.json``: the numbers printed on screen.
 
-Runs in one to a few minutes on two cores (``--no-simulation``: a few seconds).
+Runs in one to a few minutes on two cores (``--no-simulation``: a few seconds). The
+configuration ships with the package (:mod:`monolayer.examples`), so the demo runs from an
+installed wheel in any folder.
 """
 
 from __future__ import annotations
@@ -28,9 +31,8 @@ from monolayer.baseflow import base_flow, critical_alpha, front_position
 from monolayer.linear.exact import growth_rate
 from monolayer.linear.stability import LinearStability
 from monolayer.parameters import Parameters
-from monolayer.plotting.style import figure, save
 
-DEMO_CONFIG = Path(__file__).resolve().parents[2] / "examples" / "demo.toml"
+DESCRIPTION = "a finger grows on a spreading front, against linear theory (figures in --out)"
 
 
 def run_simulation(out: Path, config: Path, summary: dict) -> None:
@@ -39,6 +41,7 @@ def run_simulation(out: Path, config: Path, summary: dict) -> None:
 
     from monolayer.cli import main as cli_main
     from monolayer.linear.amplitude import perturbation_amplitude
+    from monolayer.plotting.style import figure, save
 
     run_dir = out / "demo_run"
     code = cli_main(["simulate", str(config), "--out", str(run_dir), "--overwrite"])
@@ -84,7 +87,15 @@ def run_simulation(out: Path, config: Path, summary: dict) -> None:
     }
 
 
-def run(out: Path, simulate: bool = True, config: Path = DEMO_CONFIG) -> dict:
+def run(out: Path, simulate: bool = True, config: Path | None = None) -> dict:
+    """Run the demo into ``out``; returns the summary (also ``out/summary.json``).
+
+    ``config`` defaults to the example ``demo.toml`` (:func:`monolayer.examples.example_path`).
+    """
+    from monolayer.examples import example_path
+    from monolayer.plotting.style import figure, save
+
+    config = example_path("demo") if config is None else Path(config)
     out.mkdir(parents=True, exist_ok=True)
     summary: dict = {"monolayer_version": __version__}
     if simulate:
@@ -157,23 +168,49 @@ def run(out: Path, simulate: bool = True, config: Path = DEMO_CONFIG) -> dict:
     return summary
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def _add_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="out", help="output folder (default out/)")
     parser.add_argument(
         "--no-simulation",
         action="store_true",
         help="skip the free-boundary run (linear figures only)",
     )
-    parser.add_argument("--config", default=str(DEMO_CONFIG), help="simulation config")
+    parser.add_argument(
+        "--config", default=None, help="simulation config (default: the example demo.toml)"
+    )
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """The ``monolayer demo`` subcommand."""
+    parser = subparsers.add_parser(
+        "demo", help=DESCRIPTION, description=__doc__.split("\n\n")[0].replace("``", "")
+    )
+    _add_options(parser)
+    parser.set_defaults(func=_command)
+
+
+def _command(args: argparse.Namespace) -> int:
+    summary = run(Path(args.out), simulate=not args.no_simulation, config=args.config)
+    _report(summary, args.out)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m monolayer.demo`` (what ``make demo`` runs): the same as ``monolayer demo``."""
+    parser = argparse.ArgumentParser(description=DESCRIPTION)
+    _add_options(parser)
     args = parser.parse_args(argv)
-    summary = run(Path(args.out), simulate=not args.no_simulation, config=Path(args.config))
+    return _command(args)
+
+
+def _report(summary: dict, out: str) -> None:
+    """The numbers of the summary, on screen."""
     if isinstance(summary.get("simulation"), dict):
         s = summary["simulation"]
         print(
             f"simulation: L1 {s['L1_initial']:.3g} -> {s['L1_final']:.4g} at t = "
             f"{s['t_final']:g} (linear theory {s['L1_linear_theory_final']:.4g}); "
-            f"files in {args.out}/demo_run/"
+            f"files in {out}/demo_run/"
         )
     print(f"alpha_c(Lambda=1, beta=1) = {summary['alpha_c(Lambda=1,beta=1)']:.6f}")
     print(
@@ -181,8 +218,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     for name, v in summary["most_unstable"].items():
         print(f"{name}: k_S,m = {v['k_S_m']:.4f}, omega_S,m = {v['omega_S_m']:.5f}")
-    print(f"figures and summary.json written to {args.out}/")
-    return 0
+    print(f"figures and summary.json written to {out}/")
 
 
 if __name__ == "__main__":
