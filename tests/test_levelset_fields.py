@@ -212,3 +212,29 @@ def test_import_is_lazy_and_quiet() -> None:
         [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120
     )
     assert out.stdout.split() == [f"{L0**2 / 6:.6f}"]
+
+
+def test_topology_counts_pieces() -> None:
+    """Tissue and edge pieces on a quadrant: a disc, two islands, a ring (two edges ending on
+    the mirrors), a disc with a hole (a closed inner edge)."""
+    from monolayer.levelset import topology
+
+    bg = quadrant(2.0, 0.05)
+    r = ngs.sqrt(ngs.x**2 + ngs.y**2)
+
+    def union(a, b):  # noqa: ANN001, ANN202
+        return ngs.IfPos(a - b, b, a)
+
+    def minus(a, b):  # noqa: ANN001, ANN202 (a without b)
+        return ngs.IfPos(a + b, a, -b)
+
+    hole = disc(0.2, (0.5, 0.5))
+    cases = {
+        (1, 1): disc(1.0),
+        (2, 2): union(disc(0.3, (0.5, 0.5)), disc(0.3, (1.4, 1.4))),
+        (1, 2): minus(r - 1.5, r - 0.8),
+        (1, 2, "hole"): minus(disc(1.0), hole),
+    }
+    for expected, phi in cases.items():
+        top = topology(CutGeometry(bg, phi))
+        assert (top.tissue_pieces, top.edge_pieces) == expected[:2], expected

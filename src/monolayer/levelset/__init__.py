@@ -9,7 +9,12 @@ isoparametric mapping of the cut elements (``docs/levelset.md``).
 * :mod:`~monolayer.levelset.background`: background rectangles with named mirror lines;
 * :mod:`~monolayer.levelset.levelset`: level-set functions of initial shapes;
 * :mod:`~monolayer.levelset.cutgeometry`: the discrete domain, its edge and normal;
-* :mod:`~monolayer.levelset.fields`: polarity and force balance on the cut domain.
+* :mod:`~monolayer.levelset.fields`: polarity and force balance on the cut domain;
+* :mod:`~monolayer.levelset.transport`, :mod:`~monolayer.levelset.extension`,
+  :mod:`~monolayer.levelset.redistance`, :mod:`~monolayer.levelset.evolution`: moving the
+  edge (semi-Lagrangian transport of :math:`\\phi`, velocity extension, redistancing, Heun
+  steps, fixed or adaptive);
+* :mod:`~monolayer.levelset.topology`: pieces of the tissue and of its edge.
 
 Importing this package is cheap; ngsxfem (which prints a banner from compiled code, silenced
 here) is imported on first use of a solver.
@@ -33,6 +38,8 @@ __all__ = [
     "CutFields",
     "CutFieldSolver",
     "solve_fields",
+    "Topology",
+    "topology",
 ]
 
 _WHERE = {
@@ -49,6 +56,8 @@ _WHERE = {
     "CutFields": "fields",
     "CutFieldSolver": "fields",
     "solve_fields": "fields",
+    "Topology": "topology",
+    "topology": "topology",
 }
 
 

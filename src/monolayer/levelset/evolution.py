@@ -45,6 +45,7 @@ from monolayer.levelset.cutgeometry import CutGeometry, OutsideBackgroundError
 from monolayer.levelset.extension import extend_harmonic, extend_velocity
 from monolayer.levelset.fields import CutFields, CutFieldSolver
 from monolayer.levelset.redistance import redistance
+from monolayer.levelset.topology import topology
 from monolayer.levelset.transport import NodalP2, semi_lagrangian_step
 from monolayer.parameters import Parameters
 
@@ -77,6 +78,10 @@ class EvolutionResult:
     area, edge_length : ndarray
         :math:`|\\Omega_h|` and :math:`|\\Gamma_h|` (any shape: for a quarter disc,
         :math:`R = \\sqrt{4|\\Omega_h|/\\pi}`).
+    tissue_pieces, edge_pieces : ndarray of int
+        Connected components of the tissue and of its edge
+        (:func:`~monolayer.levelset.topology.topology`): a change between two entries is a
+        change of topology in that step.
     status : int
         0 reached ``t_end``; 1 stopped (the tissue reached a far side); -1 failed.
     message : str
@@ -93,6 +98,8 @@ class EvolutionResult:
     amplitude: NDArray[np.float64]
     area: NDArray[np.float64]
     edge_length: NDArray[np.float64]
+    tissue_pieces: NDArray[np.int_]
+    edge_pieces: NDArray[np.int_]
     status: int = 0
     message: str = ""
     solves: int = 0
@@ -233,6 +240,7 @@ class LevelSetEvolution:
         L1: list[float] = []
         areas: list[float] = []
         lengths: list[float] = []
+        pieces: list[tuple[int, int]] = []
         status, message = 0, f"reached t_end = {t_end:g}"
 
         def record() -> None:
@@ -242,6 +250,8 @@ class LevelSetEvolution:
             lengths.append(g.edge_length())
             L0.append(areas[-1] / W)
             L1.append(g.edge_mode(1))
+            top = topology(g)
+            pieces.append((top.tissue_pieces, top.edge_pieces))
 
         try:
             record()
@@ -270,6 +280,8 @@ class LevelSetEvolution:
             np.array(L1),
             np.array(areas),
             np.array(lengths),
+            np.array([p[0] for p in pieces], dtype=int),
+            np.array([p[1] for p in pieces], dtype=int),
             status,
             message,
             self.solves - solves0,
