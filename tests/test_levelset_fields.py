@@ -217,7 +217,7 @@ def test_import_is_lazy_and_quiet() -> None:
 def test_topology_counts_pieces() -> None:
     """Tissue and edge pieces on a quadrant: a disc, two islands, a ring (two edges ending on
     the mirrors), a disc with a hole (a closed inner edge)."""
-    from monolayer.levelset import topology
+    from monolayer.levelset import count_pieces
 
     bg = quadrant(2.0, 0.05)
     r = ngs.sqrt(ngs.x**2 + ngs.y**2)
@@ -236,5 +236,5 @@ def test_topology_counts_pieces() -> None:
         (1, 2, "hole"): minus(disc(1.0), hole),
     }
     for expected, phi in cases.items():
-        top = topology(CutGeometry(bg, phi))
+        top = count_pieces(CutGeometry(bg, phi))
         assert (top.tissue_pieces, top.edge_pieces) == expected[:2], expected

@@ -39,7 +39,7 @@ __all__ = [
     "CutFieldSolver",
     "solve_fields",
     "Topology",
-    "topology",
+    "count_pieces",
 ]
 
 _WHERE = {
@@ -57,7 +57,7 @@ _WHERE = {
     "CutFieldSolver": "fields",
     "solve_fields": "fields",
     "Topology": "topology",
-    "topology": "topology",
+    "count_pieces": "topology",
 }
 
 

@@ -45,7 +45,7 @@ from monolayer.levelset.cutgeometry import CutGeometry, OutsideBackgroundError
 from monolayer.levelset.extension import extend_harmonic, extend_velocity
 from monolayer.levelset.fields import CutFields, CutFieldSolver
 from monolayer.levelset.redistance import redistance
-from monolayer.levelset.topology import topology
+from monolayer.levelset.topology import count_pieces
 from monolayer.levelset.transport import NodalP2, semi_lagrangian_step
 from monolayer.parameters import Parameters
 
@@ -80,7 +80,7 @@ class EvolutionResult:
         :math:`R = \\sqrt{4|\\Omega_h|/\\pi}`).
     tissue_pieces, edge_pieces : ndarray of int
         Connected components of the tissue and of its edge
-        (:func:`~monolayer.levelset.topology.topology`): a change between two entries is a
+        (:func:`~monolayer.levelset.topology.count_pieces`): a change between two entries is a
         change of topology in that step.
     status : int
         0 reached ``t_end``; 1 stopped (the tissue reached a far side); -1 failed.
@@ -250,7 +250,7 @@ class LevelSetEvolution:
             lengths.append(g.edge_length())
             L0.append(areas[-1] / W)
             L1.append(g.edge_mode(1))
-            top = topology(g)
+            top = count_pieces(g)
             pieces.append((top.tissue_pieces, top.edge_pieces))
 
         try:

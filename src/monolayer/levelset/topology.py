@@ -25,12 +25,12 @@ from scipy.sparse.csgraph import connected_components
 
 from monolayer.levelset.cutgeometry import CutGeometry
 
-__all__ = ["Topology", "topology"]
+__all__ = ["Topology", "count_pieces"]
 
 
 @dataclass(frozen=True)
 class Topology:
-    """Counts of :func:`topology`.
+    """Counts of :func:`count_pieces`.
 
     Attributes
     ----------
@@ -56,7 +56,7 @@ def _components(n: int, pairs: np.ndarray, members: np.ndarray) -> int:
     return int(np.unique(labels[members]).size)
 
 
-def topology(geometry: CutGeometry) -> Topology:
+def count_pieces(geometry: CutGeometry) -> Topology:
     """Count the pieces of the tissue and of its edge (module docstring)."""
     import ngsolve as ngs
 
