@@ -36,7 +36,7 @@ browser:
 # tutorials executed (tests/test_docs.py builds it without executing them, and
 # tests/test_tutorials.py runs them).
 docs: $(STAMP)
-	MONOLAYER_DOCS_EXECUTE=true $(BIN)/mkdocs build --strict
+	MONOLAYER_DOCS_EXECUTE=true NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
 
 lint: $(STAMP)
 	$(BIN)/ruff check . && $(BIN)/ruff format --check .

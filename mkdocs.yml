@@ -45,7 +45,11 @@ nav:
   - Gallery:
       - The paper's figures: gallery.md
       - The gallery run: gallery_run.md
-  - API reference: reference/api.md
+  - API reference:
+      - monolayer: reference/api.md
+      - monolayer.radial: reference/api/radial.md
+      - monolayer.freeboundary: reference/api/freeboundary.md
+      - monolayer.sweep: reference/api/sweep.md
   - Changelog: changelog.md
 
 markdown_extensions:
