@@ -65,7 +65,9 @@ def cli_page() -> str:
 
 # --- configuration ------------------------------------------------------------------------
 def _cell(text: str) -> str:
-    return " ".join(str(text).split()).replace("|", "\\|")
+    """One line of a Markdown table cell (``|`` and the attribute braces ``{}`` escaped)."""
+    text = " ".join(str(text).split())
+    return text.replace("|", "\\|").replace("{", "\\{").replace("}", "\\}")
 
 
 def configuration_page() -> str:
@@ -284,6 +286,38 @@ def on_config(config):  # noqa: ANN001, ANN201
                     if page not in listed:
                         item[section].append({"Level-set solver": page})
     return config
+
+
+# --- reStructuredText roles of the docstrings ---------------------------------------------
+#: ``.. math::`` followed by its (indented, so code-block) equation, as rendered.
+_MATH_BLOCK = re.compile(
+    r"<p>\.\. math::</p>\s*<div class=\"highlight\"><pre><span></span><code>"
+    r"(.*?)</code></pre></div>",
+    re.S,
+)
+_MATH_ROLE = re.compile(r":math:<code>(.*?)</code>", re.S)
+_XREF_ROLE = re.compile(
+    r":(?:py:)?(?:func|meth|class|mod|attr|data|obj|exc|const):<code>(~?)([^<]*)</code>"
+)
+
+
+def _xref(match: re.Match[str]) -> str:
+    name = match.group(2)
+    return f"<code>{name.rsplit('.', 1)[-1] if match.group(1) else name}</code>"
+
+
+def on_page_content(html, page, config, files):  # noqa: ANN001, ANN201
+    """The NumPy docstrings use reST roles (``:math:``, ``:func:``, ``.. math::``): typeset the
+    mathematics with MathJax (as the Markdown pages' ``$...$``) and show cross-references as
+    code (``~`` keeps the last component)."""
+    html = _MATH_BLOCK.sub(
+        lambda m: '<div class="arithmatex">\\[' + re.sub(r"<[^>]+>", "", m.group(1)) + "\\]</div>",
+        html,
+    )
+    html = _MATH_ROLE.sub(
+        lambda m: '<span class="arithmatex">\\(' + m.group(1) + "\\)</span>", html
+    )
+    return _XREF_ROLE.sub(_xref, html)
 
 
 def on_files(files, config):  # noqa: ANN001, ANN201
