@@ -13,7 +13,7 @@ import sys
 import numpy as np
 import pytest
 
-from monolayer.freeboundary import Simulation
+from monolayer.freeboundary import RunStatus, Simulation
 from monolayer.freeboundary.config import load_config
 from monolayer.freeboundary.geometry import Disc, GeometryError, Ring, Strip
 from monolayer.parameters import Parameters
@@ -249,3 +249,37 @@ def test_disc_configuration_attaches_the_shaped_contact_check() -> None:
     example = Path(__file__).resolve().parents[1] / "examples" / "disc_fingering.toml"
     sim = Simulation.from_config(example)
     assert isinstance(sim.stop_conditions["contact"], ShapedContactStop)
+
+
+# --- small and shrinking discs ------------------------------------------------------------------
+TENSE_RETRACTING = Parameters(Lambda=4.0, beta=0.5, alpha=-1.0, Ca=0.05)
+
+
+@pytest.mark.parametrize(("m", "amplitude"), [(None, 0.0), (3, 0.01)])
+def test_retracting_disc_with_tension_follows_the_theory_until_too_small_to_resolve(
+    m: int | None, amplitude: float
+) -> None:
+    """R0 = 0.6 below the critical radius (1.05): the disc retracts to nothing by t = 14.47
+    (radial theory). It is meshed and followed down to the mesh size, where the run stops
+    with status 1 and says so; while R > 2 h_edge it is within 1e-3 of radial.radius
+    (measured 1.9e-4 whole, 4.5e-5 on the m = 3 wedge)."""
+    sim = Simulation(TENSE_RETRACTING, geometry=Disc(R0=0.6, m=m), amplitude=amplitude)
+    res = sim.run(20.0)
+    assert res.status == RunStatus.STOPPED
+    assert "too small to resolve" in res.message and "h_edge" in res.message
+    h = sim.mesh_spec.h_edge
+    steps = res.steps
+    theory = np.asarray(radius(steps.t.values, 0.6, 4.0, 0.5, -1.0, 0.05))
+    resolved = steps.R_mean.values > 2 * h
+    assert steps.R_mean.values[-1] < 1.5 * h and resolved.sum() > 5
+    np.testing.assert_allclose(steps.R_mean.values[resolved], theory[resolved], rtol=1e-3)
+
+
+def test_a_disc_of_a_few_elements_across_meshes_whole() -> None:
+    """R0 = 0.25 at h_edge = 0.05 (the straight mesh is 6e-3 short of the disc's area); the
+    curved P2 mesh has its area to the P2 geometry's error, about (h/R)^4 / 100 (measured
+    1.7e-5)."""
+    sim = Simulation(TENSE_RETRACTING, geometry=Disc(R0=0.25, m=None), amplitude=0.0)
+    res = sim.run(0.05)
+    assert res.success
+    assert res.steps.area.values[0] == pytest.approx(np.pi * 0.25**2, rel=1e-4)

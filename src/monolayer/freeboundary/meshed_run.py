@@ -48,6 +48,7 @@ from monolayer.freeboundary.shaped import (
     boundary_problem,
     shaped_diagnostics,
     shaped_error_scale,
+    unresolved,
 )
 from monolayer.freeboundary.stepping import hermite_interpolant
 from monolayer.freeboundary.topology import StripBoundary, strip_boundary_problem
@@ -577,6 +578,11 @@ class MeshedRun:
         wall = time.perf_counter() - self._wall0
         if self.wall_time_limit is not None and wall > self.wall_time_limit:
             return f"reached wall_time_limit = {self.wall_time_limit:g} s"
+        if self.shaped:
+            boundary = self._disc.edge_curve()
+            small = unresolved(boundary, self.mesh_spec.h_edge, self.geometry.sector)  # type: ignore[arg-type]
+            if small is not None:
+                return f"{small} at t = {self.t:.6g}"
         amp = "R1" if self.shaped else "L1"
         if self.L1_max is not None and abs(row[amp]) > self.L1_max:
             return f"|{amp}| = {abs(row[amp]):.4g} exceeded L1_max = {self.L1_max:g}"

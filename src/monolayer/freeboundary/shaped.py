@@ -43,6 +43,7 @@ from monolayer.parameters import Parameters
 
 __all__ = [
     "SHAPED_DIAGNOSTICS",
+    "unresolved",
     "ShapedDiscretisation",
     "boundary_problem",
     "build_shaped_mesh",
@@ -177,26 +178,23 @@ def build_shaped_mesh(boundary: Boundary, geometry: Round, spec: MeshSpec):  # n
         curves[name] = c
     outer = curves["edge"]
     hole = curves.get("hole")
+    outer_spline = occ_spline(outer)
+    hole_spline = occ_spline(hole, reverse=True) if hole is not None else None
     if outer.closed:
-        face = Face(Wire([occ_spline(outer)]))
-        if hole is not None:
-            face = face - Face(Wire([occ_spline(hole, reverse=True)]))
+        face = Face(Wire([outer_spline]))
+        if hole_spline is not None:
+            face = face - Face(Wire([hole_spline]))
     else:
         o0, o1 = occ_points(outer.points[[0, -1]])
         if hole is None:
             origin = gp_Pnt(0.0, 0.0, 0.0)
             if geometry.m == 1:
-                pieces = [occ_spline(outer), Segment(o1, o0)]
+                pieces = [outer_spline, Segment(o1, o0)]
             else:
-                pieces = [Segment(origin, o0), occ_spline(outer), Segment(o1, origin)]
+                pieces = [Segment(origin, o0), outer_spline, Segment(o1, origin)]
         else:
             h0, h1 = occ_points(hole.points[[0, -1]])
-            pieces = [
-                Segment(h0, o0),
-                occ_spline(outer),
-                Segment(o1, h1),
-                occ_spline(hole, reverse=True),
-            ]
+            pieces = [Segment(h0, o0), outer_spline, Segment(o1, h1), hole_spline]
         face = Face(Wire(pieces))
     _name_edges(face, curves, geometry, spec)
     geo = OCCGeometry(face, dim=2)
@@ -204,8 +202,14 @@ def build_shaped_mesh(boundary: Boundary, geometry: Round, spec: MeshSpec):  # n
     with _native_stdout_captured() as said:
         ngmesh = geo.GenerateMesh(maxh=spec.bulk_size(max(1.0, 0.25 * R)), grading=spec.grading)
     mesh = ngs.Mesh(ngmesh)
+    # the curved mesh against the area the splines bound: a straight mesh falls short of it
+    # by the chords' segments, about (h/R)^2/6 of a disc of radius R (1.2e-3 at R = 0.6,
+    # h_edge = 0.05), which would fail a small disc that netgen meshed whole
+    mesh.Curve(int(spec.order))
     area = float(ngs.Integrate(ngs.CoefficientFunction(1.0), mesh)) if mesh.ne else 0.0
-    expected = outer.swept_area() - (hole.swept_area() if hole is not None else 0.0)
+    expected = _spline_swept_area(outer_spline, outer) - (
+        _spline_swept_area(hole_spline, hole) if hole is not None else 0.0
+    )
     if not (mesh.ne and abs(area - expected) <= 1e-3 * expected):
         told = " ".join(line.strip() for line in said() if line.strip())
         raise RuntimeError(
@@ -226,8 +230,19 @@ def build_shaped_mesh(boundary: Boundary, geometry: Round, spec: MeshSpec):  # n
             flux = ngs.Integrate((n[0] * ngs.x + n[1] * ngs.y) * ngs.ds(name), mesh)
             if not sign * flux > 0:
                 raise RuntimeError(f"the mesh's normal on {name!r} points into the domain")
-    mesh.Curve(int(spec.order))
     return mesh
+
+
+def _spline_swept_area(spline, curve: BoundaryCurve) -> float:  # noqa: ANN001 - an OCC edge
+    """The area the OCC ``spline`` through ``curve``'s points sweeps about the origin
+    (:meth:`BoundaryCurve.swept_area` of a polyline 16 times finer than the points)."""
+    a, b = spline.parameter_interval
+    n = 16 * len(curve.points) + 64
+    u = np.linspace(a, b, n, endpoint=not curve.closed)
+    q = np.array([[v.x, v.y] for v in map(spline.Value, u)])
+    if np.linalg.norm(q[0] - curve.points[0]) > np.linalg.norm(q[-1] - curve.points[0]):
+        q = q[::-1]  # (a spline made reversed: the curve's own direction)
+    return BoundaryCurve(q, curve.mirrors).swept_area()
 
 
 def _name_edges(face, curves: Mapping[str, BoundaryCurve], geometry: Round, spec: MeshSpec) -> None:  # noqa: ANN001
@@ -358,6 +373,42 @@ def boundary_problem(boundary: Boundary) -> str | None:
             return "the hole's edge touched the outer edge"
         if inner.swept_area() <= 0:
             return "the hole closed"
+    return None
+
+
+def unresolved(boundary: Boundary, h_edge: float, sector: float) -> str | None:
+    """Why a disc or ring has become too small for its mesh, or ``None``.
+
+    A free edge (the outer edge, a ring's hole) whose radius of the equal-area circle falls
+    below ``h_edge``, or a ring whose width ``R_out - R_in`` does: below it the edge has a
+    handful of elements and the radius leaves the radial theory by more than 1e-3 (measured:
+    the retracting disc with tension, Lambda = 4, beta = 0.5, alpha = -1, Ca = 0.05,
+    h_edge = 0.05, follows ``radial.radius`` to 1.2e-3 down to R = 0.041). ``sector`` is
+    the angle of the meshed wedge (``2 pi`` for the whole shape).
+    """
+
+    def radius(c: BoundaryCurve) -> float:  # of the equal-area circle (any shape)
+        return math.sqrt(2.0 * abs(c.swept_area()) / sector)
+
+    R_out = radius(boundary["edge"])
+    if R_out < h_edge:
+        return (
+            f"the outer edge's radius {R_out:.3g} is below h_edge = {h_edge:g}: too small to "
+            "resolve (refine [mesh] h_edge to follow it further)"
+        )
+    if "hole" in boundary:
+        R_in = radius(boundary["hole"])
+        if R_in < h_edge:
+            return (
+                f"the hole's radius {R_in:.3g} is below h_edge = {h_edge:g}: too small to "
+                "resolve (it is about to close: a change of topology this engine does not "
+                "follow; refine [mesh] h_edge to follow it further)"
+            )
+        if R_out - R_in < h_edge:
+            return (
+                f"the ring's width {R_out - R_in:.3g} is below h_edge = {h_edge:g}: too thin "
+                "to resolve (refine [mesh] h_edge to follow it further)"
+            )
     return None
 
 
