@@ -129,3 +129,26 @@ def test_license_citation_and_changelog_agree_with_the_package() -> None:
     assert [a["family-names"] for a in paper["authors"]] == ["Trenado", "Bonilla", "Martínez-Calvo"]
     changelog = (ROOT / "CHANGELOG.md").read_text(encoding="utf-8")
     assert f"## [{__version__}]" in changelog
+
+
+#: What a page that describes the code as it is does not carry: commit hashes, dates, and
+#: work sessions (history is in CHANGELOG.md and git). ``gallery_run.md`` is the record that
+#: ``monolayer figures --gallery`` writes of its own runs (when and with what they were made).
+HISTORY = re.compile(
+    r"\b(?=[0-9a-f]*[a-f])(?=[0-9a-f]*[0-9])[0-9a-f]{7,12}\b"
+    r"|\b\d{1,2} (?:Jan|Feb|Mar|Apr|May|Jun|Jul|Aug|Sep|Oct|Nov|Dec)[a-z]* 20\d\d\b"
+    r"|\b20\d\d-[01]\d-[0-3]\d\b"
+    r"|\bsession\b",
+    re.IGNORECASE,
+)
+
+
+def test_pages_carry_no_history() -> None:
+    pages = sorted((ROOT / "docs").rglob("*.md")) + sorted((ROOT / "docs/tutorials").glob("*.py"))
+    found = []
+    for page in pages:
+        if page.name == "gallery_run.md" or "img" in page.parts:
+            continue
+        for number, line in enumerate(page.read_text(encoding="utf-8").splitlines(), 1):
+            found += [f"{page.name}:{number}: {m.group(0)}" for m in HISTORY.finditer(line)]
+    assert not found, found
