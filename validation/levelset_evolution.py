@@ -13,6 +13,8 @@ transported semi-Lagrangianly by the extended velocity, with Heun's method in ti
 * a quarter disc from R = 1 to t = 2 against ``monolayer.radial.radius`` and against Heun's
   method applied to the radial ODE dR/dt = u(R) with the same steps (the time-stepping
   error alone);
+* the paper's Fig. 0 parameters (Lambda = 8, beta = 1.5, alpha = -1.4) with one wavelength
+  k = 3.2 from L1 = 1e-3, adaptive steps to t = 10, against the linear theory;
 * the cost of one field solve (geometry, polarity, velocity, extension) on a background of
   the size of the paper's Fig. 0 case (Lambda = 8, k = 3.2, h = 0.02).
 
@@ -121,6 +123,28 @@ def disc_table() -> None:
             )
 
 
+def fig0_table() -> None:
+    k, P = 3.2, (8.0, 1.5, -1.4)
+    print(f"\nFig. 0 parameters {P}, k = {k:g}, edge 1 + 1e-3 cos kx, adaptive to t = 10\n")
+    print(
+        "| h | tol | steps | rejected | solves | L1(10)/L1(0) | linear theory | relative err "
+        "| max L0 err | wall [s] |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for h, tol in ((0.04, 1e-5),):
+        run = LevelSetEvolution(Parameters(*P), strip(k, 1.6, h), cosine_front(1.0, 1e-3, k))
+        res = run.run(10.0, 0.2, tol=tol)
+        lin = ml.perturbation_amplitude(k, res.t, *P).amplitude[:, 0]
+        L0 = ml.front_position(res.t, *P).L0
+        ratio = res.amplitude / res.amplitude[0]
+        print(
+            f"| {h:g} | {tol:g} | {len(res.t) - 1} | {res.rejected} | {res.solves} | "
+            f"{ratio[-1]:.5f} | {lin[-1]:.5f} | {ratio[-1] / lin[-1] - 1:.1e} | "
+            f"{np.abs(res.mean_position - L0).max():.1e} | {res.wall_time:.0f} |",
+            flush=True,
+        )
+
+
 def cost_table() -> None:
     k, P = 3.2, Parameters(8.0, 1.5, -1.4)
     print(f"\nOne field solve, k = {k:g}, {P}, edge 1 + 1e-3 cos kx, background height 1.6\n")
@@ -151,6 +175,7 @@ def main() -> None:
     flat_table()
     mode_table()
     disc_table()
+    fig0_table()
     cost_table()
     print()
 

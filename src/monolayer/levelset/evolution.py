@@ -56,7 +56,7 @@ __all__ = ["LevelSetEvolution", "EvolutionResult", "EXTENSIONS", "ERROR_BAND"]
 
 #: The error estimate of a step is taken over the nodes within this many mesh sizes of the
 #: new edge.
-ERROR_BAND = 3.0
+ERROR_BAND = 1.5
 
 #: Velocity extensions by name (:mod:`~monolayer.levelset.extension`).
 EXTENSIONS = ("closest-point", "harmonic")
@@ -132,7 +132,11 @@ class LevelSetEvolution:
     order : int
         Order of the fields and the geometry (the level set itself is P2).
     redistance_every : int
-        Steps between redistancings (0: never).
+        Steps between redistancings (0: never). Every step by default: between
+        redistancings the step's error estimate grows (measured on the Fig. 0 case at
+        h = 0.04: ten times in four steps, a third of the adaptive steps rejected with
+        ``redistance_every=5``, none with 1), and a redistancing costs less than a tenth of
+        a step.
     extension : str
         Velocity extension, one of :data:`EXTENSIONS`: ``"closest-point"`` (the default,
         :func:`~monolayer.levelset.extension.extend_velocity`) or ``"harmonic"``
@@ -144,7 +148,7 @@ class LevelSetEvolution:
     background: BackgroundMesh
     phi0: CoefficientFunction
     order: int = 2
-    redistance_every: int = 5
+    redistance_every: int = 1
     extension: str = "closest-point"
     t: float = 0.0
     solves: int = field(default=0, init=False)
