@@ -135,8 +135,8 @@ class LevelSetEvolution:
         Steps between redistancings (0: never). Every step by default: between
         redistancings the step's error estimate grows (measured on the Fig. 0 case at
         h = 0.04: ten times in four steps, a third of the adaptive steps rejected with
-        ``redistance_every=5``, none with 1), and a redistancing costs less than a tenth of
-        a step.
+        ``redistance_every=5``, none with 1); a redistancing costs 10-20 % of a step, and
+        on a curved edge each adds an :math:`O(h^3)` displacement.
     extension : str
         Velocity extension, one of :data:`EXTENSIONS`: ``"closest-point"`` (the default,
         :func:`~monolayer.levelset.extension.extend_velocity`) or ``"harmonic"``
