@@ -44,4 +44,4 @@ def test_tutorial_runs(path: Path, tmp_path: Path) -> None:
     assert not [o for o in outputs if o.output_type == "error"]
     assert any("image/png" in o.get("data", {}) for o in outputs), "no figure drawn"
     assert list(tmp_path.iterdir()) == [], "a tutorial wrote into its working folder"
-    print(f"{path.name}: {elapsed:.1f} s")
+    assert elapsed < 60, f"{path.name} took {elapsed:.0f} s (a tutorial runs in under a minute)"
