@@ -64,7 +64,9 @@ def test_stop_criteria_and_callbacks():
 
 
 def test_step_size_collapse_keeps_last_good_state():
-    sim = _sim(dt_initial=1e-3, dt_min=1.0)
+    with pytest.raises(ValueError, match="dt_initial"):  # below dt_min: refused up front
+        _sim(dt_initial=1e-3, dt_min=1.0)
+    sim = _sim(dt_min=0.5)  # the automatic first step is far below it
     res = sim.run(1.0)
     assert res.status == -1 and "collapsed" in res.message
     np.testing.assert_allclose(res.edge.points[:, 1], res.edges[0.0][:, 1])
@@ -222,6 +224,9 @@ def test_physical_parameters_config():
     del data["parameters"]
     data["physical"] = dict(ell=200.0, mu=1e5, h=5.0, T=0.2, Lc=50.0, zeta=-10.0, xi=1.0)
     data["time"]["t_end_hours"] = 2.0
+    with pytest.raises(ValueError, match="t_end_hours and time.t_end are both given"):
+        parse_config(data)
+    del data["time"]["t_end"]
     cfg = parse_config(data)
     assert cfg.params.Lambda == pytest.approx(4.0)
     assert cfg.t_end == pytest.approx(2.0 / cfg.physical.time_scale)

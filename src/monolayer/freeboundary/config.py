@@ -602,6 +602,7 @@ def parse_config(
                 {int(m): float(a) for m, a in ini.modes.items()},
                 int(ini.random_modes),
                 spec.h_edge,
+                float(ini.random_amplitude),
             )
         except ValueError as exc:
             raise loc.error("initial", None, str(exc)) from None

@@ -230,12 +230,17 @@ def check_polarity_layer(Lambda: float, h_edge: float, where: str = "h_edge") ->
 
 
 def check_seeded_modes(
-    k: float, modes: Mapping[int, float] | None, random_modes: int, h_edge: float
+    k: float,
+    modes: Mapping[int, float] | None,
+    random_modes: int,
+    h_edge: float,
+    random_amplitude: float = 1.0,
 ) -> None:
     """Refuse a seeded mode ``cos(m k x)`` whose wavelength spans fewer than
-    :data:`MIN_ELEMENTS_PER_WAVELENGTH` edge elements (the mesh would alias it)."""
+    :data:`MIN_ELEMENTS_PER_WAVELENGTH` edge elements (the mesh would alias it). Modes of
+    zero amplitude (``random_amplitude = 0``: no random modes) seed nothing."""
     seeded = [int(m) for m, a in (modes or {}).items() if a != 0]
-    if random_modes:
+    if random_modes and random_amplitude != 0:
         seeded.append(int(random_modes))
     if not seeded:
         return

@@ -309,7 +309,8 @@ class Simulation(MeshedRun):
             )
             check_resolution(self.mesh_spec, self.initial_edge, max_elements)
             if edge is None:
-                check_seeded_modes(self.k, modes, random_modes, self.mesh_spec.h_edge)
+                h = self.mesh_spec.h_edge
+                check_seeded_modes(self.k, modes, random_modes, h, random_amplitude)
         else:
             if edge is not None:
                 raise ValueError("edge= gives the strip's initial edge; discs and rings take modes")
