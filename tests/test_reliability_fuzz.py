@@ -257,6 +257,9 @@ def test_mode_limit_is_the_half_cell_rule():
     h, k = 0.15, 1.0
     m_max = math.floor(2 * math.pi / (MIN_ELEMENTS_PER_WAVELENGTH * h * k))
     Simulation(ml.Parameters(1.0, 0.5, 0.0), k=k, mesh=MeshSpec(h, 0.3), modes={m_max: 1e-3})
+    # random modes of zero amplitude seed nothing (a sweep's noise = 0)
+    Simulation(ml.Parameters(1.0, 0.5, 0.0), k=k, mesh=MeshSpec(h, 0.3), random_modes=50,
+               random_amplitude=0.0)  # fmt: skip
     with pytest.raises(ValueError, match=f"m = {m_max + 1}"):
         Simulation(
             ml.Parameters(1.0, 0.5, 0.0), k=k, mesh=MeshSpec(h, 0.3), modes={m_max + 1: 1e-3}
