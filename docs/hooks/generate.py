@@ -34,6 +34,11 @@ SUBPACKAGES = (
     ("monolayer.radial", "Discs and rings", "axisymmetric base states and edge modes"),
     ("monolayer.freeboundary", "Free-boundary solver", "simulations, configurations, results"),
     ("monolayer.sweep", "Sweeps", "parameter sweeps on Dask and their job kinds"),
+    (
+        "monolayer.levelset",
+        "Level-set engine",
+        "cut-FEM fields and level-set shapes on a fixed mesh",
+    ),
 )
 
 
