@@ -128,6 +128,12 @@ CONFIGS = [
         ["h_edge = 0.15", "Lambda = 100"],
     ),
     (
+        "disc-mode-beyond-mesh",
+        '[geometry]\nkind = "disc"\nR0 = 2.0\nm = 4\n'
+        + _patch(TINY, "initial", 'modes = {"30" = 0.001}').replace("k = 1.0\n", ""),
+        ["cos(120 theta)", "h_edge = 0.15", "n <= 20"],
+    ),
+    (
         "dt_min-above-dt_max",
         _patch(TINY, "time", "dt_min = 0.1\ndt_max = 0.01"),
         ["dt_max", "dt_min"],
@@ -264,6 +270,16 @@ def test_mode_limit_is_the_half_cell_rule():
         Simulation(
             ml.Parameters(1.0, 0.5, 0.0), k=k, mesh=MeshSpec(h, 0.3), modes={m_max + 1: 1e-3}
         )
+
+
+def test_disc_modes_are_checked_on_the_edge_length():
+    """Mode cos(n theta) of a disc edge of radius R has the wavelength 2 pi R / n."""
+    from monolayer.freeboundary import Disc
+
+    p, mesh = ml.Parameters(1.0, 0.5, 0.0), MeshSpec(0.15, 0.3)
+    Simulation(p, geometry=Disc(2.0, m=4), mesh=mesh, modes={5: 1e-3})  # n = 20: 4.2 h_edge
+    with pytest.raises(ValueError, match=r"cos\(24 theta\)"):
+        Simulation(p, geometry=Disc(2.0, m=4), mesh=mesh, modes={6: 1e-3})
 
 
 def test_polarity_limit_is_where_the_front_speed_holds():

@@ -726,6 +726,18 @@ def _check_shaped(cfg: RunConfig, shape: Geometry, loc: Where) -> None:
     except ValueError as exc:
         raise loc.error("mesh", None, str(exc)) from None
     _check_layer(cfg, loc)
+    from monolayer.freeboundary.inputs import check_shaped_modes
+
+    try:
+        check_shaped_modes(
+            shape,
+            {int(m): float(a) for m, a in ini.modes.items()},
+            int(ini.random_modes),
+            cfg.mesh_spec.h_edge,
+            float(ini.random_amplitude),
+        )
+    except ValueError as exc:
+        raise loc.error("initial", None, str(exc)) from None
 
 
 def _nonempty(data: Mapping[str, Any], where: str) -> None:

@@ -26,6 +26,7 @@ __all__ = [
     "check_resolution",
     "check_polarity_layer",
     "check_seeded_modes",
+    "check_shaped_modes",
     "check_step_bounds",
     "check_time_span",
     "estimated_elements",
@@ -254,6 +255,35 @@ def check_seeded_modes(
             f"{MIN_ELEMENTS_PER_WAVELENGTH} edge elements per wavelength, i.e. m <= "
             f"{math.floor(2.0 * math.pi / (MIN_ELEMENTS_PER_WAVELENGTH * h_edge * k))} or "
             f"h_edge <= {wavelength / MIN_ELEMENTS_PER_WAVELENGTH:.3g}"
+        )
+
+
+def check_shaped_modes(
+    geometry: Any,
+    modes: Mapping[int, float] | None,
+    random_modes: int,
+    h_edge: float,
+    random_amplitude: float = 1.0,
+) -> None:
+    """:func:`check_seeded_modes` for a disc or ring: mode ``cos(n theta)`` of the outer edge
+    has the wavelength ``2 pi R / n`` (``R = R0`` or ``R_out``; with an m-fold symmetry the
+    seeded ``n`` are ``m`` times the mode numbers, as in ``perturbation`` of the shape)."""
+    factor = 1 if geometry.m is None else int(geometry.m)
+    seeded = [factor * int(j) for j, a in (modes or {}).items() if a != 0]
+    if random_modes and random_amplitude != 0:
+        seeded.append(factor * int(random_modes))
+    if not seeded:
+        return
+    n = max(seeded)
+    radius = float(getattr(geometry, "R_out", 0.0) or geometry.R0)
+    wavelength = 2.0 * math.pi * radius / n
+    if wavelength < MIN_ELEMENTS_PER_WAVELENGTH * h_edge:
+        largest = math.floor(2.0 * math.pi * radius / (MIN_ELEMENTS_PER_WAVELENGTH * h_edge))
+        raise ValueError(
+            f"modes: the mode cos({n} theta) (wavelength {wavelength:.3g} on the edge of radius "
+            f"{radius:g}) is not resolved by h_edge = {h_edge:g}: it needs at least "
+            f"{MIN_ELEMENTS_PER_WAVELENGTH} edge elements per wavelength, i.e. n <= {largest} "
+            f"or h_edge <= {wavelength / MIN_ELEMENTS_PER_WAVELENGTH:.3g}"
         )
 
 

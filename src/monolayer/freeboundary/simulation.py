@@ -46,6 +46,7 @@ from monolayer.freeboundary.inputs import (
     check_arguments,
     check_resolution,
     check_seeded_modes,
+    check_shaped_modes,
     initial_edge,
     require_real,
 )
@@ -323,6 +324,8 @@ class Simulation(MeshedRun):
                 amplitude, modes, random_modes, random_amplitude, seed
             )
             check_shaped_input(geometry, params, perturbation, self.mesh_spec, max_elements)
+            h = self.mesh_spec.h_edge
+            check_shaped_modes(geometry, modes, random_modes, h, random_amplitude)
             self.initial_edge = initial_boundary(geometry, perturbation, self.mesh_spec)
         self.callbacks: dict[str, tuple[Callable[[Simulation], Any], Schedule]] = {}
         self.stop_conditions: dict[str, Callable[[Simulation], bool | str]] = {}
