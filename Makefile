@@ -48,6 +48,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_linear_solvers.py
 	$(BIN)/python benchmarks/bench_steppers.py
 	$(BIN)/python benchmarks/bench_explore.py
+	NUMBA_NUM_THREADS=1 $(BIN)/python benchmarks/bench_sweeps.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache site .cache
