@@ -26,7 +26,14 @@ def test_the_four_tutorials_exist() -> None:
 
 @pytest.mark.timeout(240)
 @pytest.mark.parametrize("path", TUTORIALS, ids=[p.stem for p in TUTORIALS])
-def test_tutorial_runs(path: Path, tmp_path: Path) -> None:
+def test_tutorial_runs(
+    path: Path, tmp_path: Path, tmp_path_factory: pytest.TempPathFactory, monkeypatch
+) -> None:
+    # the kernel's connection file and IPython's profile in a folder of the test's own (a
+    # clean machine's HOME may not be writable)
+    jupyter = tmp_path_factory.mktemp("jupyter")
+    monkeypatch.setenv("JUPYTER_RUNTIME_DIR", str(jupyter / "runtime"))
+    monkeypatch.setenv("IPYTHONDIR", str(jupyter / "ipython"))
     nb = jupytext.read(path)
     cells = [c for c in nb.cells if c.cell_type == "code"]
     assert nb.cells[0].cell_type == "markdown" and nb.cells[0].source.startswith("# ")
