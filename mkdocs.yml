@@ -50,6 +50,7 @@ nav:
       - monolayer.radial: reference/api/radial.md
       - monolayer.freeboundary: reference/api/freeboundary.md
       - monolayer.sweep: reference/api/sweep.md
+      - monolayer.examples: reference/api/examples.md
       - monolayer.levelset: reference/api/levelset.md
   - Changelog: changelog.md
 

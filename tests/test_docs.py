@@ -57,7 +57,7 @@ def test_api_reference_lists_every_public_name(site: Path) -> None:
         assert target in ids or name in ids, name
     # documented, not only named: the docstring of a function and of a class are on the page
     assert "critical contractility" in _text(site / "reference/api/index.html").lower()
-    for sub in ("radial", "freeboundary", "sweep", "levelset"):
+    for sub in ("radial", "freeboundary", "sweep", "levelset", "examples"):
         module = __import__(f"monolayer.{sub}", fromlist=["__all__"])
         text = _text(site / f"reference/api/{sub}/index.html")
         for name in module.__all__:

@@ -34,6 +34,7 @@ SUBPACKAGES = (
     ("monolayer.radial", "Discs and rings", "axisymmetric base states and edge modes"),
     ("monolayer.freeboundary", "Free-boundary solver", "simulations, configurations, results"),
     ("monolayer.sweep", "Sweeps", "parameter sweeps on Dask and their job kinds"),
+    ("monolayer.examples", "Example configurations", "the run and sweep files that ship"),
     (
         "monolayer.levelset",
         "Level-set engine",
