@@ -258,6 +258,21 @@ def test_simulation_api_refuses_the_same(kwargs, match):
         Simulation(**{**args, **kwargs})
 
 
+@pytest.mark.parametrize(
+    ("t_end", "kwargs", "match"),
+    [
+        (1e-300, {}, "t_end = 1e-300"),
+        (0.2, {"dt_min": 0.5}, "t_end = 0.2"),
+        (20.0, {"dt_max": 1.5e-8}, "set dt_min"),
+    ],
+)
+def test_simulation_run_refuses_a_time_span_below_the_floor(t_end, kwargs, match):
+    sim = Simulation(ml.Parameters(1.0, 0.5, 0.0), k=1.0, mesh=MeshSpec(0.15, 0.3), **kwargs)
+    with pytest.raises(ValueError, match=match):
+        sim.run(t_end)
+    assert sim.disc is None  # refused before the mesh was built
+
+
 def test_mode_limit_is_the_half_cell_rule():
     """The fundamental's own rule (h_edge <= (pi/k)/2) is four elements a wavelength."""
     h, k = 0.15, 1.0

@@ -47,6 +47,7 @@ from monolayer.freeboundary.inputs import (
     check_resolution,
     check_seeded_modes,
     check_shaped_modes,
+    check_time_span,
     initial_edge,
     require_real,
 )
@@ -669,6 +670,7 @@ class Simulation(MeshedRun):
         elif cfg is not None:
             outs = cfg.output_times()
             outs = outs[outs <= t_end * (1 + 1e-12)]
+        check_time_span(float(t_end), [] if outs is None else outs, self.dt_min, self.dt_max)
         self._t_end = float(t_end)
         self._outs = None if outs is None else AtOutputTimes(outs)
 
