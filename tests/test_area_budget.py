@@ -193,3 +193,29 @@ def test_bad_area_options_are_refused_before_work() -> None:
         Simulation(FRICTION, k=1.0, area_warning=0.0)
     with pytest.raises(TypeError, match="conserve_area"):
         Simulation(FRICTION, k=1.0, conserve_area="yes")  # type: ignore[arg-type]
+
+
+def test_level_set_run_budget_closes_at_the_order_of_its_stepper() -> None:
+    """A level-set run (cosine edge, Lambda = beta = 1, alpha = -0.5): the trapezoidal flux
+    integral (Heun's order) leaves a residual that falls like dt^2 (measured 1.35e-4,
+    3.4e-5, 8.8e-6 of the area at dt = 0.4, 0.2, 0.1), and the redistancings' area
+    changes are booked under "redistancing" (about 2e-8 of the area)."""
+    pytest.importorskip("xfem")
+    from monolayer.levelset import cosine_front, strip
+    from monolayer.levelset.evolution import LevelSetEvolution
+
+    P = ml.Parameters(1.0, 1.0, -0.5)
+    residuals = []
+    for dt in (0.4, 0.2):
+        run = LevelSetEvolution(P, strip(2.0, 1.8, 0.1), cosine_front(1.0, 0.01, 2.0))
+        res = run.run(2.0, dt)
+        assert res.success
+        np.testing.assert_allclose(
+            res.area[0] + res.area_flux + res.area_numerical + res.area_residual,
+            res.area,
+            rtol=1e-13,
+        )
+        assert run.budget is not None and "redistancing" in run.budget.by_operation
+        assert 0 < np.max(np.abs(res.area_numerical / res.area)) < 1e-6
+        residuals.append(np.max(np.abs(res.area_residual / res.area)))
+    assert 3.3 < residuals[0] / residuals[1] < 4.7, residuals

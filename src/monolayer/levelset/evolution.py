@@ -40,6 +40,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from monolayer.freeboundary.area_budget import AREA_DIAGNOSTICS, AreaBudget
 from monolayer.levelset.background import BackgroundMesh
 from monolayer.levelset.cutgeometry import CutGeometry, OutsideBackgroundError
 from monolayer.levelset.extension import extend_harmonic, extend_velocity
@@ -91,6 +92,11 @@ class EvolutionResult:
         Seconds.
     rejected : int
         Rejected steps (adaptive stepping).
+    area_flux, area_numerical, area_residual : ndarray
+        The area budget (:mod:`monolayer.freeboundary.area_budget`): the trapezoidal
+        integral of the edge flux :math:`\\oint_{\\Gamma_h} u\\cdot n\\,ds` (the order of
+        Heun's method), the area changed by redistancing, and what neither explains,
+        :math:`|\\Omega_h| - |\\Omega_h(0)|` less the two (the transport's error).
     """
 
     t: NDArray[np.float64]
@@ -105,6 +111,9 @@ class EvolutionResult:
     solves: int = 0
     wall_time: float = 0.0
     rejected: int = 0
+    area_flux: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    area_numerical: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    area_residual: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
 
     @property
     def success(self) -> bool:
@@ -162,6 +171,9 @@ class LevelSetEvolution:
         self.phi = redistance(self.nodal, phi, CutGeometry(self.background, phi, self.order))
         self.steps = 0
         self._current: tuple[CutGeometry, CutFields, CoefficientFunction] | None = None
+        #: The area budget (started at the first recorded state of :meth:`run`).
+        self.budget: AreaBudget | None = None
+        self._area_before_redistance: float | None = None
 
     def velocity(self, phi: GridFunction) -> tuple[CutGeometry, CutFields, CoefficientFunction]:
         """Geometry, fields and extended velocity :math:`\\mathbf w[\\phi]`."""
@@ -205,7 +217,9 @@ class LevelSetEvolution:
         """Make ``phi`` the state at :math:`t + \\Delta t` (redistanced on schedule)."""
         self.steps += 1
         if self.redistance_every and self.steps % self.redistance_every == 0:
-            phi = redistance(self.nodal, phi, CutGeometry(self.background, phi, self.order))
+            geometry = CutGeometry(self.background, phi, self.order)
+            self._area_before_redistance = geometry.area()  # (booked by the area budget)
+            phi = redistance(self.nodal, phi, geometry)
         self.phi = phi
         self.t += dt
         self._current = None
@@ -245,12 +259,14 @@ class LevelSetEvolution:
         areas: list[float] = []
         lengths: list[float] = []
         pieces: list[tuple[int, int]] = []
+        budget_rows: list[dict[str, float]] = []
         status, message = 0, f"reached t_end = {t_end:g}"
 
         def record() -> None:
-            g = self.state[0]
+            g, fields, _ = self.state
             ts.append(self.t)
             areas.append(g.area())
+            budget_rows.append(self._advance_budget(areas[-1], fields))
             lengths.append(g.edge_length())
             L0.append(areas[-1] / W)
             L1.append(g.edge_mode(1))
@@ -291,4 +307,19 @@ class LevelSetEvolution:
             self.solves - solves0,
             time.perf_counter() - start,
             rejected,
+            *(np.array([r[k] for r in budget_rows]) for k in AREA_DIAGNOSTICS),
         )
+
+    def _advance_budget(self, area: float, fields: CutFields) -> dict[str, float]:
+        """Take the current (recorded) state into the area budget; its row."""
+        Q = fields.geometry.integrate(fields.normal_velocity, "edge")
+        if self.budget is None:
+            self.budget = AreaBudget.started(self.t, area, Q, points=2)  # (Heun: order 2)
+        elif self.t > self.budget.history[-1][0]:
+            self.budget.advance(self.t, Q)
+            if self._area_before_redistance is not None:
+                self.budget.mesh_changed(
+                    "redistancing", self._area_before_redistance, area, Q, topology=False
+                )
+        self._area_before_redistance = None
+        return self.budget.row(area)
