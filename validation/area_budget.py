@@ -149,6 +149,44 @@ def plot() -> None:
     fig.savefig(PICTURE, dpi=110)
 
 
+def markdown(results: dict) -> str:
+    """The table of the saved runs and the mean front against the flat front (the numbers
+    of ``docs/freeboundary.md``, *The area budget*)."""
+    lines = [
+        "| run | t reached | steps | remeshes | changes of topology | max residual | "
+        "max numerical | numerical: remeshes | numerical: topology |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    fronts = [
+        "| run | t | flat front L0 | mean front | L0 - mean | of it numerics |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, r in results.items():
+        ops = dict(r["area_by_operation"])
+        remesh = ops.pop("remesh", 0.0)
+        lines.append(
+            f"| {name} ({r['config']}{', ' + str(r['overrides']) if r['overrides'] else ''}) "
+            f"| {r['t_reached']:.5g} | {r['steps']} | {r['remeshes']} | {r['events']} | "
+            f"{r['residual_max_rel_outputs']:.2g} | {r['numerical_max_rel_outputs']:.2g} | "
+            f"{remesh / r['area_end']:+.1e} | {sum(ops.values()) / r['area_end']:+.1e} |"
+        )
+        f = r["front"]
+        fronts.append(
+            f"| {name} | {r['t_reached']:.5g} | {f['L0']:.4f} | {f['L_mean']:.4f} | "
+            f"{f['gap']:+.4f} | {f['gap_numerics']:+.1e} |"
+        )
+    return "\n".join(
+        [
+            *lines,
+            "",
+            "(residual and numerical: largest magnitude over the outputs relative to the area;",
+            "the split by operation: net change at the end relative to the area)",
+            "",
+            *fronts,
+        ]
+    )
+
+
 def main(argv: list[str]) -> None:
     names = [a for a in argv if a in RUNS] or ([] if "--plot" in argv else list(RUNS))
     for name in names:
@@ -159,6 +197,10 @@ def main(argv: list[str]) -> None:
         OUT.write_text(json.dumps(results, indent=2) + "\n")
         print(name, json.dumps(result, indent=2))
     plot()
+    if OUT.exists():
+        table = markdown(json.loads(OUT.read_text()))
+        (RESULTS / "area_budget.md").write_text(table + "\n")
+        print(table)
 
 
 if __name__ == "__main__":
