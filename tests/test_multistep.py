@@ -30,6 +30,8 @@ def test_abm4_resumes_from_a_checkpoint_file_bit_for_bit(tmp_path):
     assert rest.status == 0 and rest.stats["steps"] == full.stats["steps"]
     np.testing.assert_array_equal(rest.steps.L1.values, full.steps.L1.values)
     np.testing.assert_array_equal(rest.edge.points, full.edge.points)
+    for budget in ("area_flux", "area_numerical", "area_residual"):  # (the area budget too)
+        np.testing.assert_array_equal(rest.steps[budget].values, full.steps[budget].values)
 
 
 def test_abm4_small_amplitude_run_follows_linear_theory():
