@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from monolayer.freeboundary.morphology import (
+from monolayer.analysis.morphology import (
     HARMONIC,
     RETRACTING,
     TIP_SPLITTING,

@@ -9,9 +9,7 @@ import pytest
 import xarray as xr
 
 from monolayer import Parameters
-from monolayer.cli import main
-from monolayer.freeboundary.diagnostics import cosine_amplitude, finger_count
-from monolayer.freeboundary.spectrum import (
+from monolayer.analysis.spectrum import (
     dominant_wavenumber,
     edge_envelope,
     edge_spectrum,
@@ -22,6 +20,8 @@ from monolayer.freeboundary.spectrum import (
     outer_edge,
     spectrum_history,
 )
+from monolayer.cli import main
+from monolayer.freeboundary.diagnostics import cosine_amplitude, finger_count
 from monolayer.io.timeseries import timeseries_dataset
 from monolayer.linear.stability import LinearStability
 

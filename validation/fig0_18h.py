@@ -19,9 +19,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from monolayer.baseflow import front_position
-from monolayer.freeboundary.diagnostics import periodic_prominences
-from monolayer.freeboundary.spectrum import (
+from monolayer.analysis.crests import periodic_prominences
+from monolayer.analysis.spectrum import (
     FINGER_PROMINENCE,
     finger_history,
     linear_most_amplified,
@@ -29,11 +28,12 @@ from monolayer.freeboundary.spectrum import (
     outer_edge,
     spectrum_history,
 )
+from monolayer.baseflow import front_position
 
 
 def finger_lengths(profile: np.ndarray, threshold: float) -> np.ndarray:
     """Prominences of the crests of a profile's height above ``threshold`` (mirrored about
-    x = 0 to one period, as :func:`~monolayer.freeboundary.diagnostics.finger_count`)."""
+    x = 0 to one period, as :func:`~monolayer.analysis.crests.finger_count`)."""
     y = profile[:, 1]
     period = np.concatenate([y[::-1], y[1:-1]])
     prom = periodic_prominences(period)

@@ -18,8 +18,8 @@ import json
 import time
 from pathlib import Path
 
+from monolayer.analysis.morphology import classify, harmonic_ratio_history, result_timeseries
 from monolayer.freeboundary import Simulation
-from monolayer.freeboundary.morphology import classify, harmonic_ratio_history, result_timeseries
 from monolayer.plotting.morphology import plot_morphology_runs
 from monolayer.sweep.kinds import _morphology_config, get_kind
 

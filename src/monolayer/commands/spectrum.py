@@ -55,7 +55,7 @@ def run_spectrum(args: argparse.Namespace) -> int:
     if ds.sizes.get("t", 0) == 0:
         raise ValueError(f"{str(source)!r} holds no output times yet")
 
-    from monolayer.freeboundary.spectrum import (
+    from monolayer.analysis.spectrum import (
         dominant_wavenumber,
         finger_history,
         linear_most_amplified,

@@ -4,7 +4,7 @@ A run seeded by one cosine mode :math:`L_{1,0}\\cos kx` on the half-cell
 :math:`0 \\le x \\le W = \\pi/k` stays harmonic while its edge is that mode; the secondary
 instability of the paper is the growth of the harmonics :math:`m k`, :math:`m \\ge 2`, until
 the edge splits into finer fingers. This module reads a :class:`~monolayer.figures.runner.
-RunRecord` (the edges at the output times) with :mod:`monolayer.freeboundary.spectrum`:
+RunRecord` (the edges at the output times) with :mod:`monolayer.analysis.spectrum`:
 the cosine amplitudes :math:`|a_m|(t)` of the outer edge, the fingers per wavelength
 :math:`2W` (crests standing out by a tenth of the edge's relief), and the largest harmonic
 :math:`\\max_{m \\ge 2}|a_m|` next to :math:`|a_1|`; and it sets the measured growth of
@@ -43,7 +43,7 @@ __all__ = [
 def record_dataset(rec: RunRecord) -> xr.Dataset:
     """The record's edges as a strip run's ``timeseries.nc`` layout (``edge_x``, ``edge_y``,
     ``edge_n`` on ``t``; attributes ``k``, ``h_edge`` and the parameters), which
-    :mod:`monolayer.freeboundary.spectrum` reads."""
+    :mod:`monolayer.analysis.spectrum` reads."""
     times = sorted(rec.edges)
     n = max((len(rec.edges[t]) for t in times), default=0)
     ex = np.full((len(times), n), np.nan)
@@ -165,7 +165,7 @@ def harmonic_summary(rec: RunRecord, n_modes: int = 64) -> HarmonicSummary | Non
     n_modes : int
         Highest mode :math:`M` (capped by the coarsest stored edge).
     """
-    from monolayer.freeboundary.spectrum import (
+    from monolayer.analysis.spectrum import (
         finger_history,
         linear_most_amplified,
         spectrum_history,
@@ -342,7 +342,7 @@ def half_relief(rec: RunRecord) -> NDArray[np.float64]:
     (NaN where no edge spanning the cell is stored): the amplitude of the edge whatever its
     shape. For :math:`L = L_0 - L_1\\cos kx` it is :math:`L_1`; unlike :math:`L_1` from the
     mirror heights, :math:`\\tfrac12(h(\\pi/k) - h(0))`, it sees the even harmonics too."""
-    from monolayer.freeboundary.spectrum import outer_edge
+    from monolayer.analysis.spectrum import outer_edge
 
     width = np.pi / rec.spec.k
     out = np.full(rec.t.size, np.nan)
@@ -396,11 +396,11 @@ def linear_departure(rec: RunRecord, tolerance: float = 0.1) -> Departure | None
 def crest_prominences(rec: RunRecord, n: int = 4) -> NDArray[np.float64]:
     """The ``n`` largest crest prominences of the run's last edge along one wavelength
     :math:`2\\pi/k` (mirrored about :math:`x = 0`, as
-    :func:`~monolayer.freeboundary.diagnostics.finger_count` counts them), as fractions of
+    :func:`~monolayer.analysis.crests.finger_count` counts them), as fractions of
     the edge's relief :math:`\\max y - \\min y`: 1 for the highest crest, then how far each
     other crest stands out (a split crest shows as a second value well above 0)."""
-    from monolayer.freeboundary.diagnostics import periodic_prominences
-    from monolayer.freeboundary.spectrum import outer_edge
+    from monolayer.analysis.crests import periodic_prominences
+    from monolayer.analysis.spectrum import outer_edge
 
     if not rec.edges:
         return np.zeros(0)

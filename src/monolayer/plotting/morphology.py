@@ -2,7 +2,7 @@
 
 The figure reads a sweep's ``results.nc`` (kind ``morphology``, two swept parameters among
 ``Lambda``, ``beta``, ``alpha``); the classes come from
-:mod:`monolayer.freeboundary.morphology`. The wetting-dewetting transition of the linear
+:mod:`monolayer.analysis.morphology`. The wetting-dewetting transition of the linear
 theory, :math:`\\alpha = \\alpha_c(\\Lambda, \\beta)` at :math:`L_0 = 1`
 (:func:`monolayer.baseflow.critical_alpha`, paper eq. criticalalpha), is drawn over it as
 the reference the retracting region is compared with.
@@ -18,7 +18,7 @@ import xarray as xr
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.patches import Patch
 
-from monolayer.freeboundary.morphology import MORPHOLOGIES
+from monolayer.analysis.morphology import MORPHOLOGIES
 from monolayer.plotting.style import figure, save
 
 __all__ = ["plot_morphology", "plot_morphology_runs", "CLASS_COLOURS"]
@@ -259,10 +259,10 @@ def plot_morphology_runs(runs: dict[str, xr.Dataset], path: str | Path) -> Path:
 
     Top: the outer edge at every output time over one wavelength :math:`-W \\le x \\le W`
     (mirrored at :math:`x = 0`), coloured by time. Bottom: the finger count per :math:`2W`
-    (:func:`~monolayer.freeboundary.spectrum.finger_history`) and the harmonic ratio
-    :math:`R(t)` (:func:`~monolayer.freeboundary.morphology.harmonic_ratio_history`, with
+    (:func:`~monolayer.analysis.spectrum.finger_history`) and the harmonic ratio
+    :math:`R(t)` (:func:`~monolayer.analysis.morphology.harmonic_ratio_history`, with
     the threshold :math:`R = 1`) against time; the title gives the class of
-    :func:`~monolayer.freeboundary.morphology.classify`.
+    :func:`~monolayer.analysis.morphology.classify`.
 
     Parameters
     ----------
@@ -278,8 +278,8 @@ def plot_morphology_runs(runs: dict[str, xr.Dataset], path: str | Path) -> Path:
     """
     import matplotlib.pyplot as plt
 
-    from monolayer.freeboundary.morphology import OVERTAKE, classify, harmonic_ratio_history
-    from monolayer.freeboundary.spectrum import finger_history, outer_edge
+    from monolayer.analysis.morphology import OVERTAKE, classify, harmonic_ratio_history
+    from monolayer.analysis.spectrum import finger_history, outer_edge
 
     n = len(runs)
     fig, axes = figure(2, n, figsize=(3.4 * n, 5.6), height_ratios=(1.6, 1), squeeze=False)

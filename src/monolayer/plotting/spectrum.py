@@ -1,7 +1,7 @@
 """Wavelength selection of a strip run: finger count and edge spectrum against time.
 
 The figure reads a run's ``timeseries.nc`` dataset; the spectrum and the finger count come
-from :mod:`monolayer.freeboundary.spectrum`.
+from :mod:`monolayer.analysis.spectrum`.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from monolayer.freeboundary.spectrum import (
+from monolayer.analysis.spectrum import (
     dominant_wavenumber,
     finger_history,
     linear_most_amplified,
@@ -63,11 +63,11 @@ def wavelength_selection_figure(
     """Finger count and spectrogram :math:`\\log_{10}|a_m|(t, m\\pi/W)` of a strip run.
 
     Top: fingers per wavelength :math:`2W`
-    (:func:`~monolayer.freeboundary.spectrum.finger_history`) against time, with the linear
+    (:func:`~monolayer.analysis.spectrum.finger_history`) against time, with the linear
     prediction :math:`k_{S,m} W/\\pi` (dashed). Bottom: the cosine amplitudes of the edge
-    (:func:`~monolayer.freeboundary.spectrum.spectrum_history`, :math:`m \\ge 1`) over
+    (:func:`~monolayer.analysis.spectrum.spectrum_history`, :math:`m \\ge 1`) over
     time and wavenumber, the largest at each time (dots), the power-weighted mean wavenumber
-    over the wavenumbers shown (:func:`~monolayer.freeboundary.spectrum.mean_wavenumber`,
+    over the wavenumbers shown (:func:`~monolayer.analysis.spectrum.mean_wavenumber`,
     line) and :math:`k_{S,m}` (dashed).
 
     Parameters
@@ -78,7 +78,7 @@ def wavelength_selection_figure(
         Output picture (PNG or PDF by extension).
     linear_k
         :math:`k_{S,m}`; default: from the run's parameters
-        (:func:`~monolayer.freeboundary.spectrum.linear_most_amplified`).
+        (:func:`~monolayer.analysis.spectrum.linear_most_amplified`).
     k_max
         Top of the wavenumber axis and of the band of the mean wavenumber (default
         :math:`3 k_{S,m}`, within the modes computed).

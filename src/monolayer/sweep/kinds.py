@@ -504,7 +504,7 @@ def morphology(
     (:math:`M` = ``noise_modes``, ``seed``): the seed of the secondary modes, which the
     discretisation alone provides at a mesh-dependent :math:`10^{-8}`-:math:`10^{-4}`. It
     runs to ``t_end``, or until the mean front passes ``L_max`` (0: no limit), and its
-    stored edges are classified by :func:`monolayer.freeboundary.morphology.classify`.
+    stored edges are classified by :func:`monolayer.analysis.morphology.classify`.
 
     Coarse numerics, chosen so that a job takes seconds to a minute: ``h_edge = 0`` is
     :math:`\\min(0.15, 0.6/\\Lambda)` (the polarity boundary layer is :math:`1/\\Lambda`
@@ -514,14 +514,14 @@ def morphology(
     without reaching ``L_max`` and without receding.
     """
     point = dict(locals())
-    from monolayer.baseflow import critical_alpha
-    from monolayer.freeboundary import Simulation
-    from monolayer.freeboundary.morphology import (
+    from monolayer.analysis.morphology import (
         RETRACTING,
         UNCLASSIFIED,
         classify,
         result_timeseries,
     )
+    from monolayer.baseflow import critical_alpha
+    from monolayer.freeboundary import Simulation
 
     sim = Simulation.from_config(_morphology_config(point))
     limit = f"the mean front passed L_max = {L_max:g}"
