@@ -14,7 +14,9 @@ isoparametric mapping of the cut elements (``docs/levelset.md``).
   :mod:`~monolayer.levelset.redistance`, :mod:`~monolayer.levelset.evolution`: moving the
   edge (semi-Lagrangian transport of :math:`\\phi`, velocity extension, redistancing, Heun
   steps, fixed or adaptive);
-* :mod:`~monolayer.levelset.topology`: pieces of the tissue and of its edge.
+* :mod:`~monolayer.levelset.topology`: pieces of the tissue and of its edge;
+* :mod:`~monolayer.levelset.events`: changes of topology as typed events, from the zero
+  contour as polygons (pieces and holes).
 
 Importing this package is cheap; ngsxfem (which prints a banner from compiled code, silenced
 here) is imported on first use of a solver.
@@ -40,6 +42,11 @@ __all__ = [
     "solve_fields",
     "Topology",
     "count_pieces",
+    "EventKind",
+    "TopologyEvent",
+    "TissueShape",
+    "tissue_shape",
+    "find_events",
 ]
 
 _WHERE = {
@@ -58,6 +65,11 @@ _WHERE = {
     "solve_fields": "fields",
     "Topology": "topology",
     "count_pieces": "topology",
+    "EventKind": "events",
+    "TopologyEvent": "events",
+    "TissueShape": "events",
+    "tissue_shape": "events",
+    "find_events": "events",
 }
 
 

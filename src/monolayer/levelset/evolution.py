@@ -43,6 +43,7 @@ from numpy.typing import NDArray
 from monolayer.freeboundary.area_budget import AREA_DIAGNOSTICS, AreaBudget
 from monolayer.levelset.background import BackgroundMesh
 from monolayer.levelset.cutgeometry import CutGeometry, OutsideBackgroundError
+from monolayer.levelset.events import TissueShape, TopologyEvent, find_events, tissue_shape
 from monolayer.levelset.extension import extend_harmonic, extend_velocity
 from monolayer.levelset.fields import CutFields, CutFieldSolver
 from monolayer.levelset.redistance import redistance
@@ -83,6 +84,9 @@ class EvolutionResult:
         Connected components of the tissue and of its edge
         (:func:`~monolayer.levelset.topology.count_pieces`): a change between two entries is a
         change of topology in that step.
+    events : tuple of TopologyEvent
+        The changes of topology between successive records, in time order
+        (:func:`~monolayer.levelset.events.find_events`).
     status : int
         0 reached ``t_end``; 1 stopped (the tissue reached a far side); -1 failed.
     message : str
@@ -114,6 +118,7 @@ class EvolutionResult:
     area_flux: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     area_numerical: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     area_residual: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    events: tuple[TopologyEvent, ...] = ()
 
     @property
     def success(self) -> bool:
@@ -123,6 +128,7 @@ class EvolutionResult:
         return (
             f"EvolutionResult(status={self.status}, t_end={self.t[-1]:g}, "
             f"{len(self.t) - 1} steps ({self.rejected} rejected), {self.solves} solves, "
+            f"{len(self.events)} topology event(s), "
             f"{self.wall_time:.1f} s: "
             f"{self.message})"
         )
@@ -259,6 +265,8 @@ class LevelSetEvolution:
         areas: list[float] = []
         lengths: list[float] = []
         pieces: list[tuple[int, int]] = []
+        events: list[TopologyEvent] = []
+        shapes: list[TissueShape] = []
         budget_rows: list[dict[str, float]] = []
         status, message = 0, f"reached t_end = {t_end:g}"
 
@@ -272,6 +280,10 @@ class LevelSetEvolution:
             L1.append(g.edge_mode(1))
             top = count_pieces(g)
             pieces.append((top.tissue_pieces, top.edge_pieces))
+            shapes.append(tissue_shape(g))
+            if len(shapes) == 2:
+                events.extend(find_events(shapes[0], shapes[1], ts[-2], ts[-1]))
+                del shapes[0]
 
         try:
             record()
@@ -308,6 +320,7 @@ class LevelSetEvolution:
             time.perf_counter() - start,
             rejected,
             *(np.array([r[k] for r in budget_rows]) for k in AREA_DIAGNOSTICS),
+            events=tuple(events),
         )
 
     def _advance_budget(self, area: float, fields: CutFields) -> dict[str, float]:
