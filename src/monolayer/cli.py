@@ -22,6 +22,7 @@ COMMAND_MODULES = (
     "monolayer.commands.linear",
     "monolayer.commands.simulate",
     "monolayer.commands.spectrum",
+    "monolayer.commands.fingers",
     "monolayer.commands.sweep",
     "monolayer.commands.figures",
     "monolayer.commands.explore",
