@@ -296,3 +296,31 @@ def test_cli_errors(tmp_path, capsys):
     run = write_run(tmp_path / "run")
     assert main(["fingers", str(run), "--prominence", "-1"]) == 2
     assert "prominence must be" in capsys.readouterr().err
+
+
+def test_cli_on_a_tiny_simulation(tmp_path, capsys):
+    """``monolayer simulate examples/sim_tiny.toml`` (a cosine, crest on the mirror x = W,
+    trough on x = 0), then ``monolayer fingers``: one finger per period, as the solver's
+    ``fingers`` diagnostic, whose length is the tip's height above the trough,
+    :math:`h(W) - h(0) = 2 L_1` exactly."""
+    from pathlib import Path
+
+    config = Path(__file__).resolve().parents[1] / "examples" / "sim_tiny.toml"
+    run = tmp_path / "tiny"
+    assert main(["simulate", str(config), "--out", str(run), "--no-pictures", "--no-progress"]) == 0
+    capsys.readouterr()
+    assert (
+        main(["fingers", str(run), "--prominence", "0.005", "--out", str(tmp_path / "f.nc")]) == 0
+    )
+    text = capsys.readouterr().out
+    assert text.splitlines()[0].split()[:3] == ["t", "count", "per_2W"]
+    assert (run / "fingers.png").stat().st_size > 10_000
+    with (
+        xr.open_dataset(run / "timeseries.nc", engine="h5netcdf") as ds,
+        xr.open_dataset(tmp_path / "f.nc", engine="h5netcdf") as stats,
+    ):
+        assert ds.sizes["t"] == 6
+        np.testing.assert_array_equal(stats["count_per_period"], ds["fingers"])
+        np.testing.assert_array_equal(stats["finger_on_mirror"][:, 0], 1.0)
+        np.testing.assert_allclose(stats["length_max"], 2 * ds["L1"], rtol=1e-14)
+        np.testing.assert_array_equal(stats["tilt_abs_mean"], 0.0)
