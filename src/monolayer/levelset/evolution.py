@@ -54,11 +54,27 @@ from monolayer.parameters import Parameters
 if TYPE_CHECKING:
     from ngsolve import CoefficientFunction, GridFunction
 
-__all__ = ["LevelSetEvolution", "EvolutionResult", "EXTENSIONS", "ERROR_BAND"]
+__all__ = [
+    "LevelSetEvolution",
+    "EvolutionResult",
+    "EXTENSIONS",
+    "ERROR_BAND",
+    "BAND",
+    "BAND_MARGIN",
+]
 
 #: The error estimate of a step is taken over the nodes within this many mesh sizes of the
 #: new edge.
 ERROR_BAND = 1.5
+
+#: Half-width of the band about the edge, in mesh sizes, to which the velocity extension,
+#: the transport and the redistancing are restricted (``LevelSetEvolution.band``).
+BAND = 8.0
+
+#: A step needs the band to reach this many mesh sizes beyond the distance
+#: :math:`\\Delta t \\max|\\mathbf w|` that the edge can travel; a step that would need more
+#: is taken on the whole mesh (``LevelSetEvolution.attempt``).
+BAND_MARGIN = 3.0
 
 #: Velocity extensions by name (:mod:`~monolayer.levelset.extension`).
 EXTENSIONS = ("closest-point", "harmonic")
@@ -157,6 +173,13 @@ class LevelSetEvolution:
         :func:`~monolayer.levelset.extension.extend_velocity`) or ``"harmonic"``
         (:func:`~monolayer.levelset.extension.extend_harmonic`, first order in time: kept for
         comparison).
+    band : float or None
+        Half-width, in mesh sizes, of the band about the edge to which the velocity
+        extension, the transport and the redistancing are restricted (:data:`BAND`; None:
+        the whole mesh). Outside the band :math:`\\phi` is the band's half-width with its
+        sign and is not transported. Used only when ``redistance_every`` is 1 (the band is
+        renewed by every redistancing). A step that could carry the edge farther than the
+        band minus :data:`BAND_MARGIN` mesh sizes is taken on the whole mesh.
     """
 
     params: Parameters
@@ -165,16 +188,25 @@ class LevelSetEvolution:
     order: int = 2
     redistance_every: int = 1
     extension: str = "closest-point"
+    band: float | None = BAND
     t: float = 0.0
     solves: int = field(default=0, init=False)
 
     def __post_init__(self) -> None:
         if self.extension not in EXTENSIONS:
             raise ValueError(f"unknown extension {self.extension!r}; choose one of {EXTENSIONS}")
+        if self.band is not None and not (self.band > BAND_MARGIN + 1):
+            raise ValueError(f"band must be > {BAND_MARGIN + 1:g} mesh sizes, got {self.band!r}")
         self.nodal = NodalP2(self.background)
+        #: The band's half-width (a distance) while :math:`\\phi` is clipped to it, else None.
+        self.reach: float | None = None
+        if self.band is not None and self.redistance_every == 1:
+            self.reach = float(self.band) * self.background.h
         phi = self.nodal.interpolate(self.phi0)
         # the closest-point extension needs a distance function: start from one
-        self.phi = redistance(self.nodal, phi, CutGeometry(self.background, phi, self.order))
+        self.phi = redistance(
+            self.nodal, phi, CutGeometry(self.background, phi, self.order), clip=self.reach
+        )
         self.steps = 0
         self._current: tuple[CutGeometry, CutFields, CoefficientFunction] | None = None
         #: The area budget (started at the first recorded state of :meth:`run`).
@@ -191,7 +223,7 @@ class LevelSetEvolution:
             raise FloatingPointError(f"non-finite edge speed at t = {self.t:g}")
         if self.extension == "harmonic":
             return geometry, fields, extend_harmonic(fields)
-        return geometry, fields, extend_velocity(fields, self.nodal, phi)
+        return geometry, fields, extend_velocity(fields, self.nodal, phi, self.reach)
 
     @property
     def state(self) -> tuple[CutGeometry, CutFields, CoefficientFunction]:
@@ -210,10 +242,17 @@ class LevelSetEvolution:
         velocity frozen at :math:`t_n`) and of the corrector (second order), the local
         error of the predictor, :math:`O(\\Delta t^2)`.
         """
-        _, _, w0 = self.state
-        predicted = semi_lagrangian_step(self.nodal, self.phi, w0, w0, dt)
+        _, fields, w0 = self.state
+        if self.reach is not None:
+            # (an upper bound of |w|: the largest coefficient of u, hierarchical P2)
+            speed = float(np.abs(fields.u.vec.FV().NumPy()).max())
+            if dt * speed > self.reach - BAND_MARGIN * self.background.h:
+                self._unclip()  # (the edge could leave the band: this step on the whole mesh)
+                _, _, w0 = self.state
+        band = self.reach
+        predicted = semi_lagrangian_step(self.nodal, self.phi, w0, w0, dt, band)
         _, _, w1 = self.velocity(predicted)
-        phi = semi_lagrangian_step(self.nodal, self.phi, w0, w1, dt)
+        phi = semi_lagrangian_step(self.nodal, self.phi, w0, w1, dt, band)
         band = np.abs(self.nodal.nodal_values(phi)) < ERROR_BAND * self.background.h
         diff = self.nodal.nodal_values(predicted) - self.nodal.nodal_values(phi)
         error = float(np.abs(diff[band]).max()) if band.any() else 0.0
@@ -225,9 +264,24 @@ class LevelSetEvolution:
         if self.redistance_every and self.steps % self.redistance_every == 0:
             geometry = CutGeometry(self.background, phi, self.order)
             self._area_before_redistance = geometry.area()  # (booked by the area budget)
-            phi = redistance(self.nodal, phi, geometry)
+            if self.band is not None and self.redistance_every == 1:
+                self.reach = float(self.band) * self.background.h
+            phi = redistance(self.nodal, phi, geometry, clip=self.reach)
         self.phi = phi
         self.t += dt
+        self._current = None
+
+    def _unclip(self) -> None:
+        """Extend :math:`\\phi` beyond the band as the distance to its edge (the values in
+        the band kept), and drop the velocity of the current state."""
+        geometry, _, _ = self.state
+        values = self.nodal.nodal_values(self.phi)
+        full = self.nodal.nodal_values(redistance(self.nodal, self.phi, geometry))
+        keep = np.abs(values) < self.reach
+        phi = self.nodal.interpolate(self.phi)  # (a copy)
+        self.nodal.set(phi, np.where(keep, values, full))
+        self.phi = phi
+        self.reach = None
         self._current = None
 
     def step(self, dt: float) -> None:

@@ -45,18 +45,27 @@ if TYPE_CHECKING:
 __all__ = ["extend_velocity", "extend_harmonic"]
 
 
-def extend_velocity(fields: CutFields, nodal: NodalP2, phi: GridFunction) -> CoefficientFunction:
+def extend_velocity(
+    fields: CutFields, nodal: NodalP2, phi: GridFunction, band: float | None = None
+) -> CoefficientFunction:
     """Closest-point extension :math:`\\mathbf w(\\mathbf x) = \\mathbf u_h(\\mathbf x -
     \\phi\\nabla\\phi)` (module docstring), as a vector CoefficientFunction of two P2
-    GridFunctions on ``nodal.space``."""
+    GridFunctions on ``nodal.space``.
+
+    With ``band``, only at the nodes with :math:`|\\phi| <` ``band`` (zero elsewhere): the
+    transport of the nodes within the band needs no more (``docs/levelset.md``).
+    """
     import ngsolve as ngs
 
     bg = nodal.background
-    x = nodal.nodes
     values = nodal.values(phi)
+    inside = slice(None) if band is None else np.flatnonzero(np.abs(values) < band)
+    x = nodal.nodes[inside]
     grad = evaluate(ngs.grad(phi), bg, x)
-    foot = x - values[:, None] * grad
-    u = evaluate(fields.u, bg, fields.geometry.to_reference(foot))
+    foot = x - values[inside, None] * grad
+    u = np.zeros((len(nodal.nodes), 2))
+    u[inside] = evaluate(fields.u, bg, fields.geometry.to_reference(foot))
+    x = nodal.nodes
     tol = 1e-12 * max(bg.width, bg.height)
     on = {
         "left": np.abs(x[:, 0]) < tol,

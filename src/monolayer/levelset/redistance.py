@@ -95,11 +95,20 @@ def _mirrored(points: NDArray[np.float64], geometry: CutGeometry) -> NDArray[np.
     return np.concatenate(out, axis=0)
 
 
-def _distance_to_polylines(x: NDArray[np.float64], lines: NDArray[np.float64]) -> NDArray:
-    """Distance of points ``x`` (n, 2) to polylines ``lines`` (m, s + 1, 2)."""
+def _distance_to_polylines(
+    x: NDArray[np.float64], lines: NDArray[np.float64], clip: float = np.inf
+) -> NDArray:
+    """Distance of points ``x`` (n, 2) to polylines ``lines`` (m, s + 1, 2), and ``clip``
+    for the points whose nearest sample is farther than ``clip`` (not searched)."""
     m, s1, _ = lines.shape
     pts = lines.reshape(-1, 2)
     tree = cKDTree(pts)
+    out = np.full(len(x), float(clip))
+    if np.isfinite(clip):
+        near, _ = tree.query(x, k=1, distance_upper_bound=float(clip))
+        inside = np.flatnonzero(np.isfinite(near))
+        out[inside] = np.minimum(_distance_to_polylines(x[inside], lines), clip)
+        return out
     _, idx = tree.query(x, k=min(4, len(pts)))
     idx = np.atleast_2d(idx).reshape(len(x), -1)
     local = idx % s1
@@ -121,17 +130,26 @@ def _distance_to_polylines(x: NDArray[np.float64], lines: NDArray[np.float64]) -
 
 
 def redistance(
-    nodal: NodalP2, phi: CoefficientFunction, geometry: CutGeometry, samples: int = SAMPLES
+    nodal: NodalP2,
+    phi: CoefficientFunction,
+    geometry: CutGeometry,
+    samples: int = SAMPLES,
+    clip: float | None = None,
 ) -> GridFunction:
     """The signed distance to the discrete edge of ``geometry`` (built from ``phi``), as a
-    new P2 GridFunction on ``nodal.space`` (module docstring)."""
+    new P2 GridFunction on ``nodal.space`` (module docstring).
+
+    With ``clip``, the distance is computed only where it is below ``clip``, and set to
+    ``clip`` (with the sign of ``phi``) elsewhere: a band of half-width ``clip`` about the
+    edge.
+    """
     import ngsolve as ngs
 
     lines = _mirrored(edge_points(geometry, samples), geometry)
     if lines.shape[0] == 0:
         raise ValueError("redistance: the level set has no zero level on the mesh")
     sign = np.sign(nodal.values(phi))
-    dist = _distance_to_polylines(nodal.nodes, lines)
+    dist = _distance_to_polylines(nodal.nodes, lines, np.inf if clip is None else clip)
     out = ngs.GridFunction(nodal.space, name="phi")
     nodal.set(out, np.where(sign < 0, -dist, dist))
     return out

@@ -107,8 +107,31 @@ class NodalP2:
         return np.concatenate([vv, linear + arr[self._edofs] * self._bubble])
 
     def values(self, cf: CoefficientFunction) -> NDArray[np.float64]:
-        """Values of a CoefficientFunction (or GridFunction) at :attr:`nodes`."""
+        """Values of a CoefficientFunction (or GridFunction) at :attr:`nodes`.
+
+        A GridFunction on a P2 H1 space of the mesh (numbered like :attr:`space`) is read
+        from its coefficients (:meth:`nodal_values`, no point location); anything else is
+        evaluated at the nodes.
+        """
+        if self.owns(cf):
+            return self.nodal_values(cf)
         return evaluate(cf, self.background, self.nodes)
+
+    def owns(self, cf: object) -> bool:
+        """Whether ``cf`` is a GridFunction on a scalar P2 H1 space numbered like
+        :attr:`space` (its nodal values are then :meth:`nodal_values`)."""
+        import ngsolve as ngs
+
+        if not isinstance(cf, ngs.GridFunction):
+            return False
+        V = cf.space
+        return (
+            V.type == "h1ho"
+            and V.ndof == self.space.ndof
+            and V.globalorder == 2
+            and V.mesh == self.space.mesh
+            and cf.dim == 1
+        )
 
     def interpolate(self, cf: CoefficientFunction) -> GridFunction:
         """The P2 interpolant of ``cf`` at the nodes, as a new GridFunction."""
@@ -156,6 +179,7 @@ def semi_lagrangian_step(
     w_old: CoefficientFunction,
     w_new: CoefficientFunction,
     dt: float,
+    band: float | None = None,
 ) -> GridFunction:
     """:math:`\\phi^{n+1}` from :math:`\\phi^n` by the trapezoidal characteristic.
 
@@ -171,6 +195,11 @@ def semi_lagrangian_step(
         predictor of :class:`~monolayer.levelset.evolution.LevelSetEvolution`).
     dt : float
         Step.
+    band : float, optional
+        Transport only the nodes with :math:`|\\phi^n| <` ``band`` (the others keep their
+        values): with :math:`\\phi` a distance clipped at ``band`` and :math:`\\mathbf w`
+        extended over the band, this changes nothing within the band's reach
+        (``docs/levelset.md``). By default every node.
 
     Returns
     -------
@@ -181,10 +210,15 @@ def semi_lagrangian_step(
 
     bg = nodal.background
     x = nodal.nodes
+    values = nodal.values(phi)
+    moving = slice(None) if band is None else np.flatnonzero(np.abs(values) < band)
+    x = x[moving]
     wn1 = evaluate(w_new, bg, x)
     foot = x - dt * wn1
     wn = evaluate(w_old, bg, foot)
     departure = x - 0.5 * dt * (wn1 + wn)
+    new = values.copy()
+    new[moving] = evaluate(phi, bg, departure)
     out = ngs.GridFunction(nodal.space, name="phi")
-    nodal.set(out, evaluate(phi, bg, departure))
+    nodal.set(out, new)
     return out
