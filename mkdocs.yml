@@ -52,6 +52,7 @@ nav:
       - monolayer.sweep: reference/api/sweep.md
       - monolayer.examples: reference/api/examples.md
       - monolayer.levelset: reference/api/levelset.md
+      - monolayer.analysis: reference/api/analysis.md
   - Changelog: changelog.md
 
 markdown_extensions:

@@ -40,6 +40,11 @@ SUBPACKAGES = (
         "Level-set engine",
         "cut-FEM fields and level-set shapes on a fixed mesh",
     ),
+    (
+        "monolayer.analysis",
+        "Analysis of edges and runs",
+        "finger statistics, edge spectrum, morphology, for every engine",
+    ),
 )
 
 
