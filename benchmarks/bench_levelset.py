@@ -71,6 +71,11 @@ def bench(h: float, steps: int) -> dict:
     wall = (time.perf_counter() - t0) / steps
     evo.CutFieldSolver.solve = solve
     g = run.state[0]
+    # event detection at a record (polygons of the state, compared with themselves)
+    t1 = time.perf_counter()
+    shape = evo.tissue_shape(g)
+    evo.find_events(shape, shape, run.t, run.t)
+    detect = time.perf_counter() - t1
     return {
         "h": h,
         "triangles": bg.mesh.ne,
@@ -78,6 +83,7 @@ def bench(h: float, steps: int) -> dict:
         "steps": steps,
         "time_per_step_s": round(wall, 4),
         "per_step_s": {k: round(v / steps, 4) for k, v in sorted(timings.items())},
+        "event_detection_per_record_s": round(detect, 4),
         "t": run.t,
         "mean_position": g.area() / bg.width,
         "amplitude": g.edge_mode(1),

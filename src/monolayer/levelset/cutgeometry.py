@@ -42,6 +42,40 @@ __all__ = ["CutGeometry", "OutsideBackgroundError"]
 DEFORMATION_THRESHOLD = 0.1
 
 
+#: One ``LevelSetMeshAdaptation`` per mesh, order and mirror pattern: building one costs more
+#: than computing a deformation with it, and its results are copied out at every use.
+_ADAPTATIONS: dict[tuple[int, int, str], tuple[object, object]] = {}
+
+
+def _adaptation(background: BackgroundMesh, order: int) -> object:
+    """The cached (zeroed) ``LevelSetMeshAdaptation`` of a background mesh and order."""
+    mesh = background.mesh
+    key = (id(mesh), order, background.mirror_pattern)
+    cached = _ADAPTATIONS.get(key)
+    if cached is None or cached[0] is not mesh:
+        adaptation = lsetcurv().LevelSetMeshAdaptation(
+            mesh,
+            order=order,
+            threshold=DEFORMATION_THRESHOLD,
+            discontinuous_qn=True,
+            boundary_tangential=background.mirror_pattern or False,
+        )
+        if len(_ADAPTATIONS) > 8:
+            _ADAPTATIONS.clear()
+        _ADAPTATIONS[key] = cached = (mesh, adaptation)
+    adaptation = cached[1]
+    adaptation.deform.vec[:] = 0.0  # (as built: no memory of an earlier deformation)
+    return adaptation
+
+
+def _copy(gf: object) -> object:
+    import ngsolve as ngs
+
+    out = ngs.GridFunction(gf.space, name=gf.name)
+    out.vec.data = gf.vec
+    return out
+
+
 class OutsideBackgroundError(ValueError):
     """The tissue reaches a far side of the background mesh (where no condition holds)."""
 
@@ -80,15 +114,10 @@ class CutGeometry:
         self.order = int(self.order)
         if self.order < 1:
             raise ValueError(f"order must be >= 1, got {self.order}")
-        self.adaptation = lsetcurv().LevelSetMeshAdaptation(
-            mesh,
-            order=self.order,
-            threshold=DEFORMATION_THRESHOLD,
-            discontinuous_qn=True,
-            boundary_tangential=self.background.mirror_pattern or False,
-        )
-        self.deformation = self.adaptation.CalcDeformation(self.phi)
-        self.lset_p1 = self.adaptation.lset_p1
+        adaptation = _adaptation(self.background, self.order)
+        # (copies: the adaptation is shared with the next geometry of this mesh)
+        self.deformation = _copy(adaptation.CalcDeformation(self.phi))
+        self.lset_p1 = _copy(adaptation.lset_p1)
         self._check_far_sides()
         self.cut_info = X.CutInfo(mesh, self.lset_p1)
         self.active = ngs.BitArray(self.cut_info.GetElementsOfType(X.HASNEG))
