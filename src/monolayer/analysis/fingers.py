@@ -49,10 +49,10 @@ the *wall* at level :math:`\\ell \\in (0, L)` is the first place where :math:`d`
   finger that is its own mirror image has tilt 0 by the symmetry. A tilt is the direction of a
   finger's body and means little for a bump wider than it is long (compare ``lengths``
   with ``widths``).
-* **spacing**: the distance along :math:`x` from the tip to the next finger's tip along the
-  edge, in the direction of increasing arclength (across a mirror: to the mirror image of a
-  finger; NaN for the last finger of a piece without a mirror at its end). On a periodic
-  front of period :math:`\\lambda` every spacing is :math:`\\lambda`.
+* **spacing**: the distance along :math:`x` from the tip to the next tip in :math:`+x`,
+  among the tips of all the pieces and, between two mirrors, their mirror images (period
+  :math:`2(m_1 - m_0)`); NaN for the last tip without two mirrors. On a periodic front of
+  period :math:`\\lambda` every spacing is :math:`\\lambda`.
 
 **Front.** With the front's width :math:`W_f` (the distance between the outermost mirrors
 if two are given, else the extent in :math:`x` of all the points):
