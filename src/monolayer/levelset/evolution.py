@@ -45,7 +45,7 @@ from monolayer.levelset.background import BackgroundMesh
 from monolayer.levelset.cutgeometry import CutGeometry, OutsideBackgroundError
 from monolayer.levelset.events import TissueShape, TopologyEvent, find_events, tissue_shape
 from monolayer.levelset.extension import extend_harmonic, extend_velocity
-from monolayer.levelset.fields import CutFields, CutFieldSolver
+from monolayer.levelset.fields import CutFields, CutFieldSolver, FieldReuse
 from monolayer.levelset.redistance import redistance
 from monolayer.levelset.topology import count_pieces
 from monolayer.levelset.transport import NodalP2, semi_lagrangian_step
@@ -198,6 +198,8 @@ class LevelSetEvolution:
         if self.band is not None and not (self.band > BAND_MARGIN + 1):
             raise ValueError(f"band must be > {BAND_MARGIN + 1:g} mesh sizes, got {self.band!r}")
         self.nodal = NodalP2(self.background)
+        #: Systems and factorisations kept between field solves (:class:`FieldReuse`).
+        self.reuse = FieldReuse()
         #: The band's half-width (a distance) while :math:`\\phi` is clipped to it, else None.
         self.reach: float | None = None
         if self.band is not None and self.redistance_every == 1:
@@ -216,7 +218,7 @@ class LevelSetEvolution:
     def velocity(self, phi: GridFunction) -> tuple[CutGeometry, CutFields, CoefficientFunction]:
         """Geometry, fields and extended velocity :math:`\\mathbf w[\\phi]`."""
         geometry = CutGeometry(self.background, phi, self.order)
-        fields = CutFieldSolver(geometry, self.params).solve()
+        fields = CutFieldSolver(geometry, self.params, reuse=self.reuse).solve()
         self.solves += 1
         speed = fields.mean_normal_velocity()
         if not math.isfinite(speed):

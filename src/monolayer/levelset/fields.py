@@ -75,9 +75,16 @@ from monolayer.levelset.cutgeometry import CutGeometry
 from monolayer.parameters import Parameters
 
 if TYPE_CHECKING:
-    from ngsolve import BilinearForm, BitArray, CoefficientFunction, FESpace, GridFunction
+    from ngsolve import BilinearForm, CoefficientFunction, FESpace, GridFunction
 
-__all__ = ["CutFields", "CutFieldSolver", "solve_fields", "NITSCHE", "GHOST_PENALTY"]
+__all__ = [
+    "CutFields",
+    "CutFieldSolver",
+    "FieldReuse",
+    "solve_fields",
+    "NITSCHE",
+    "GHOST_PENALTY",
+]
 
 #: Nitsche penalty of the polarity's edge condition, :math:`\lambda_N/k^2`.
 NITSCHE = 10.0
@@ -176,6 +183,174 @@ class CutFields:
         )
 
 
+class FieldReuse:
+    """Assembled systems and factorisations kept between field solves on one background.
+
+    Successive geometries of a run often have the same active elements, cut elements and
+    ghost-penalty facets (the edge moves by less than an element): the matrices then have
+    the same sparsity, and the systems are reassembled on the new geometry into the same
+    matrices and refactorised numerically (``Update`` of the sparse Cholesky
+    factorisations), without the symbolic analysis and without rebuilding the spaces and
+    forms. The forms are built on private copies of the geometry's P1 level set and
+    deformation, so no geometry or result given out is changed afterwards. Any change of the
+    element sets, of the parameters or of the order builds everything anew.
+
+    Attributes
+    ----------
+    reused, built : int
+        Solves that reused the kept systems, and solves that built them.
+    """
+
+    def __init__(self) -> None:
+        self._key: tuple | None = None
+        self._system: _System | None = None
+        self.reused = 0
+        self.built = 0
+
+    def system(self, solver: CutFieldSolver) -> tuple[_System, bool]:
+        """The system for ``solver``'s geometry and whether it is a reused one."""
+        import numpy as np
+
+        g = solver.geometry
+        key = (
+            id(g.mesh),
+            g.order,
+            solver.params,
+            solver.nitsche,
+            solver.ghost_penalty,
+            np.array(list(g.active), dtype=bool).tobytes(),
+            np.array(list(g.cut), dtype=bool).tobytes(),
+            np.array(list(g.ghost_facets), dtype=bool).tobytes(),
+        )
+        if self._system is not None and key == self._key and self._system.mesh is g.mesh:
+            self._system.shadow.lset_p1.vec.data = g.lset_p1.vec
+            self._system.shadow.deformation.vec.data = g.deformation.vec
+            self.reused += 1
+            return self._system, True
+        self._key = key
+        self._system = _System(solver, _shadow(g))
+        self.built += 1
+        return self._system, False
+
+    def __repr__(self) -> str:
+        return f"FieldReuse({self.reused} solves reused, {self.built} built)"
+
+
+def _shadow(geometry: CutGeometry) -> CutGeometry:
+    """A copy of ``geometry`` with its own P1 level set, deformation and element sets."""
+    import ngsolve as ngs
+
+    shadow = object.__new__(CutGeometry)
+    shadow.background = geometry.background
+    shadow.phi = geometry.phi
+    shadow.order = geometry.order
+    for name in ("lset_p1", "deformation"):
+        gf = getattr(geometry, name)
+        copy = ngs.GridFunction(gf.space, name=gf.name)
+        copy.vec.data = gf.vec
+        setattr(shadow, name, copy)
+    for name in ("active", "cut", "ghost_facets"):
+        setattr(shadow, name, ngs.BitArray(getattr(geometry, name)))
+    return shadow
+
+
+class _System:
+    """Spaces, forms, solution vectors and (once factorised) inverses on a geometry."""
+
+    def __init__(self, solver: CutFieldSolver, g: CutGeometry) -> None:
+        import ngsolve as ngs
+
+        from monolayer.levelset._xfem import xfem
+
+        X = xfem()
+        self.shadow = g
+        self.mesh = mesh = g.mesh
+        bg = g.background
+        order = g.order
+        P = solver.params
+        Lam, beta, alpha, Ca = P.Lambda, P.beta, P.alpha, P.Ca
+        h = ngs.specialcf.mesh_size
+        n = g.normal
+        dx, ds, dw = g.dx, g.ds, g.dw
+
+        def restricted(space: FESpace) -> BilinearForm:
+            return X.RestrictedBilinearForm(
+                space,
+                element_restriction=g.active,
+                facet_restriction=g.ghost_facets,
+                check_unused=False,
+            )
+
+        # polarity: one matrix, two Dirichlet sets (the mirrors normal to x, to y)
+        self.V = V = ngs.H1(mesh, order=order, dgjumps=True)
+        p, q = V.TnT()
+        self.ap = ap = restricted(V)
+        ap += (ngs.grad(p) * ngs.grad(q) + Lam**2 * p * q) * dx
+        ap += (-(ngs.grad(p) * n) * q - (ngs.grad(q) * n) * p + solver.nitsche / h * p * q) * ds
+        ap += solver.ghost_penalty * (1.0 / h**2 + Lam**2) * (p - p.Other()) * (q - q.Other()) * dw
+        self.fp = []
+        self.free_p = []
+        self.pcomps = []
+        for i, mirrors in enumerate((bg.mirror_x, bg.mirror_y)):
+            Vi = ngs.H1(mesh, order=order, dirichlet=mirrors, dgjumps=True)
+            fp = ngs.LinearForm(V)
+            fp += (-(ngs.grad(q) * n) * n[i] + solver.nitsche / h * n[i] * q) * ds
+            self.fp.append(fp)
+            self.free_p.append(X.GetDofsOfElements(Vi, g.active) & Vi.FreeDofs())
+            self.pcomps.append(ngs.GridFunction(V, name=f"p{'xy'[i]}"))
+        pcf = ngs.CF((self.pcomps[0], self.pcomps[1]))
+
+        # force balance
+        self.Vu = Vu = ngs.VectorH1(
+            mesh, order=order, dirichletx=bg.mirror_x, dirichlety=bg.mirror_y, dgjumps=True
+        )
+        u, v = Vu.TnT()
+        self.au = au = restricted(Vu)
+        eps_u, eps_v = ngs.Sym(ngs.grad(u)), ngs.Sym(ngs.grad(v))
+        au += (2.0 * ngs.InnerProduct(eps_u, eps_v) + beta * u * v) * dx
+        au += solver.ghost_penalty * (2.0 / h**2 + beta) * (u - u.Other()) * (v - v.Other()) * dw
+        self.fu = fu = ngs.LinearForm(Vu)
+        rhs = pcf * v
+        if alpha != 0:
+            rhs += alpha * ngs.InnerProduct(ngs.OuterProduct(pcf, pcf), ngs.grad(v))
+        fu += rhs * dx
+        if Ca > 0:
+            gv = ngs.grad(v)
+            div_gamma = ngs.Trace(gv) - ngs.InnerProduct(gv * n, n)
+            fu += -Ca * div_gamma * ds
+        self.free_u = X.GetDofsOfElements(Vu, g.active) & Vu.FreeDofs()
+        self.u = ngs.GridFunction(Vu, name="u")
+        self.inv_p: list = []
+        self.inv_u = None
+
+    def solve(self, reuse: bool, timings: dict[str, float]) -> None:
+        """Assemble and solve both systems (refactorising the kept inverses if ``reuse``)."""
+        t0 = time.perf_counter()
+        self.ap.Assemble()
+        for fp in self.fp:
+            fp.Assemble()
+        t1 = time.perf_counter()
+        if reuse and self.inv_p:
+            for inv in self.inv_p:
+                inv.Update()
+        else:
+            self.inv_p = [self.ap.mat.Inverse(free, "sparsecholesky") for free in self.free_p]
+        for gf, inv, fp in zip(self.pcomps, self.inv_p, self.fp, strict=True):
+            gf.vec.data = inv * fp.vec
+        t2 = time.perf_counter()
+        self.au.Assemble()
+        self.fu.Assemble()
+        t3 = time.perf_counter()
+        if reuse and self.inv_u is not None:
+            self.inv_u.Update()
+        else:
+            self.inv_u = self.au.mat.Inverse(self.free_u, "sparsecholesky")
+        self.u.vec.data = self.inv_u * self.fu.vec
+        t4 = time.perf_counter()
+        timings["assemble"] += (t1 - t0) + (t3 - t2)
+        timings["solve"] += (t2 - t1) + (t4 - t3)
+
+
 class CutFieldSolver:
     """Assemble and solve the polarity and force balance on a :class:`CutGeometry`.
 
@@ -189,6 +364,10 @@ class CutFieldSolver:
         :math:`\\lambda_N/k^2` of the polarity's Nitsche term.
     ghost_penalty : float
         :math:`\\gamma_p = \\gamma_u`.
+    reuse : FieldReuse, optional
+        Systems kept from the previous solve (of any solver given the same object): reused
+        when the element sets are the same (:class:`FieldReuse`). The results are the same
+        to rounding.
     """
 
     def __init__(
@@ -197,6 +376,7 @@ class CutFieldSolver:
         params: Parameters,
         nitsche: float = NITSCHE,
         ghost_penalty: float = GHOST_PENALTY,
+        reuse: FieldReuse | None = None,
     ) -> None:
         if not isinstance(params, Parameters):
             raise TypeError(f"params must be a monolayer.Parameters, got {type(params).__name__}")
@@ -206,101 +386,32 @@ class CutFieldSolver:
         self.params = params
         self.nitsche = float(nitsche) * geometry.order**2
         self.ghost_penalty = float(ghost_penalty)
-
-    def _restricted(self, space: FESpace) -> BilinearForm:
-        from monolayer.levelset._xfem import xfem
-
-        g = self.geometry
-        return xfem().RestrictedBilinearForm(
-            space,
-            element_restriction=g.active,
-            facet_restriction=g.ghost_facets,
-            check_unused=False,
-        )
-
-    def _free(self, space: FESpace) -> BitArray:
-        from monolayer.levelset._xfem import xfem
-
-        return xfem().GetDofsOfElements(space, self.geometry.active) & space.FreeDofs()
+        self.reuse = reuse
 
     def solve(self) -> CutFields:
         """Solve for :math:`\\mathbf p` then :math:`\\mathbf u` (see the module docstring)."""
         import ngsolve as ngs
 
-        g = self.geometry
-        bg = g.background
-        mesh = g.mesh
-        order = g.order
-        Lam, beta, alpha, Ca = (
-            self.params.Lambda,
-            self.params.beta,
-            self.params.alpha,
-            self.params.Ca,
-        )
-        h = ngs.specialcf.mesh_size
-        n = g.normal
-        dx, ds, dw = g.dx, g.ds, g.dw
         timings = {"assemble": 0.0, "solve": 0.0}
         t0 = time.perf_counter()
-
-        # polarity: one matrix, two Dirichlet sets (the mirrors normal to x, to y)
-        V = ngs.H1(mesh, order=order, dgjumps=True)
-        p, q = V.TnT()
-        ap = self._restricted(V)
-        ap += (ngs.grad(p) * ngs.grad(q) + Lam**2 * p * q) * dx
-        ap += (-(ngs.grad(p) * n) * q - (ngs.grad(q) * n) * p + self.nitsche / h * p * q) * ds
-        ap += self.ghost_penalty * (1.0 / h**2 + Lam**2) * (p - p.Other()) * (q - q.Other()) * dw
-        ap.Assemble()
-        comps = []
-        ndof = {}
-        t1 = time.perf_counter()
-        timings["assemble"] += t1 - t0
-        for i, mirrors in enumerate((bg.mirror_x, bg.mirror_y)):
-            Vi = ngs.H1(mesh, order=order, dirichlet=mirrors, dgjumps=True)
-            fp = ngs.LinearForm(V)
-            fp += (-(ngs.grad(q) * n) * n[i] + self.nitsche / h * n[i] * q) * ds
-            ta = time.perf_counter()
-            fp.Assemble()
-            tb = time.perf_counter()
-            free = self._free(Vi)
-            gf = ngs.GridFunction(V, name=f"p{'xy'[i]}")
-            gf.vec.data = ap.mat.Inverse(free, "sparsecholesky") * fp.vec
-            comps.append(gf)
-            ndof["p" + "xy"[i]] = int(free.NumSet())
-            timings["assemble"] += tb - ta
-            timings["solve"] += time.perf_counter() - tb
+        if self.reuse is None:
+            system, reused = _System(self, self.geometry), False
+        else:
+            system, reused = self.reuse.system(self)
+        timings["assemble"] += time.perf_counter() - t0
+        system.solve(reused, timings)
+        out = []
+        for gf in (*system.pcomps, system.u):  # (copies: a kept system is solved again)
+            copy = ngs.GridFunction(gf.space, name=gf.name)
+            copy.vec.data = gf.vec
+            out.append(copy)
+        ndof = {
+            "px": int(system.free_p[0].NumSet()),
+            "py": int(system.free_p[1].NumSet()),
+            "u": int(system.free_u.NumSet()),
+        }
         ndof["p"] = max(ndof["px"], ndof["py"])
-        pcf = ngs.CF((comps[0], comps[1]))
-
-        # force balance
-        t2 = time.perf_counter()
-        Vu = ngs.VectorH1(
-            mesh, order=order, dirichletx=bg.mirror_x, dirichlety=bg.mirror_y, dgjumps=True
-        )
-        u, v = Vu.TnT()
-        au = self._restricted(Vu)
-        eps_u, eps_v = ngs.Sym(ngs.grad(u)), ngs.Sym(ngs.grad(v))
-        au += (2.0 * ngs.InnerProduct(eps_u, eps_v) + beta * u * v) * dx
-        au += self.ghost_penalty * (2.0 / h**2 + beta) * (u - u.Other()) * (v - v.Other()) * dw
-        fu = ngs.LinearForm(Vu)
-        rhs = pcf * v
-        if alpha != 0:
-            rhs += alpha * ngs.InnerProduct(ngs.OuterProduct(pcf, pcf), ngs.grad(v))
-        fu += rhs * dx
-        if Ca > 0:
-            gv = ngs.grad(v)
-            div_gamma = ngs.Trace(gv) - ngs.InnerProduct(gv * n, n)
-            fu += -Ca * div_gamma * ds
-        au.Assemble()
-        fu.Assemble()
-        t3 = time.perf_counter()
-        free = self._free(Vu)
-        gu = ngs.GridFunction(Vu, name="u")
-        gu.vec.data = au.mat.Inverse(free, "sparsecholesky") * fu.vec
-        timings["assemble"] += t3 - t2
-        timings["solve"] += time.perf_counter() - t3
-        ndof["u"] = int(free.NumSet())
-        return CutFields(g, self.params, comps[0], comps[1], gu, ndof, timings)
+        return CutFields(self.geometry, self.params, out[0], out[1], out[2], ndof, timings)
 
 
 def solve_fields(
