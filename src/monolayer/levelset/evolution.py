@@ -200,6 +200,8 @@ class LevelSetEvolution:
         self.nodal = NodalP2(self.background)
         #: Systems and factorisations kept between field solves (:class:`FieldReuse`).
         self.reuse = FieldReuse()
+        #: Steps taken on the whole mesh because the edge could have left the band.
+        self.unbanded = 0
         #: The band's half-width (a distance) while :math:`\\phi` is clipped to it, else None.
         self.reach: float | None = None
         if self.band is not None and self.redistance_every == 1:
@@ -285,6 +287,7 @@ class LevelSetEvolution:
         self.phi = phi
         self.reach = None
         self._current = None
+        self.unbanded += 1
 
     def step(self, dt: float) -> None:
         """Advance by ``dt`` (Heun around the semi-Lagrangian step, module docstring)."""
