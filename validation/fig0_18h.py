@@ -5,8 +5,10 @@ Run the case first (``monolayer simulate examples/fig0.toml --out DIR``), then
 ``validation/results/fig0_18h.json``, the time reached and the status, the changes of
 topology by kind, the mean front against the flat front of the base flow, the fingers (a
 robust count per wavelength 2 pi/k, their lengths as the prominences of the crests of the
-edge profile, in um; their tilt from the front's normal y, in degrees) and the edge speeds
-in um/h, at the output times of every 3 h.
+edge profile, in um; their tilt from the front's normal y, in degrees), the same fingers
+measured by ``monolayer.analysis.fingers.finger_statistics`` (key ``finger_statistics``:
+lengths from the tip to the chord of the two troughs; not in results recorded before it was
+added) and the edge speeds in um/h, at the output times of every 3 h.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import numpy as np
 import xarray as xr
 
 from monolayer.analysis.crests import periodic_prominences
+from monolayer.analysis.fingers import finger_statistics, sheet_pieces
 from monolayer.analysis.spectrum import (
     FINGER_PROMINENCE,
     finger_history,
@@ -92,6 +95,27 @@ def finger_tilts(profile: np.ndarray, threshold: float) -> list[tuple[float, flo
     return out
 
 
+def _summary(stats, ell: float) -> dict | None:
+    """The fingers of :func:`monolayer.analysis.fingers.finger_statistics` in um and degrees
+    (lengths, widths at least as long as wide for the mean tilt, as above)."""
+    if stats is None:
+        return None
+    long = stats.lengths >= stats.widths
+    return {
+        "count": stats.count,
+        "count_per_2W": stats.count_per_period,
+        "length_um": [round(float(v) * ell, 1) for v in stats.lengths],
+        "width_um": [round(float(v) * ell, 1) for v in stats.widths],
+        "tilt_deg": [round(float(v), 1) for v in stats.tilts],
+        "length_um_median": float(np.median(stats.lengths)) * ell if stats.count else None,
+        "length_um_max": float(np.max(stats.lengths)) * ell if stats.count else None,
+        "spacing_um_mean": float(np.nanmean(stats.spacings)) * ell if stats.count else None,
+        "tilt_deg_mean_abs_long": float(np.mean(np.abs(stats.tilts[long]))) if long.any() else None,
+        "front_mean_um": stats.mean * ell,
+        "roughness_um": stats.roughness * ell,
+    }
+
+
 def main(run_dir: str) -> dict:
     ds = xr.open_dataset(Path(run_dir) / "timeseries.nc")
     a = ds.attrs
@@ -123,6 +147,14 @@ def main(run_dir: str) -> dict:
         # (a tilt is an axis's direction: measured on fingers at least as long as wide)
         inner = finger_tilts(profile, FINGER_PROMINENCE * relief) if profile is not None else []
         tilts = np.array([a for p, w, a in inner if p >= w])
+        # the same fingers by monolayer.analysis.fingers (lengths to the chord of the two
+        # troughs, widths at half length, tilts from the chord-parallel levels)
+        pieces = sheet_pieces(pts, (0.0, W))
+        stats = (
+            finger_statistics(pieces, FINGER_PROMINENCE * relief, mirrors=(0.0, W))
+            if pieces and np.isfinite(relief)
+            else None
+        )
         rows.append(
             {
                 "t": float(t[i]),
@@ -139,6 +171,7 @@ def main(run_dir: str) -> dict:
                 ],
                 "finger_tilt_deg": [round(float(a), 1) for a in tilts],
                 "finger_tilt_deg_mean_abs": float(np.mean(np.abs(tilts))) if tilts.size else None,
+                "finger_statistics": _summary(stats, ell),
                 "n_holes": float(ds["n_holes"].values[i]),
                 "n_pieces": float(ds["n_pieces"].values[i]) if "n_pieces" in ds else 1.0,
                 "speed_max_um_h": float(ds["speed_max"].values[i] * ell / hours),

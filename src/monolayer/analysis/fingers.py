@@ -100,6 +100,7 @@ __all__ = [
     "finger_statistics",
     "finger_statistics_dataset",
     "split_pieces",
+    "sheet_pieces",
 ]
 
 #: Default prominence threshold, in units of the median distance between consecutive points.
@@ -517,12 +518,13 @@ PER_FINGER = {
 }
 
 
-def _sheet_pieces(
+def sheet_pieces(
     points: NDArray[np.float64], mirrors: tuple[float, ...], rtol: float = 1e-8
 ) -> list[NDArray[np.float64]]:
-    """The curves of stored points that are edges of the sheet: each end on a mirror line
-    or on the midline :math:`y = 0` (holes and islands, closed curves, left out); every curve
-    of at least 3 points without mirrors."""
+    """The curves of stored edge points (separated by rows of NaN) that are edges of the
+    sheet: each end within ``rtol * max(1, |m|)`` of a mirror line :math:`x = m` or of the
+    midline :math:`y = 0` (holes and islands, closed curves, left out). Without mirrors,
+    every curve of at least 3 points."""
     curves = [c for c in split_pieces(points) if len(c) >= 3]
     if not mirrors:
         return curves
@@ -583,7 +585,7 @@ def finger_statistics_dataset(dataset: xr.Dataset, prominence: float | None = No
     counts = np.asarray(dataset["edge_n"].values, dtype=int)
     stats: list[FingerStatistics | None] = []
     for i, n in enumerate(counts):
-        pieces = _sheet_pieces(np.column_stack([ex[i, :n], ey[i, :n]]), mirrors)
+        pieces = sheet_pieces(np.column_stack([ex[i, :n], ey[i, :n]]), mirrors)
         stats.append(
             finger_statistics(pieces, prominence, mirrors=mirrors or None) if pieces else None
         )
