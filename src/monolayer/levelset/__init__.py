@@ -40,12 +40,14 @@ __all__ = [
     "CutFields",
     "CutFieldSolver",
     "solve_fields",
+    "FieldReuse",
     "Topology",
     "count_pieces",
     "EventKind",
     "TopologyEvent",
     "TissueShape",
     "tissue_shape",
+    "shape_from_values",
     "find_events",
 ]
 
@@ -63,12 +65,14 @@ _WHERE = {
     "CutFields": "fields",
     "CutFieldSolver": "fields",
     "solve_fields": "fields",
+    "FieldReuse": "fields",
     "Topology": "topology",
     "count_pieces": "topology",
     "EventKind": "events",
     "TopologyEvent": "events",
     "TissueShape": "events",
     "tissue_shape": "events",
+    "shape_from_values": "events",
     "find_events": "events",
 }
 
