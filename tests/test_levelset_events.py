@@ -173,3 +173,20 @@ def test_run_through_a_hole_that_heals() -> None:
     assert math.dist(e.position, centre) < radius  # where the hole was
     assert e.areas_before[0] < (2 * H) ** 2 < math.pi * radius**2  # it shrank first
     assert "1 topology event(s)" in repr(res)
+
+
+def test_discs_on_the_mirrors_merge_and_enclose_a_hole(quad) -> None:
+    """Half discs on the two mirror lines grow into one: the pieces merge and the corner
+    between them, bounded by the tissue and both mirrors, becomes a hole."""
+
+    def phi(R: float):
+        return lambda x, y: np.minimum(np.hypot(x - 0.5, y), np.hypot(x, y - 0.5)) - R
+
+    before, after = shape(quad, phi(0.3)), shape(quad, phi(0.4))
+    assert set(before.mirrors) == {frozenset({"bottom"}), frozenset({"left"})}
+    assert after.mirrors == (frozenset({"left", "bottom"}),) and after.holes_per_piece == (1,)
+    events = find_events(before, after, 0.0, 1.0)
+    assert [e.kind for e in events] == [EventKind.PIECES_MERGED, EventKind.HOLE_OPENED]
+    merged, hole = events
+    assert math.dist(merged.position, (0.25, 0.25)) < H and merged.mirror is None
+    assert hole.position == (0.0, 0.0) and hole.areas_before == ()
