@@ -190,3 +190,27 @@ def test_discs_on_the_mirrors_merge_and_enclose_a_hole(quad) -> None:
     merged, hole = events
     assert math.dist(merged.position, (0.25, 0.25)) < H and merged.mirror is None
     assert hole.position == (0.0, 0.0) and hole.areas_before == ()
+
+
+def test_run_through_a_merger_of_two_growing_islands() -> None:
+    """Half discs on the two mirror lines, 0.037 apart, grow into one (with the predictor
+    redistanced): one record shows the merger and the hole it encloses at the corner."""
+    from monolayer import Parameters
+    from monolayer.levelset.evolution import LevelSetEvolution
+
+    ngs.SetNumThreads(1)
+    d1 = ngs.sqrt((ngs.x - 0.5) ** 2 + ngs.y**2)
+    d2 = ngs.sqrt(ngs.x**2 + (ngs.y - 0.5) ** 2)
+    phi = ngs.IfPos(d1 - d2, d2, d1) - 0.335
+    run = LevelSetEvolution(
+        Parameters(1.0, 0.5, 0.0), quadrant(1.2, H), phi, redistance_predictor=True
+    )
+    res = run.run(t_end=0.6, dt=0.2)
+    assert res.status == 0 and res.tissue_pieces[0] == 2 and res.tissue_pieces[-1] == 1
+    merged_at = res.t[int(np.flatnonzero(res.tissue_pieces == 1)[0])]
+    assert [e.kind for e in res.events] == [EventKind.PIECES_MERGED, EventKind.HOLE_OPENED]
+    merged, hole = res.events
+    assert merged.time == hole.time == merged_at
+    assert math.dist(merged.position, (0.25, 0.25)) < H  # half-way between the centres
+    assert abs(sum(merged.areas_before) - merged.areas_after[0]) < 0.05 * merged.areas_after[0]
+    assert hole.position == (0.0, 0.0) and hole.areas_after[0] > 0

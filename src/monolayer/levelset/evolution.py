@@ -173,6 +173,13 @@ class LevelSetEvolution:
         :func:`~monolayer.levelset.extension.extend_velocity`) or ``"harmonic"``
         (:func:`~monolayer.levelset.extension.extend_harmonic`, first order in time: kept for
         comparison).
+    redistance_predictor : bool
+        Reset the predictor :math:`\\phi^*` to the signed distance to its edge before its
+        field solve (one more geometry and redistancing per attempt). Off by default. With
+        it, two islands growing into each other merge cleanly; without it the predictor's
+        level set in the narrowing gap between them (a ridge of the distance, where
+        :math:`|\\nabla\\phi_h|` falls to 0.25-0.5) gives a deformed geometry on which the
+        polarity solve fails (``docs/levelset.md``).
     band : float or None
         Half-width, in mesh sizes, of the band about the edge to which the velocity
         extension, the transport and the redistancing are restricted (:data:`BAND`; None:
@@ -188,6 +195,7 @@ class LevelSetEvolution:
     order: int = 2
     redistance_every: int = 1
     extension: str = "closest-point"
+    redistance_predictor: bool = False
     band: float | None = BAND
     t: float = 0.0
     solves: int = field(default=0, init=False)
@@ -255,6 +263,9 @@ class LevelSetEvolution:
                 _, _, w0 = self.state
         band = self.reach
         predicted = semi_lagrangian_step(self.nodal, self.phi, w0, w0, dt, band)
+        if self.redistance_predictor:
+            geometry = CutGeometry(self.background, predicted, self.order)
+            predicted = redistance(self.nodal, predicted, geometry, clip=band)
         _, _, w1 = self.velocity(predicted)
         phi = semi_lagrangian_step(self.nodal, self.phi, w0, w1, dt, band)
         band = np.abs(self.nodal.nodal_values(phi)) < ERROR_BAND * self.background.h
