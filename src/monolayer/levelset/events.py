@@ -51,6 +51,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import shapely
 from numpy.typing import NDArray
+from shapely.errors import GEOSException
 from shapely.geometry import LineString, Polygon, box
 from shapely.ops import nearest_points
 
@@ -272,8 +273,11 @@ def shape_from_values(background: BackgroundMesh, values: NDArray[np.float64]) -
     tol = TOLERANCE * max(W, H)
     parts = _negative_parts(background, values)
     if parts:
-        tissue = shapely.coverage_union_all(parts)
-        if not tissue.is_valid:  # (a coverage that GEOS does not accept as one)
+        try:
+            tissue = shapely.coverage_union_all(parts)
+        except GEOSException:
+            tissue = None
+        if tissue is None or not tissue.is_valid:  # (a coverage GEOS does not take as one)
             tissue = shapely.union_all(parts)
     else:
         tissue = Polygon()
