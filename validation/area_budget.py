@@ -6,7 +6,8 @@ explains: the time-integration error). This script runs, as a user would,
 
 * ``Simulation.from_config("examples/fig4e.toml", amplitude=1e-2)`` to t = 31.613 (its trough
   pinches off against its mirror image from t = 19.9), and
-* ``Simulation.from_config("examples/fig0.toml")`` to its t = 216 (18 h; fingers, holes),
+* ``Simulation.from_config("examples/fig0.toml")`` to its t = 216 (18 h; fingers, holes), and
+  the same to t = 120 alone (``fig0_t120``),
 
 and writes, per run, the largest ``|area_residual| / area`` and ``|area_numerical| / area``
 over the outputs, the area changed by each operation, and the mean front ``L_mean`` against
@@ -15,8 +16,8 @@ part of the gap that the numerics made, ``-(area_numerical + area_residual) / W`
 from the physics. Results: ``validation/results/area_budget.json`` and the time series
 ``validation/results/area_budget_<run>.nc``; picture: ``docs/img/area_budget.png``.
 
-Run: ``python validation/area_budget.py [fig4e] [fig0] [--plot]`` (about 6 and 50 minutes on
-one core; ``--plot`` redraws the picture from the saved time series).
+Run: ``python validation/area_budget.py [fig4e] [fig0] [fig0_t120] [--plot]`` (about 6, 70
+and 7 minutes on one core; ``--plot`` redraws the picture from the saved time series).
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ PICTURE = ROOT / "docs" / "img" / "area_budget.png"
 RUNS = {
     "fig4e": ("examples/fig4e.toml", {"amplitude": 1e-2}, None),
     "fig0": ("examples/fig0.toml", {}, None),
+    "fig0_t120": ("examples/fig0.toml", {}, 120.0),
 }
 
 
