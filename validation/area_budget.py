@@ -16,8 +16,9 @@ part of the gap that the numerics made, ``-(area_numerical + area_residual) / W`
 from the physics. Results: ``validation/results/area_budget.json`` and the time series
 ``validation/results/area_budget_<run>.nc``; picture: ``docs/img/area_budget.png``.
 
-Run: ``python validation/area_budget.py [fig4e] [fig0] [fig0_t120] [--plot]`` (about 6, 70
-and 7 minutes on one core; ``--plot`` redraws the picture from the saved time series).
+Run: ``python validation/area_budget.py [fig4e] [fig0] [fig0_t120] [--plot]`` (fig4e about 6
+to 20 minutes on one core, fig0_t120 about 3; fig0 to 18 h more than two hours with the current
+solver; ``--plot`` redraws the picture from the saved time series).
 """
 
 from __future__ import annotations
