@@ -20,11 +20,8 @@ import pytest
 import xarray as xr
 
 from monolayer.analysis.crests import finger_count
-from monolayer.analysis.fingers import (
-    PROMINENCE_SPACINGS,
-    finger_statistics,
-    finger_statistics_dataset,
-)
+from monolayer.analysis.finger_runs import finger_statistics_dataset
+from monolayer.analysis.fingers import PROMINENCE_SPACINGS, finger_statistics
 from monolayer.cli import main
 from monolayer.io.timeseries import timeseries_dataset
 

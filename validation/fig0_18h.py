@@ -22,7 +22,8 @@ import numpy as np
 import xarray as xr
 
 from monolayer.analysis.crests import periodic_prominences
-from monolayer.analysis.fingers import finger_statistics, sheet_pieces
+from monolayer.analysis.finger_runs import sheet_pieces
+from monolayer.analysis.fingers import finger_statistics
 from monolayer.analysis.spectrum import (
     FINGER_PROMINENCE,
     finger_history,

@@ -48,9 +48,9 @@ __all__ = [
 _WHERE = {
     "FingerStatistics": "fingers",
     "finger_statistics": "fingers",
-    "finger_statistics_dataset": "fingers",
+    "finger_statistics_dataset": "finger_runs",
     "split_pieces": "fingers",
-    "sheet_pieces": "fingers",
+    "sheet_pieces": "finger_runs",
     "finger_count": "crests",
     "periodic_prominences": "crests",
     "outer_edge": "spectrum",

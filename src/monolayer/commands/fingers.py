@@ -85,7 +85,7 @@ def run_fingers(args: argparse.Namespace) -> int:
     if ds.sizes.get("t", 0) == 0:
         raise ValueError(f"{str(source)!r} holds no output times yet")
 
-    from monolayer.analysis.fingers import finger_statistics_dataset
+    from monolayer.analysis.finger_runs import finger_statistics_dataset
     from monolayer.plotting.fingers import finger_statistics_figure
 
     stats = finger_statistics_dataset(ds, args.prominence)

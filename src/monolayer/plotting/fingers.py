@@ -1,6 +1,6 @@
 """Finger statistics of a run against time.
 
-The figure reads :func:`monolayer.analysis.fingers.finger_statistics_dataset`.
+The figure reads :func:`monolayer.analysis.finger_runs.finger_statistics_dataset`.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ def finger_statistics_figure(stats: xr.Dataset, path: str | Path) -> Path:
     Parameters
     ----------
     stats
-        :func:`~monolayer.analysis.fingers.finger_statistics_dataset`. Lengths are drawn in
+        :func:`~monolayer.analysis.finger_runs.finger_statistics_dataset`. Lengths are drawn in
         um when it has the attribute ``length_scale_um``, time in hours with
         ``time_scale_h``.
     path
