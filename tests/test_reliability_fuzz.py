@@ -30,39 +30,8 @@ from monolayer.linear import exact
 from monolayer.linear.chebyshev import growth_rate_chebyshev
 from monolayer.numerics.scalar import tanh1
 
-TINY = """\
-[parameters]
-Lambda = 1.0
-beta = 0.5
-alpha = 0.0
-
-[initial]
-k = 1.0
-amplitude = 0.05
-
-[mesh]
-h_edge = 0.15
-h_bulk = 0.3
-
-[time]
-t_end = 0.2
-
-[output]
-n_outputs = 3
-pictures = false
-progress = false
-"""
-
-PHYSICAL = """\
-[physical]
-ell = 100.0
-mu = 1e4
-h = 5.0
-T = 0.5
-Lc = 50.0
-zeta = -5.0
-xi = 0.2
-"""
+# the tiny run and the physical table of the first reliability round (same inputs)
+from test_reliability_simulate import PHYSICAL, TINY  # noqa: E402
 
 
 def _patch(text: str, table: str, line: str) -> str:
