@@ -355,8 +355,15 @@ class MeshedRun:
         return max(QUADRATURE_POINTS, int(getattr(self.stepper, "order", QUADRATURE_POINTS)))
 
     def _edge_flux(self, disc: Discretisation | None = None) -> float:
-        """:math:`\\oint u\\cdot n\\,ds` of the solved fields, in the units of ``area``."""
-        return (disc or self._disc).edge_flux() * self._copies
+        """:math:`\\oint u\\cdot n\\,ds` of the solved fields, in the units of ``area``
+        (once per solve: an accepted step's interpolated outputs and its record share it)."""
+        d = disc or self._disc
+        state = (d._solved, d._moves)
+        cached = getattr(self, "_flux_cache", None)
+        if cached is None or cached[0] is not d or cached[1] != state:
+            cached = (d, state, d.edge_flux() * self._copies)
+            self._flux_cache = cached
+        return cached[2]
 
     def _budget_row(self, row: dict[str, float], flux: float | None = None) -> dict[str, float]:
         """``row`` with the area budget's diagnostics added (``flux``: the flux integral of an
